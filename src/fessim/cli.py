@@ -1,0 +1,139 @@
+"""The `fessim` command: run a scenario, write an exercise model.
+
+Exit codes: 0 done, 1 the simulation failed, 2 bad input, 130 stopped with Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from fessim.exercises import EXERCISES
+from fessim.loop import simulate
+from fessim.scenario import Scenario, ScenarioError, build_scenario, load_scenario
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="Simulate FES cycling controllers on OpenSim musculoskeletal models.")
+console = Console()
+
+EXERCISE_NAMES = tuple(EXERCISES)
+EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
+
+
+def _bad_input(message: str) -> typer.Exit:
+    typer.echo(f"error: {message}", err=True)
+    return typer.Exit(EXIT_BAD_INPUT)
+
+
+def _scenario_from(target: str, overrides: dict) -> Scenario:
+    """An exercise name gives its default scenario; anything else is read as a TOML file."""
+    if target in EXERCISE_NAMES:
+        return build_scenario({"exercise": target}, overrides)
+    if not target.endswith(".toml") and not Path(target).exists():
+        raise ScenarioError(f"unknown exercise {target!r}; use one of {', '.join(EXERCISE_NAMES)} "
+                            "or a scenario .toml file")
+    return load_scenario(Path(target), overrides)
+
+
+@app.command()
+def run(
+    target: str = typer.Argument(..., help="'cycling' or a scenario TOML file."),
+    controller: Optional[str] = typer.Option(None, help="Controller preset name."),
+    duration: Optional[float] = typer.Option(None, help="Simulated duration (s)."),
+    reference: Optional[str] = typer.Option(None, help="Reference input: step or ramp."),
+    accuracy: Optional[float] = typer.Option(None, help="Integrator accuracy."),
+    rigid_tendons: Optional[bool] = typer.Option(None, "--rigid-tendons/--elastic-tendons",
+                                                 help="Tendon model of the muscles."),
+    seed: Optional[int] = typer.Option(None, help="Seed of every random draw."),
+    out: Optional[Path] = typer.Option(None, help="Results folder [default: runs/<exercise>-<hash>]."),
+    csv: bool = typer.Option(False, "--csv", help="Also write the trace as CSV."),
+    force: bool = typer.Option(False, "--force", help="Recompute even if the folder holds this run."),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+) -> None:
+    """Simulate one scenario and write its results folder. Flags override the file's values."""
+    overrides = {"controller.name": controller, "duration_s": duration, "reference.kind": reference,
+                 "simulation.accuracy": accuracy, "simulation.rigid_tendons": rigid_tendons,
+                 "seed": seed}
+    try:
+        scenario = _scenario_from(target, overrides)
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
+    folder = out or Path("runs") / f"{scenario.exercise}-{scenario.digest()[:12]}"
+    previous = _completed_metrics(folder, scenario)
+    if previous is not None and not force:
+        console.print(f"already computed in {folder} (use --force to recompute)")
+        _print_metrics(previous)
+        return
+    with Progress(TextColumn("[bold]simulating"), BarColumn(),
+                  TextColumn("{task.completed:.2f} / {task.total:.2f} s simulated"),
+                  TimeElapsedColumn(), console=console, disable=not progress) as bar:
+        task = bar.add_task("run", total=scenario.duration_s)
+        result = simulate(scenario, out_dir=folder, csv=csv,
+                          on_step=lambda t_s: bar.update(task, completed=t_s))
+    _print_metrics(result.metrics)
+    console.print(f"results in {folder} ({result.wall_time_s:.1f} s wall time)")
+    if result.status == "failed":
+        typer.echo(f"simulation failed: {result.reason}", err=True)
+        raise typer.Exit(EXIT_FAILED)
+    if result.status == "interrupted":
+        typer.echo(f"interrupted: {result.reason}; the trace so far is kept", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED)
+
+
+@app.command()
+def model(
+    exercise: str = typer.Argument(..., help="'cycling'."),
+    out: Path = typer.Option(..., help="The .osim file to write."),
+    rigid_tendons: bool = typer.Option(False, "--rigid-tendons/--elastic-tendons"),
+) -> None:
+    """Write the exercise model, as the simulation builds it, to an .osim file."""
+    if exercise not in EXERCISE_NAMES:
+        raise _bad_input(f"unknown exercise {exercise!r}; use one of {', '.join(EXERCISE_NAMES)}")
+    built = EXERCISES[exercise].build_model(rigid_tendons=rigid_tendons)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    built.printToXML(str(out))
+    console.print(f"wrote {out}")
+
+
+def _completed_metrics(folder: Path, scenario: Scenario) -> dict | None:
+    """Metrics of a finished run of this very scenario in the folder, else None."""
+    try:
+        content = json.loads((folder / "metrics.json").read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+    if content.get("status") == "completed" and content.get("scenario_hash") == scenario.digest():
+        return content["metrics"]
+    return None
+
+
+def _print_metrics(metrics: dict) -> None:
+    """Section 5.3 measures as the thesis reports them, then stimulation per muscle group."""
+    def cell(key: str) -> str:
+        value = metrics.get(key)
+        return "-" if value is None or value != value else f"{value:.3f}"
+
+    performance = Table(title="tracking")
+    for column in ("measure", "deg/s", "rad/s", "rpm"):
+        performance.add_column(column, justify="right" if column != "measure" else "left")
+    performance.add_row("rise time (s)", cell("rise_time_s"), "", "")
+    rows = [("overshoot", "overshoot")]
+    for window, span in (("t1", "14-19 s"), ("t2", "24-29 s")):
+        rows += [(f"{window} mean velocity ({span})", f"{window}_mean_velocity"),
+                 (f"{window} max error", f"{window}_max_error"), (f"{window} RMSE", f"{window}_rmse")]
+    for label, key in rows:
+        performance.add_row(label, cell(f"{key}_deg_s"), cell(f"{key}_rad_s"), cell(f"{key}_rpm"))
+    console.print(performance)
+    stimulation = Table(title="stimulation (0-1)")
+    for column in ("group", "average", "nonzero average"):
+        stimulation.add_column(column)
+    groups = [k.removeprefix("stim_mean_") for k in metrics if k.startswith("stim_mean_")]
+    for group in groups:
+        label = group if len(group) == 2 else f"{group} (both legs)"
+        stimulation.add_row(label, cell(f"stim_mean_{group}"), cell(f"stim_nonzero_mean_{group}"))
+    console.print(stimulation)

@@ -1,0 +1,41 @@
+"""The small contract between the loop and every controller (gymnasium-like reset/step).
+
+A low-level controller turns the tracking error into one signed command u; a finite-state
+controller (FSC) decides which muscle groups receive it. Both are plain Python objects.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping, Protocol
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the sensors report at one control step, in the thesis's crank convention.
+
+    crank_angle_rad: 0 = right pedal up, growing with forward pedalling, in [0, 2 pi).
+    crank_velocity_rad_s: positive when pedalling forward.
+    """
+
+    time_s: float
+    crank_angle_rad: float
+    crank_velocity_rad_s: float
+
+
+class LowLevelController(Protocol):
+    """Computes the stimulation command from the reference and the observation."""
+
+    def reset(self, observation: Observation) -> None: ...
+
+    def step(self, t_s: float, observation: Observation, reference_rad_s: float) -> float: ...
+
+
+class FiniteStateController(Protocol):
+    """Routes a command to muscle groups (e.g. 'RQ', 'LH') as stimulations in [0, 1]."""
+
+    groups: tuple[str, ...]
+
+    def reset(self, observation: Observation) -> None: ...
+
+    def step(self, observation: Observation, command: float) -> Mapping[str, float]: ...

@@ -1,0 +1,68 @@
+"""Crank-angle finite-state controller of section 5.3.1 (Figure 5.9).
+
+Each right-leg muscle group is stimulated while the crank angle lies in its window; the left leg
+uses the same windows delayed by 180 degrees. Windows may wrap through 360 degrees, e.g.
+RQ [250, 90] covers 250..360 and 0..90.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+from fessim.controllers.contract import Observation
+
+LEFT_LEG_DELAY_DEG = 180.0
+
+
+def in_window(angle_deg: float, start_deg: float, end_deg: float) -> bool:
+    """True when angle lies in [start, end] walking forward from start, wrapping through 360."""
+    span = (end_deg - start_deg) % 360.0
+    if span == 0.0 and end_deg != start_deg:
+        span = 360.0  # a full-turn window such as [0, 360]
+    return (angle_deg - start_deg) % 360.0 <= span
+
+
+def validate_window(group: str, window_deg: tuple[float, float]) -> None:
+    """Raise ValueError when a window is not two angles in [0, 360] (wrapped ends up to 720 allowed)."""
+    if len(window_deg) != 2:
+        raise ValueError(f"window {group} must be [start, end] in degrees, got {window_deg}")
+    start, end = window_deg
+    if not 0.0 <= start <= 360.0 or not 0.0 <= end <= 720.0 or end - start > 360.0:
+        raise ValueError(f"window {group} = {list(window_deg)} deg is outside [0, 360]")
+
+
+class CrankAngleFSC:
+    """Crank-angle windows per right-leg group ('RQ', 'RH', 'RG'); left leg delayed by 180 deg.
+
+    A positive command goes to every group whose window holds the crank angle; a negative
+    command stimulates nothing (opposing-muscle braking is a different FSC).
+    """
+
+    def __init__(self, windows_deg: Mapping[str, tuple[float, float]]):
+        for group, window in windows_deg.items():
+            if group not in {"RQ", "RH", "RG"}:
+                raise ValueError(f"window group must be RQ, RH or RG (right leg), got {group!r}")
+            validate_window(group, window)
+        self.windows_deg = {g: (float(a), float(b)) for g, (a, b) in windows_deg.items()}
+        kinds = [g[1:] for g in self.windows_deg]
+        self.groups = tuple(side + kind for kind in kinds for side in ("R", "L"))
+
+    def reset(self, observation: Observation) -> None:
+        """Stateless: nothing to reset."""
+
+    def active_groups(self, crank_angle_deg: float) -> set[str]:
+        """Groups whose window holds the crank angle (deg, thesis convention)."""
+        active = set()
+        for group, (start, end) in self.windows_deg.items():
+            kind = group[1:]
+            if in_window(crank_angle_deg, start, end):
+                active.add("R" + kind)
+            if in_window(crank_angle_deg - LEFT_LEG_DELAY_DEG, start, end):
+                active.add("L" + kind)
+        return active
+
+    def step(self, observation: Observation, command: float) -> dict[str, float]:
+        active = self.active_groups(math.degrees(observation.crank_angle_rad))
+        level = min(max(command, 0.0), 1.0)
+        return {g: (level if g in active else 0.0) for g in self.groups}

@@ -1,0 +1,199 @@
+"""FES cycling: the tricycle model on gait10dof18musc (thesis section 5.1) and its crank observation.
+
+This module touches OpenSim; the controllers never do. It knows the geometry of the tricycle, the
+pose of Table 5.1, the muscle groups and how to read the crank from an OpenSim state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+
+import opensim as osim
+
+from fessim.controllers.contract import Observation
+
+BASE_MODEL_FILE = "gait10dof18musc.osim"
+
+CRANK_ARM_LENGTH_M = 0.153
+PEDAL_LATERAL_OFFSET_M = 0.106
+CRANK_MASS_KG = 2.0
+# Inertia about the crank axle of the crankset and all it drives (wheel, trainer), reflected
+# through the gearing. The thesis gives none; see DEFAULT_DRIVETRAIN_INERTIA_KG_M2's note in README.
+DEFAULT_DRIVETRAIN_INERTIA_KG_M2 = 2.0
+FOOT_SUPPORT_ON_CALCN_M = (0.12185, -0.02204, 0.0)
+FOOT_SUPPORT_MASS_KG = 0.1
+PEDAL_MASS_KG = 0.1
+
+CRANK_COORDINATE = "crankSetToGround"
+LOAD_ACTUATOR = "crank_load"
+
+# Table 5.1: initial value (degrees, or metres for translations) and whether the joint is locked.
+TABLE_5_1_POSE: dict[str, tuple[float, bool]] = {
+    "pelvis_tilt": (44.712, True),
+    "pelvis_tx": (-0.708, True),
+    "pelvis_ty": (0.052, True),
+    "hip_flexion_r": (104.036, False),
+    "knee_angle_r": (-82.716, False),
+    "ankle_angle_r": (0.000, True),
+    "hip_flexion_l": (77.291, False),
+    "knee_angle_l": (-78.207, False),
+    "ankle_angle_l": (0.000, True),
+    "lumbar_extension": (0.000, True),
+    CRANK_COORDINATE: (7.5113, False),
+}
+TRANSLATIONS = {"pelvis_tx", "pelvis_ty"}
+
+# Muscle groups of DESIGN.md, per side: Q quadriceps, H hamstrings, G gluteus.
+GROUP_MUSCLES: dict[str, tuple[str, ...]] = {
+    "Q": ("rect_fem", "vasti"),
+    "H": ("hamstrings", "bifemsh"),
+    "G": ("glut_max",),
+}
+SIDES = {"R": "r", "L": "l"}
+
+
+def group_muscles(group: str) -> tuple[str, ...]:
+    """OpenSim muscle names of a sided group such as 'RQ' or 'LH'."""
+    side, kind = group[0], group[1:]
+    return tuple(f"{name}_{SIDES[side]}" for name in GROUP_MUSCLES[kind])
+
+
+ALL_GROUPS = tuple(side + kind for kind in GROUP_MUSCLES for side in SIDES)
+DRIVEN_MUSCLES = tuple(m for g in ALL_GROUPS for m in group_muscles(g))
+
+
+def base_model_path() -> str:
+    """Path of the packaged gait10dof18musc model."""
+    return str(resources.files("fessim.exercises.data").joinpath(BASE_MODEL_FILE))
+
+
+@dataclass(frozen=True)
+class TricycleOptions:
+    """How to build the tricycle model.
+
+    rigid_tendons: Millard muscles with inextensible tendons (much faster, less faithful).
+    drivetrain_inertia_kg_m2: inertia about the crank axle of the crankset and what it drives.
+    """
+
+    rigid_tendons: bool = False
+    drivetrain_inertia_kg_m2: float = DEFAULT_DRIVETRAIN_INERTIA_KG_M2
+
+
+def _add_body(model, name: str, mass_kg: float, inertia_kg_m2: tuple[float, float, float]):
+    body = osim.Body(name, mass_kg, osim.Vec3(0), osim.Inertia(*inertia_kg_m2))
+    model.addBody(body)
+    return body
+
+
+def _weld(model, name: str, parent, location_in_parent_m, child):
+    joint = osim.WeldJoint(name, parent, osim.Vec3(*location_in_parent_m), osim.Vec3(0),
+                           child, osim.Vec3(0), osim.Vec3(0))
+    model.addJoint(joint)
+
+
+def _remove_contact_forces(model) -> None:
+    """Drop every ground-contact force so only the pedals hold the feet."""
+    forces = model.updForceSet()
+    for i in reversed(range(forces.getSize())):
+        if forces.get(i).getConcreteClassName() in {
+            "HuntCrossleyForce", "ElasticFoundationForce", "SmoothSphereHalfSpaceForce",
+        }:
+            forces.remove(i)
+
+
+def _apply_pose(model) -> None:
+    coordinates = model.updCoordinateSet()
+    for name, (value, locked) in TABLE_5_1_POSE.items():
+        if name == CRANK_COORDINATE:
+            continue
+        coordinate = coordinates.get(name)
+        coordinate.setDefaultValue(value if name in TRANSLATIONS else math.radians(value))
+        coordinate.setDefaultLocked(locked)
+
+
+def build_tricycle(options: TricycleOptions = TricycleOptions()) -> osim.Model:
+    """Build the FES cycling model of section 5.1: gait10dof18musc sitting on a tricycle crank.
+
+    Crankset on a pin joint at the ground origin, pedals welded to foot supports on each calcn and
+    closed onto the crank by PointOnLineConstraint (line along the pedal spindle), Table 5.1 pose,
+    a zero-by-default TorqueActuator on the crank for loads. Returns a model with its system built.
+    """
+    model = osim.Model(base_model_path())
+    model.setName("fessim_tricycle")
+    _remove_contact_forces(model)
+    _apply_pose(model)
+
+    crank = _add_body(model, "crankset", CRANK_MASS_KG,
+                      (1e-2, 1e-2, options.drivetrain_inertia_kg_m2))
+    pin = osim.PinJoint(CRANK_COORDINATE, model.getGround(), osim.Vec3(0), osim.Vec3(0),
+                        crank, osim.Vec3(0), osim.Vec3(0))
+    crank_coordinate = pin.updCoordinate()
+    crank_coordinate.setName(CRANK_COORDINATE)
+    value_deg, _ = TABLE_5_1_POSE[CRANK_COORDINATE]
+    crank_coordinate.setDefaultValue(math.radians(value_deg))
+    crank_coordinate.setRangeMin(-1e6)
+    crank_coordinate.setRangeMax(1e6)
+    model.addJoint(pin)
+
+    for side, sign in (("r", 1.0), ("l", -1.0)):
+        calcn = model.getBodySet().get(f"calcn_{side}")
+        support = _add_body(model, f"foot_support_{side}", FOOT_SUPPORT_MASS_KG, (1e-4,) * 3)
+        pedal = _add_body(model, f"pedal_{side}", PEDAL_MASS_KG, (1e-4,) * 3)
+        _weld(model, f"calcn_{side}_to_foot_support", calcn, FOOT_SUPPORT_ON_CALCN_M, support)
+        _weld(model, f"foot_support_{side}_to_pedal", support, (0, 0, 0), pedal)
+        spindle_in_crank = osim.Vec3(0, sign * CRANK_ARM_LENGTH_M, sign * PEDAL_LATERAL_OFFSET_M)
+        constraint = osim.PointOnLineConstraint(crank, osim.Vec3(0, 0, 1), spindle_in_crank,
+                                                pedal, osim.Vec3(0))
+        constraint.setName(f"pedal_{side}_on_crank")
+        model.addConstraint(constraint)
+
+    load = osim.TorqueActuator()
+    load.setName(LOAD_ACTUATOR)
+    load.setBodyA(model.getGround())
+    load.setBodyB(crank)
+    load.setAxis(osim.Vec3(0, 0, 1))
+    load.setOptimalForce(1.0)
+    load.setMinControl(-1e6)
+    load.setMaxControl(1e6)
+    model.addForce(load)
+
+    if options.rigid_tendons:
+        muscles = model.updMuscles()
+        for i in range(muscles.getSize()):
+            muscles.get(i).set_ignore_tendon_compliance(True)
+
+    model.finalizeConnections()
+    return model
+
+
+def crank_angle_rad(coordinate_rad: float) -> float:
+    """Thesis crank angle from the pin coordinate: 0 = right pedal up, forward positive, [0, 2 pi).
+
+    OpenSim's pin turns counter-clockwise about +Z (seen from the right), forward pedalling is
+    clockwise, so the thesis angle is minus the coordinate, wrapped.
+    """
+    return (-coordinate_rad) % (2 * math.pi)
+
+
+def observe(model: osim.Model, state: osim.State) -> Observation:
+    """Crank angle and forward velocity in the thesis convention."""
+    crank = model.getCoordinateSet().get(CRANK_COORDINATE)
+    return Observation(
+        time_s=state.getTime(),
+        crank_angle_rad=crank_angle_rad(crank.getValue(state)),
+        crank_velocity_rad_s=-crank.getSpeedValue(state),
+    )
+
+
+def pedal_gap_m(model: osim.Model, state: osim.State) -> float:
+    """Largest distance of a pedal from its spindle line on the crank (m): 0 when closed."""
+    model.realizePosition(state)
+    crank = model.getBodySet().get("crankset")
+    gap_m = 0.0
+    for side, sign in (("r", 1.0), ("l", -1.0)):
+        pedal = model.getBodySet().get(f"pedal_{side}")
+        p = pedal.findStationLocationInAnotherFrame(state, osim.Vec3(0), crank)
+        gap_m = max(gap_m, math.hypot(p.get(0), p.get(1) - sign * CRANK_ARM_LENGTH_M))
+    return gap_m

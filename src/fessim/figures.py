@@ -1,0 +1,50 @@
+"""Figures a person would rather look at than read: the run laid out like Figure 5.7."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+GROUP_NAMES = {"Q": "quadriceps", "H": "hamstrings", "G": "gluteus"}
+SIDE_COLOURS = {"R": "tab:blue", "L": "tab:red"}
+
+
+def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
+    """Stimulation per group and leg, crank angle with the ideal angle, velocity with the reference."""
+    kinds = [k for k in "QHG" if any(c == f"stim_{s}{k}" for c in trace.columns for s in "RL")]
+    figure, axes = plt.subplots(len(kinds) + 2, 1, sharex=True, figsize=(9, 2.0 * (len(kinds) + 2)))
+    time_s = trace["time_s"]
+    for axis, kind in zip(axes, kinds):
+        for side, colour in SIDE_COLOURS.items():
+            column = f"stim_{side}{kind}"
+            if column in trace:
+                axis.plot(time_s, trace[column], color=colour, lw=0.8,
+                          label="right leg" if side == "R" else "left leg")
+        axis.set_ylabel(f"{GROUP_NAMES[kind]}\nstimulation (0-1)")
+        axis.set_ylim(-0.05, 1.05)
+    axes[0].legend(loc="upper right", fontsize="small")
+    angle_axis, velocity_axis = axes[-2], axes[-1]
+    angle_axis.plot(time_s, trace["crank_angle_rad"] * 180 / math.pi, color="tab:blue", lw=0.6,
+                    label="crank (OpenSim)")
+    angle_axis.plot(time_s, trace["ideal_crank_angle_rad"] * 180 / math.pi, color="tab:red",
+                    lw=0.6, label="ideal (at the reference velocity)")
+    angle_axis.set_ylabel("crank angle (deg)")
+    angle_axis.legend(loc="upper right", fontsize="small")
+    velocity_axis.plot(time_s, trace["crank_velocity_rad_s"] * 180 / math.pi, color="tab:blue",
+                       lw=0.8, label="crank (OpenSim)")
+    velocity_axis.plot(time_s, trace["reference_velocity_rad_s"] * 180 / math.pi,
+                       color="tab:red", lw=0.8, label="reference")
+    velocity_axis.set_ylabel("crank velocity (deg/s)")
+    velocity_axis.set_xlabel("time (s)")
+    velocity_axis.legend(loc="lower right", fontsize="small")
+    if title:
+        axes[0].set_title(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)

@@ -1,0 +1,123 @@
+"""simulate(scenario): the closed loop of Figure 4.2, recorded into one trace table.
+
+    reference -> low-level controller -> finite-state controller -> OpenSim plant -> sensors -> ...
+
+Metrics, figures and results folders all read the trace this produces.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import opensim as osim
+import pandas as pd
+
+from fessim.controllers.presets import build_controller
+from fessim.exercises import EXERCISES, Exercise
+from fessim.metrics import cycling_metrics
+from fessim.plant import Plant, PlantFailure
+from fessim.results import ResultsFolder
+from fessim.scenario import Scenario
+
+osim.Logger.setLevelString("error")
+
+
+@dataclass
+class Run:
+    """The outcome of one simulation: its trace, metrics and how it ended.
+
+    status: 'completed', 'failed' (OpenSim could not go on) or 'interrupted' (Ctrl-C).
+    """
+
+    scenario: Scenario
+    trace: pd.DataFrame
+    metrics: dict[str, float]
+    status: str
+    reason: str | None = None
+    wall_time_s: float = 0.0
+    folder: Path | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "completed"
+
+
+def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, duration_s: float,
+                control_period_s: float, on_step: Callable[[float], None]) -> tuple[list[dict], str, str | None]:
+    """Run Figure 4.2 step by step; return the trace rows, the status and the failure reason."""
+    observation = exercise.observe(plant.model, plant.state)
+    law.reset(observation)
+    fsc.reset(observation)
+    ideal_angle_rad = observation.crank_angle_rad
+    rows: list[dict] = []
+    try:
+        for k in range(round(duration_s / control_period_s)):
+            t_s = k * control_period_s
+            reference_rad_s = reference(t_s)
+            command = law.step(t_s, observation, reference_rad_s)
+            stimulation = fsc.step(observation, command)
+            load_torque_n_m = 0.0
+            plant.apply(stimulation, load_torque_n_m)
+            rows.append({
+                "time_s": t_s,
+                "reference_velocity_rad_s": reference_rad_s,
+                "crank_angle_rad": observation.crank_angle_rad,
+                "ideal_crank_angle_rad": ideal_angle_rad % (2 * math.pi),
+                "crank_velocity_rad_s": observation.crank_velocity_rad_s,
+                "command": command,
+                **{f"stim_{group}": level for group, level in stimulation.items()},
+                "fsc_state": "+".join(g for g, level in stimulation.items() if level > 0) or "-",
+                **{f"activation_{m}": a for m, a in plant.activations().items()},
+                "load_torque_n_m": load_torque_n_m,
+                "constraint_gap_m": plant.constraint_gap_m(),
+            })
+            plant.advance((k + 1) * control_period_s)
+            observation = exercise.observe(plant.model, plant.state)
+            ideal_angle_rad += reference_rad_s * control_period_s
+            on_step(plant.state.getTime())
+    except PlantFailure as failure:
+        return rows, "failed", str(failure)
+    except KeyboardInterrupt:
+        return rows, "interrupted", f"stopped by the user at t={plant.state.getTime():.2f} s"
+    return rows, "completed", None
+
+
+def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = False,
+             on_step: Callable[[float], None] = lambda t_s: None) -> Run:
+    """Simulate one scenario; with out_dir, write its results folder (kept on failure or Ctrl-C)."""
+    started = time.perf_counter()
+    exercise = EXERCISES[scenario.exercise]
+    controller = scenario.controller
+    law, fsc = build_controller(controller.name, controller.parameters, controller.windows_deg,
+                                scenario.simulation.control_period_s)
+    model = exercise.build_model(
+        rigid_tendons=scenario.simulation.rigid_tendons,
+        drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2)
+    folder = ResultsFolder(Path(out_dir)) if out_dir is not None else None
+    if folder:
+        folder.start(scenario, model)
+    plant = None
+    rows: list[dict] = []
+    try:
+        plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
+                      scenario.simulation.accuracy, exercise.constraint_gap_m,
+                      load_actuator=exercise.load_actuator)
+        rows, status, reason = closed_loop(plant, exercise, law, fsc, scenario.reference.build(),
+                                           scenario.duration_s, scenario.simulation.control_period_s,
+                                           on_step)
+    except PlantFailure as failure:
+        status, reason = "failed", str(failure)
+    except KeyboardInterrupt:
+        status, reason = "interrupted", "stopped by the user before the first step"
+    trace = pd.DataFrame(rows)
+    trace.attrs = {"status": status, "reason": reason or ""}
+    run = Run(scenario, trace, cycling_metrics(trace), status, reason,
+              wall_time_s=time.perf_counter() - started)
+    if folder:
+        folder.finish(run, plant.states_table() if plant else None, csv=csv)
+        run.folder = folder.path
+    return run

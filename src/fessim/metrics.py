@@ -1,0 +1,101 @@
+"""Cycling performance measures of section 5.3, computed from the trace alone.
+
+Rise time (10 % to 90 % of the first reference), overshoot (peak minus the first reference, before
+the reference changes), mean velocity, maximum error and RMSE in the steady-state windows
+t1 = 14-19 s and t2 = 24-29 s, and average / nonzero-average stimulation per muscle group
+(eq 5.12; the nonzero average divides by the samples where the group is stimulated only).
+Velocities are reported in deg/s, rad/s and rpm as the thesis does.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+STEADY_STATE_WINDOWS_S = {"t1": (14.0, 19.0), "t2": (24.0, 29.0)}
+RAD_S_TO = {"deg_s": 180.0 / math.pi, "rad_s": 1.0, "rpm": 60.0 / (2.0 * math.pi)}
+
+
+def first_crossing_time_s(time_s: np.ndarray, signal: np.ndarray, level: float) -> float:
+    """First time the signal reaches `level` from below, linearly interpolated; NaN if never."""
+    above = np.flatnonzero(signal >= level)
+    if above.size == 0:
+        return math.nan
+    i = int(above[0])
+    if i == 0:
+        return float(time_s[0])
+    t0, t1, s0, s1 = time_s[i - 1], time_s[i], signal[i - 1], signal[i]
+    return float(t0 + (level - s0) * (t1 - t0) / (s1 - s0))
+
+
+def rise_time_s(time_s: np.ndarray, velocity: np.ndarray, target: float) -> float:
+    """Time from 10 % to 90 % of the target velocity."""
+    return first_crossing_time_s(time_s, velocity, 0.9 * target) - first_crossing_time_s(
+        time_s, velocity, 0.1 * target)
+
+
+def first_reference_segment(reference: np.ndarray) -> np.ndarray:
+    """Boolean mask of the samples before the reference first leaves its initial value."""
+    changed = np.flatnonzero(reference != reference[0])
+    end = int(changed[0]) if changed.size else reference.size
+    mask = np.zeros(reference.size, dtype=bool)
+    mask[:end] = True
+    return mask
+
+
+def window_errors(time_s, reference, velocity, start_s: float, end_s: float) -> dict[str, float]:
+    """Mean velocity, maximum absolute error and RMSE over samples with start <= t <= end (rad/s)."""
+    inside = (time_s >= start_s - 1e-9) & (time_s <= end_s + 1e-9)
+    if not inside.any() or time_s[-1] < end_s - 1e-9:
+        return {"mean_velocity": math.nan, "max_error": math.nan, "rmse": math.nan}
+    error = reference[inside] - velocity[inside]
+    return {
+        "mean_velocity": float(np.mean(velocity[inside])),
+        "max_error": float(np.max(np.abs(error))),
+        "rmse": float(np.sqrt(np.mean(error**2))),
+    }
+
+
+def stimulation_averages(stimulation: np.ndarray) -> tuple[float, float]:
+    """(mean over all samples, mean over samples with nonzero stimulation) of one signal."""
+    nonzero = stimulation[stimulation > 0]
+    return float(np.mean(stimulation)), float(np.mean(nonzero)) if nonzero.size else 0.0
+
+
+def stimulation_groups(trace: pd.DataFrame) -> list[str]:
+    """Sided muscle groups recorded in the trace, e.g. ['RQ', 'LQ', 'RH', 'LH']."""
+    return [c.removeprefix("stim_") for c in trace.columns if c.startswith("stim_")]
+
+
+def cycling_metrics(trace: pd.DataFrame) -> dict[str, float]:
+    """Every section 5.3 measure as a flat mapping whose keys carry their units."""
+    time_s = trace["time_s"].to_numpy()
+    reference = trace["reference_velocity_rad_s"].to_numpy()
+    velocity = trace["crank_velocity_rad_s"].to_numpy()
+    metrics: dict[str, float] = {}
+    if len(trace) == 0:
+        return metrics
+    target = reference[0]
+    metrics["rise_time_s"] = rise_time_s(time_s, velocity, target)
+    first_segment = first_reference_segment(reference)
+    overshoot = float(np.max(velocity[first_segment]) - target)
+    for unit, factor in RAD_S_TO.items():
+        metrics[f"overshoot_{unit}"] = overshoot * factor
+    for window, (start_s, end_s) in STEADY_STATE_WINDOWS_S.items():
+        for name, value in window_errors(time_s, reference, velocity, start_s, end_s).items():
+            for unit, factor in RAD_S_TO.items():
+                metrics[f"{window}_{name}_{unit}"] = value * factor
+    groups = stimulation_groups(trace)
+    for group in groups:
+        mean, nonzero_mean = stimulation_averages(trace[f"stim_{group}"].to_numpy())
+        metrics[f"stim_mean_{group}"] = mean
+        metrics[f"stim_nonzero_mean_{group}"] = nonzero_mean
+    for kind in sorted({g[1:] for g in groups}, key="QHG".index):
+        both_legs = sum(trace[f"stim_{side}{kind}"].to_numpy() for side in "RL"
+                        if f"{side}{kind}" in groups)
+        mean, nonzero_mean = stimulation_averages(both_legs)
+        metrics[f"stim_mean_{kind}"] = mean
+        metrics[f"stim_nonzero_mean_{kind}"] = nonzero_mean
+    return metrics

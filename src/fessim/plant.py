@@ -1,0 +1,111 @@
+"""The OpenSim plant: the only place that steps OpenSim.
+
+It owns the model, the state and the integrator. Each control period it takes one stimulation per
+muscle group, holds it constant on the group's muscles (one PrescribedController, one Constant per
+muscle), integrates to the next control instant and reports the new state, or raises PlantFailure
+with a one-line reason.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable, Mapping
+
+import opensim as osim
+
+
+class PlantFailure(RuntimeError):
+    """OpenSim could not go on: assembly, integrator, NaN state or a broken constraint."""
+
+
+class Plant:
+    """Forward dynamics of an exercise model under piecewise-constant excitations.
+
+    model: a built, not yet initialised OpenSim model.
+    group_muscles: muscle names per stimulated group, e.g. {'RQ': ('rect_fem_r', 'vasti_r')}.
+    accuracy: integrator accuracy (relative error per step).
+    constraint_gap_m: distance by which the model's closing constraints are violated in a state.
+    max_constraint_gap_m: above this the plant reports a broken constraint.
+    """
+
+    def __init__(
+        self,
+        model: osim.Model,
+        group_muscles: Mapping[str, tuple[str, ...]],
+        accuracy: float,
+        constraint_gap_m: Callable[[osim.Model, osim.State], float],
+        max_constraint_gap_m: float = 1e-3,
+        load_actuator: str | None = None,
+    ):
+        self.model = model
+        self.group_muscles = dict(group_muscles)
+        self._constraint_gap_m = constraint_gap_m
+        self.max_constraint_gap_m = max_constraint_gap_m
+        self._controller = osim.PrescribedController()
+        self._controller.setName("fes_stimulator")
+        muscle_names = [m for muscles in self.group_muscles.values() for m in muscles]
+        actuator_names = muscle_names + ([load_actuator] if load_actuator else [])
+        for name in actuator_names:
+            self._controller.addActuator(model.getActuators().get(name))
+            self._controller.prescribeControlForActuator(name, osim.Constant(0.0))
+        model.addController(self._controller)
+        try:
+            state = model.initSystem()
+            model.equilibrateMuscles(state)
+        except RuntimeError as error:
+            raise PlantFailure(f"OpenSim could not assemble the model: {_first_line(error)}") from error
+        functions = self._controller.get_ControlFunctions()
+        constants = [osim.Constant.safeDownCast(functions.get(i)) for i in range(functions.getSize())]
+        self._excitation = dict(zip(actuator_names, constants))
+        self._load_actuator = load_actuator
+        self._muscles = {name: model.getMuscles().get(name) for name in muscle_names}
+        self.manager = osim.Manager(model)
+        self.manager.setIntegratorAccuracy(accuracy)
+        self.manager.initialize(state)
+
+    @property
+    def state(self) -> osim.State:
+        return self.manager.getState()
+
+    def apply(self, stimulation: Mapping[str, float], load_torque_n_m: float = 0.0) -> None:
+        """Hold each group's stimulation on its muscles, and the load torque, until the next step."""
+        for group, level in stimulation.items():
+            for muscle in self.group_muscles[group]:
+                self._excitation[muscle].setValue(level)
+        if self._load_actuator:
+            self._excitation[self._load_actuator].setValue(load_torque_n_m)
+
+    def advance(self, t_end_s: float) -> osim.State:
+        """Integrate to t_end_s; raise PlantFailure when OpenSim fails or the state is unusable."""
+        try:
+            state = self.manager.integrate(t_end_s)
+        except RuntimeError as error:
+            raise PlantFailure(f"OpenSim integrator failed at t={self.state.getTime():.3f} s: "
+                               f"{_first_line(error)}") from error
+        q = state.getQ()
+        u = state.getU()
+        values = [q.get(i) for i in range(q.size())] + [u.get(i) for i in range(u.size())]
+        if not all(math.isfinite(v) for v in values):
+            raise PlantFailure(f"state became NaN or infinite at t={t_end_s:.3f} s")
+        gap_m = self.constraint_gap_m()
+        if gap_m > self.max_constraint_gap_m:
+            raise PlantFailure(f"constraint violated by {gap_m * 1000:.2f} mm at t={t_end_s:.3f} s "
+                               f"(limit {self.max_constraint_gap_m * 1000:.2f} mm)")
+        return state
+
+    def constraint_gap_m(self) -> float:
+        """Current violation of the model's closing constraints (m)."""
+        return self._constraint_gap_m(self.model, self.state)
+
+    def activations(self) -> dict[str, float]:
+        """Activation of every driven muscle in the current state."""
+        return {name: muscle.getActivation(self.state) for name, muscle in self._muscles.items()}
+
+    def states_table(self) -> osim.TimeSeriesTable:
+        """Every integrated state so far, for a .sto file."""
+        return self.manager.getStatesTable()
+
+
+def _first_line(error: BaseException) -> str:
+    text = str(error).strip()
+    return text.splitlines()[0] if text else type(error).__name__

@@ -1,0 +1,59 @@
+"""The results folder of one run: everything needed to read, plot, replay and reproduce it.
+
+    scenario.toml   the scenario as run, defaults included
+    model.osim      the built OpenSim model
+    trace.parquet   every signal at every control step (trace.csv on request)
+    states.sto      the OpenSim states, for replay in the OpenSim GUI with model.osim
+    metrics.json    status, failure reason, wall time and every metric
+    figure.png      the run laid out like the thesis's Figure 5.7
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import opensim as osim
+
+from fessim.figures import plot_cycling_run
+
+if TYPE_CHECKING:
+    from fessim.loop import Run
+    from fessim.scenario import Scenario
+
+
+class ResultsFolder:
+    """Writes a run's folder: inputs when the run starts, outputs when it ends however it ends."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+
+    def start(self, scenario: "Scenario", model: osim.Model) -> None:
+        self.path.mkdir(parents=True, exist_ok=True)
+        scenario.write_toml(self.path / "scenario.toml")
+        model.printToXML(str(self.path / "model.osim"))
+        self._write_json({"status": "running", "scenario_hash": scenario.digest()})
+
+    def finish(self, run: "Run", states: osim.TimeSeriesTable | None, csv: bool = False) -> None:
+        run.trace.to_parquet(self.path / "trace.parquet")
+        if csv:
+            run.trace.to_csv(self.path / "trace.csv", index=False)
+        if states is not None and states.getNumRows() > 0:
+            osim.STOFileAdapter.write(states, str(self.path / "states.sto"))
+        if len(run.trace):
+            plot_cycling_run(run.trace, self.path / "figure.png",
+                             title=f"{run.scenario.controller.name} ({run.status})")
+        self._write_json({
+            "status": run.status,
+            "reason": run.reason,
+            "scenario_hash": run.scenario.digest(),
+            "wall_time_s": run.wall_time_s,
+            "simulated_time_s": float(run.trace["time_s"].iloc[-1] + run.scenario.simulation.control_period_s)
+            if len(run.trace) else 0.0,
+            "metrics": {k: (None if math.isnan(v) else v) for k, v in run.metrics.items()},
+        })
+
+    def _write_json(self, content: dict) -> None:
+        (self.path / "metrics.json").write_text(json.dumps(content, indent=2) + "\n")

@@ -1,0 +1,185 @@
+"""A scenario is data: exercise, controller, reference, duration, simulation settings, seed.
+
+Loaded from TOML or built in Python, validated before any simulation (a bad field is one clear
+error naming it) and hashed: the hash names its results folder.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+import tomli_w
+from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationInfo,
+                      field_validator, model_validator)
+
+from fessim.controllers.fsc import CrankAngleFSC
+from fessim.exercises.cycling import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
+from fessim.controllers.presets import DEFAULT_CONTROLLER, PRESETS, build_law
+from fessim.references import RampReference, StepReference
+
+STRICT = ConfigDict(extra="forbid", frozen=True)
+
+
+class ScenarioError(ValueError):
+    """A scenario value is invalid; the message is one line naming the field."""
+
+
+class ReferenceSpec(BaseModel):
+    """Desired crank velocity: a step, or a ramp between change_time_s and ramp_end_time_s (eq 4.1)."""
+
+    model_config = STRICT
+    kind: Literal["step", "ramp"] = "step"
+    initial_velocity_deg_s: float = 200.0
+    final_velocity_deg_s: float = 300.0
+    change_time_s: float = Field(20.0, ge=0.0)
+    ramp_end_time_s: float = Field(22.0, ge=0.0)
+
+    @model_validator(mode="after")
+    def _ramp_moves_forward(self) -> "ReferenceSpec":
+        if self.kind == "ramp" and self.ramp_end_time_s <= self.change_time_s:
+            raise ValueError("ramp_end_time_s must be after change_time_s")
+        return self
+
+    def build(self) -> StepReference | RampReference:
+        """The reference as a function of time returning rad/s."""
+        initial = math.radians(self.initial_velocity_deg_s)
+        final = math.radians(self.final_velocity_deg_s)
+        if self.kind == "step":
+            return StepReference(initial, final, self.change_time_s)
+        return RampReference(initial, final, self.change_time_s, self.ramp_end_time_s)
+
+
+class ControllerSpec(BaseModel):
+    """A preset by name, with optional overrides of its parameters and right-leg windows (deg)."""
+
+    model_config = STRICT
+    name: str = DEFAULT_CONTROLLER
+    parameters: dict[str, float] = Field(default_factory=dict)
+    windows_deg: dict[str, tuple[float, float]] | None = None
+
+    def resolved(self) -> "ControllerSpec":
+        """The same controller with every preset value written out."""
+        preset = PRESETS[self.name]
+        return ControllerSpec(
+            name=self.name,
+            parameters={**preset.parameters, **self.parameters},
+            windows_deg=self.windows_deg if self.windows_deg is not None else preset.windows_deg,
+        )
+
+    @field_validator("name")
+    @classmethod
+    def _known_preset(cls, name: str) -> str:
+        if name not in PRESETS:
+            raise ValueError(f"unknown controller {name!r}; known: {', '.join(sorted(PRESETS))}")
+        return name
+
+    @field_validator("parameters")
+    @classmethod
+    def _parameters_build(cls, parameters: dict[str, float], info: ValidationInfo) -> dict[str, float]:
+        if "name" in info.data:
+            build_law(info.data["name"], parameters, control_period_s=0.02)
+        return parameters
+
+    @field_validator("windows_deg")
+    @classmethod
+    def _windows_valid(cls, windows_deg: dict[str, tuple[float, float]] | None):
+        if windows_deg is not None:
+            CrankAngleFSC(windows_deg)
+        return windows_deg
+
+
+class SimulationSpec(BaseModel):
+    """Numerical settings: control period, integrator accuracy, tendon model."""
+
+    model_config = STRICT
+    control_period_s: float = Field(0.02, gt=0.0, le=1.0)
+    accuracy: float = Field(1e-4, gt=0.0, le=1e-1)
+    rigid_tendons: bool = False
+
+
+class EquipmentSpec(BaseModel):
+    """The tricycle: inertia about the crank axle of the crankset and what it drives (kg m^2)."""
+
+    model_config = STRICT
+    drivetrain_inertia_kg_m2: float = Field(DEFAULT_DRIVETRAIN_INERTIA_KG_M2, gt=0.0)
+
+
+class Scenario(BaseModel):
+    """Everything that defines one simulation run."""
+
+    model_config = STRICT
+    exercise: Literal["cycling"] = "cycling"
+    duration_s: float = Field(30.0, gt=0.0)
+    seed: int = 0
+    reference: ReferenceSpec = Field(default_factory=ReferenceSpec)
+    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    equipment: EquipmentSpec = Field(default_factory=EquipmentSpec)
+    simulation: SimulationSpec = Field(default_factory=SimulationSpec)
+
+    @model_validator(mode="after")
+    def _at_least_one_step(self) -> "Scenario":
+        if self.duration_s < self.simulation.control_period_s:
+            raise ValueError("duration_s must be at least one control period")
+        return self
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data with every default and preset value filled in."""
+        resolved = self.model_copy(update={"controller": self.controller.resolved()})
+        return resolved.model_dump(mode="json", exclude_none=True)
+
+    def digest(self) -> str:
+        """SHA-256 of the canonical scenario and the fessim version: names the results folder."""
+        from fessim import __version__
+
+        canonical = json.dumps({"fessim": __version__, "scenario": self.to_dict()}, sort_keys=True)
+        return hashlib.sha256(canonical.encode()).hexdigest()
+
+    def write_toml(self, path: Path) -> None:
+        """Write the scenario as run, defaults included, so the file alone reproduces the run."""
+        path.write_bytes(tomli_w.dumps(self.to_dict()).encode())
+
+
+def _set_dotted(data: dict[str, Any], dotted_key: str, value: Any) -> None:
+    *parents, leaf = dotted_key.split(".")
+    node = data
+    for key in parents:
+        node = node.setdefault(key, {})
+    node[leaf] = value
+
+
+def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None) -> Scenario:
+    """Validate scenario data, with dotted-key overrides (e.g. 'controller.name') applied on top."""
+    merged = json.loads(json.dumps(data))
+    for key, value in (overrides or {}).items():
+        if value is not None:
+            _set_dotted(merged, key, value)
+    try:
+        return Scenario.model_validate(merged)
+    except ValidationError as error:
+        raise ScenarioError(_one_line(error)) from None
+
+
+def load_scenario(path: Path, overrides: dict[str, Any] | None = None) -> Scenario:
+    """Read a TOML scenario file; raise ScenarioError with one line on a bad file or field."""
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise ScenarioError(f"scenario file not found: {path}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(f"scenario file {path} is not valid TOML: {error}") from None
+    return build_scenario(data, overrides)
+
+
+def _one_line(error: ValidationError) -> str:
+    first = error.errors()[0]
+    location = ".".join(str(part) for part in first["loc"])
+    message = first["msg"].removeprefix("Value error, ")
+    got = "" if first["type"] in {"missing", "value_error"} else f" (got {first.get('input')!r})"
+    where = f"scenario field '{location}'" if location else "scenario"
+    more = f" (and {len(error.errors()) - 1} more)" if len(error.errors()) > 1 else ""
+    return f"{where}: {message}{got}{more}"
