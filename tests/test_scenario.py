@@ -1,0 +1,70 @@
+import pytest
+
+from fessim.scenario import ScenarioError, Scenario, build_scenario, load_scenario
+
+
+def test_defaults_are_the_thesis_standard_cycling_scenario():
+    scenario = build_scenario({})
+    assert scenario.exercise == "cycling"
+    assert scenario.duration_s == 30.0
+    assert scenario.simulation.control_period_s == 0.02
+    assert (scenario.reference.kind, scenario.reference.initial_velocity_deg_s,
+            scenario.reference.final_velocity_deg_s, scenario.reference.change_time_s) == (
+        "step", 200.0, 300.0, 20.0)
+    assert scenario.controller.name == "qh-manual"
+
+
+@pytest.mark.parametrize("data, field", [
+    ({"controller": {"name": "nope"}}, "controller.name"),
+    ({"duration_s": -1.0}, "duration_s"),
+    ({"exercise": "swimming"}, "exercise"),
+    ({"controller": {"windows_deg": {"RQ": [370.0, 20.0]}}}, "controller.windows_deg"),
+    ({"controller": {"windows_deg": {"RQ": [-5.0, 90.0]}}}, "controller.windows_deg"),
+    ({"controller": {"parameters": {"kd": 1.0}}}, "controller.parameters"),
+    ({"controller": {"parameters": {"kp": -1.0}}}, "controller.parameters"),
+    ({"reference": {"kind": "sine"}}, "reference.kind"),
+    ({"simulation": {"accuracy": 0.0}}, "simulation.accuracy"),
+    ({"durations": 3.0}, "durations"),
+])
+def test_bad_values_are_one_line_naming_the_field(data, field):
+    with pytest.raises(ScenarioError) as caught:
+        build_scenario(data)
+    message = str(caught.value)
+    assert f"'{field}'" in message
+    assert "\n" not in message
+
+
+def test_overrides_win_over_file_values(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text('duration_s = 12.0\n[controller]\nname = "qh-manual"\n')
+    scenario = load_scenario(path, {"duration_s": 3.0, "controller.name": None})
+    assert scenario.duration_s == 3.0
+    assert scenario.controller.name == "qh-manual"
+
+
+def test_written_scenario_reproduces_the_same_hash(tmp_path):
+    scenario = build_scenario({"duration_s": 4.0, "controller": {"parameters": {"kp": 3.0}}})
+    scenario.write_toml(tmp_path / "s.toml")
+    again = load_scenario(tmp_path / "s.toml")
+    assert again.digest() == scenario.digest()
+    assert again.controller.parameters == {"kp": 3.0, "ki": 1.0}
+    assert again.controller.windows_deg == {"RQ": (250.0, 90.0), "RH": (20.0, 220.0)}
+
+
+def test_hash_tells_scenarios_apart_and_ignores_spelled_out_defaults():
+    assert build_scenario({}).digest() == build_scenario({"controller": {"parameters": {"kp": 2.0}}}).digest()
+    assert build_scenario({}).digest() != build_scenario({"duration_s": 29.0}).digest()
+
+
+def test_bad_toml_is_a_scenario_error(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("duration_s = = 3")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        load_scenario(path)
+    with pytest.raises(ScenarioError, match="not found"):
+        load_scenario(tmp_path / "missing.toml")
+
+
+def test_scenario_is_frozen():
+    with pytest.raises(Exception):
+        Scenario().duration_s = 3.0
