@@ -1,0 +1,110 @@
+"""The fessim command: results folder, bad input, model export."""
+
+import json
+import subprocess
+import sys
+
+import opensim as osim
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from fessim.cli import app
+from fessim.scenario import load_scenario
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def run_folder(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("run")
+    result = runner.invoke(app, ["run", "cycling", "--duration", "1", "--out", str(folder), "--csv",
+                                 "--no-progress"])
+    assert result.exit_code == 0, result.output
+    return folder, result.output
+
+
+def test_results_folder_holds_everything(run_folder):
+    folder, output = run_folder
+    for name in ("trace.parquet", "trace.csv", "metrics.json", "figure.png", "states.sto",
+                 "model.osim", "scenario.toml"):
+        assert (folder / name).stat().st_size > 0, name
+    assert (folder / "figure.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    trace = pd.read_parquet(folder / "trace.parquet")
+    assert len(trace) == 50
+    assert len(pd.read_csv(folder / "trace.csv")) == 50
+    metrics = json.loads((folder / "metrics.json").read_text())
+    assert metrics["status"] == "completed"
+    assert metrics["metrics"]["rise_time_s"] > 0
+    assert "rise time (s)" in output and "overshoot" in output
+
+
+def test_folder_alone_reproduces_the_run(run_folder):
+    folder, _ = run_folder
+    scenario = load_scenario(folder / "scenario.toml")
+    assert scenario.duration_s == 1.0
+    assert scenario.digest() == json.loads((folder / "metrics.json").read_text())["scenario_hash"]
+    again = runner.invoke(app, ["run", str(folder / "scenario.toml"), "--out", str(folder),
+                                "--no-progress"])
+    assert again.exit_code == 0 and "already computed" in again.output
+
+
+def test_states_and_model_open_in_opensim(run_folder):
+    folder, _ = run_folder
+    model = osim.Model(str(folder / "model.osim"))
+    model.initSystem()
+    states = osim.TimeSeriesTable(str(folder / "states.sto"))
+    assert states.getNumRows() > 10
+    assert states.getIndependentColumn()[-1] == pytest.approx(1.0)
+    assert "/jointset/crankSetToGround/crankSetToGround/value" in list(states.getColumnLabels())
+    trajectory = osim.StatesTrajectory.createFromStatesTable(model, states, True)
+    assert trajectory.getSize() == states.getNumRows()
+
+
+@pytest.mark.parametrize("args, field", [
+    (["run", "cycling", "--controller", "nope"], "controller.name"),
+    (["run", "cycling", "--duration", "-2"], "duration_s"),
+    (["run", "cycling", "--reference", "sine"], "reference.kind"),
+])
+def test_bad_input_exits_2_naming_the_field(args, field):
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2
+    assert f"'{field}'" in result.output
+    assert "Traceback" not in result.output
+
+
+def test_window_outside_0_360_in_a_file_is_rejected(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text('[controller]\nname = "qh-manual"\n[controller.windows_deg]\nRQ = [370.0, 90.0]\n')
+    result = runner.invoke(app, ["run", str(path)])
+    assert result.exit_code == 2
+    assert "controller.windows_deg" in result.output and "outside [0, 360]" in result.output
+
+
+def test_installed_command_rejects_an_unknown_exercise_without_traceback():
+    result = subprocess.run([sys.executable, "-m", "fessim", "run", "swimming"],
+                            capture_output=True, text=True)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [
+        "error: unknown exercise 'swimming'; use one of cycling or a scenario .toml file"]
+
+
+def test_model_command_writes_an_osim_file(tmp_path):
+    out = tmp_path / "tricycle.osim"
+    result = runner.invoke(app, ["model", "cycling", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert osim.Model(str(out)).getBodySet().contains("crankset")
+
+
+def test_failed_simulation_exits_1_with_one_line(tmp_path, monkeypatch):
+    from fessim.plant import Plant, PlantFailure
+
+    def fail(self, t_end_s):
+        raise PlantFailure("state became NaN or infinite at t=0.020 s")
+
+    monkeypatch.setattr(Plant, "advance", fail)
+    result = runner.invoke(app, ["run", "cycling", "--duration", "1", "--out", str(tmp_path),
+                                 "--no-progress"])
+    assert result.exit_code == 1
+    assert "simulation failed: state became NaN or infinite at t=0.020 s" in result.output
+    assert json.loads((tmp_path / "metrics.json").read_text())["status"] == "failed"
