@@ -32,7 +32,7 @@ def test_model_has_the_tricycle_and_no_contact(plant):
 def test_assembly_puts_the_pedals_on_the_crank_near_table_5_1(plant):
     state = plant.state
     coordinates = plant.model.getCoordinateSet()
-    assert plant.constraint_gap_m() < 1e-6
+    assert plant.constraint_gap_m < 1e-6
     for name in ("hip_flexion_r", "knee_angle_r", "hip_flexion_l", "knee_angle_l", "crankSetToGround"):
         table_deg = cycling.TABLE_5_1_POSE[name][0]
         assert math.degrees(coordinates.get(name).getValue(state)) == pytest.approx(table_deg, abs=3.0)
@@ -43,7 +43,7 @@ def test_locked_joints_stay_at_table_5_1_over_a_short_simulation(plant):
     max_gap_m = 0.0
     for k in range(1, 26):  # 0.5 s
         plant.advance(k * 0.02)
-        max_gap_m = max(max_gap_m, plant.constraint_gap_m())
+        max_gap_m = max(max_gap_m, plant.constraint_gap_m)
     state = plant.state
     coordinates = plant.model.getCoordinateSet()
     for name, (value, locked) in cycling.TABLE_5_1_POSE.items():

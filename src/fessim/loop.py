@@ -73,7 +73,7 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, duration_
                 "fsc_state": "+".join(g for g, level in stimulation.items() if level > 0) or "-",
                 **{f"activation_{m}": a for m, a in plant.activations().items()},
                 "load_torque_n_m": load_torque_n_m,
-                "constraint_gap_m": plant.constraint_gap_m(),
+                "constraint_gap_m": plant.constraint_gap_m,
             })
             plant.advance((k + 1) * control_period_s)
             observation = exercise.observe(plant.model, plant.state)

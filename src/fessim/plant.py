@@ -26,6 +26,8 @@ class Plant:
     accuracy: integrator accuracy (relative error per step).
     constraint_gap_m: distance by which the model's closing constraints are violated in a state.
     max_constraint_gap_m: above this the plant reports a broken constraint.
+
+    After construction and each advance, `constraint_gap_m` holds the current state's gap (m).
     """
 
     def __init__(
@@ -62,6 +64,7 @@ class Plant:
         self.manager = osim.Manager(model)
         self.manager.setIntegratorAccuracy(accuracy)
         self.manager.initialize(state)
+        self.constraint_gap_m = constraint_gap_m(model, state)
 
     @property
     def state(self) -> osim.State:
@@ -87,15 +90,11 @@ class Plant:
         values = [q.get(i) for i in range(q.size())] + [u.get(i) for i in range(u.size())]
         if not all(math.isfinite(v) for v in values):
             raise PlantFailure(f"state became NaN or infinite at t={t_end_s:.3f} s")
-        gap_m = self.constraint_gap_m()
-        if gap_m > self.max_constraint_gap_m:
-            raise PlantFailure(f"constraint violated by {gap_m * 1000:.2f} mm at t={t_end_s:.3f} s "
-                               f"(limit {self.max_constraint_gap_m * 1000:.2f} mm)")
+        self.constraint_gap_m = self._constraint_gap_m(self.model, state)
+        if self.constraint_gap_m > self.max_constraint_gap_m:
+            raise PlantFailure(f"constraint violated by {self.constraint_gap_m * 1000:.2f} mm at "
+                               f"t={t_end_s:.3f} s (limit {self.max_constraint_gap_m * 1000:.2f} mm)")
         return state
-
-    def constraint_gap_m(self) -> float:
-        """Current violation of the model's closing constraints (m)."""
-        return self._constraint_gap_m(self.model, self.state)
 
     def activations(self) -> dict[str, float]:
         """Activation of every driven muscle in the current state."""

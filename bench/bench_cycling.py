@@ -1,0 +1,86 @@
+"""Speed of the default cycling scenario, and what the closed loop costs over plain OpenSim.
+
+Prints, measured in one run on this machine:
+  - closed loop: the default scenario through fessim.simulate (simulated s per wall s);
+  - plain OpenSim: the same model under constant excitations, one Manager.integrate call;
+  - with --settings: other accuracy / tendon settings, and how far each one's crank velocity is
+    from a tight-tolerance reference run (RMS difference in deg/s).
+
+    python bench/bench_cycling.py [--duration 30] [--settings]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+import opensim as osim
+
+import fessim
+from fessim.exercises import cycling
+from fessim.plant import Plant
+
+
+def closed_loop(duration_s: float, accuracy: float, rigid_tendons: bool):
+    scenario = fessim.build_scenario({"duration_s": duration_s, "simulation": {
+        "accuracy": accuracy, "rigid_tendons": rigid_tendons}})
+    started = time.perf_counter()
+    run = fessim.simulate(scenario)
+    return run, time.perf_counter() - started
+
+
+def plain_opensim(duration_s: float, accuracy: float, period_s: float | None = None) -> float:
+    """Wall time of an open-loop integration under constant 0.2 excitation of every group.
+
+    period_s None: one Manager.integrate call; else one call per period, as the loop does.
+    """
+    started = time.perf_counter()
+    plant = Plant(cycling.build_tricycle(), {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS},
+                  accuracy, cycling.pedal_gap_m)
+    plant.apply({g: 0.2 for g in cycling.ALL_GROUPS})
+    if period_s is None:
+        plant.manager.integrate(duration_s)
+    else:
+        for k in range(1, round(duration_s / period_s) + 1):
+            plant.manager.integrate(k * period_s)
+    return time.perf_counter() - started
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    parser.add_argument("--duration", type=float, default=30.0, help="simulated seconds")
+    parser.add_argument("--settings", action="store_true", help="also compare integrator settings")
+    args = parser.parse_args()
+    osim.Logger.setLevelString("error")
+
+    run, loop_wall_s = closed_loop(args.duration, 1e-4, False)
+    plain_wall_s = plain_opensim(args.duration, 1e-4)
+    stepped_wall_s = plain_opensim(args.duration, 1e-4, period_s=0.02)
+    print(f"default scenario, {args.duration:.0f} s simulated, elastic tendons, accuracy 1e-4")
+    print(f"  closed loop (fessim.simulate): {loop_wall_s:7.2f} s wall  "
+          f"{args.duration / loop_wall_s:5.2f} simulated s per wall s  ({run.status})")
+    print(f"  plain OpenSim, constant input: {plain_wall_s:7.2f} s wall  "
+          f"{args.duration / plain_wall_s:5.2f} simulated s per wall s")
+    print(f"  plain OpenSim, constant input, integrate() every 0.02 s: {stepped_wall_s:7.2f} s wall")
+    print(f"  closed-loop overhead: x{loop_wall_s / plain_wall_s:.2f} wall time over one integrate(), "
+          f"x{loop_wall_s / stepped_wall_s:.2f} over the same stepping")
+    if not args.settings:
+        return
+    reference, reference_wall_s = closed_loop(args.duration, 1e-6, False)
+    print(f"\nreference: elastic tendons, accuracy 1e-6: {reference_wall_s:.1f} s wall")
+    v_ref = reference.trace.crank_velocity_rad_s.to_numpy()
+    for accuracy, rigid in ((1e-5, False), (1e-4, False), (1e-3, False), (1e-4, True), (1e-3, True)):
+        candidate, wall_s = closed_loop(args.duration, accuracy, rigid)
+        v = candidate.trace.crank_velocity_rad_s.to_numpy()
+        n = min(len(v), len(v_ref))
+        rms_deg_s = math.degrees(float(np.sqrt(np.mean((v[:n] - v_ref[:n]) ** 2))))
+        t1 = candidate.metrics.get("t1_rmse_deg_s", math.nan)
+        print(f"  {'rigid' if rigid else 'elastic'} tendons, accuracy {accuracy:.0e}: "
+              f"{wall_s:6.1f} s wall ({args.duration / wall_s:5.2f}x real time), "
+              f"velocity RMS difference {rms_deg_s:6.2f} deg/s, t1 RMSE {t1:6.2f} deg/s")
+
+
+if __name__ == "__main__":
+    main()
