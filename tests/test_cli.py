@@ -108,3 +108,24 @@ def test_failed_simulation_exits_1_with_one_line(tmp_path, monkeypatch):
     assert result.exit_code == 1
     assert "simulation failed: state became NaN or infinite at t=0.020 s" in result.output
     assert json.loads((tmp_path / "metrics.json").read_text())["status"] == "failed"
+
+
+def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
+    import signal
+    import time
+
+    process = subprocess.Popen([sys.executable, "-m", "fessim", "run", "cycling", "--out",
+                                str(tmp_path), "--no-progress"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "model.osim").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(1.5)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["status"] == "interrupted"
+    trace = pd.read_parquet(tmp_path / "trace.parquet")
+    assert 0 < len(trace) < 1500
