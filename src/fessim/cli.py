@@ -1,4 +1,4 @@
-"""The `fessim` command: run a scenario, write an exercise model.
+"""The `fessim` command: run a scenario, list the controllers, write an exercise model.
 
 Exit codes: 0 done, 1 the simulation failed, 2 bad input, 130 stopped with Ctrl-C.
 """
@@ -14,6 +14,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from fessim.controllers.presets import PRESETS
 from fessim.exercises import EXERCISES
 from fessim.loop import simulate
 from fessim.scenario import Scenario, ScenarioError, build_scenario, load_scenario
@@ -44,7 +45,8 @@ def _scenario_from(target: str, overrides: dict) -> Scenario:
 @app.command()
 def run(
     target: str = typer.Argument(..., help="'cycling' or a scenario TOML file."),
-    controller: Optional[str] = typer.Option(None, help="Controller preset name."),
+    controller: Optional[str] = typer.Option(
+        None, help="Preset name (see `fessim controllers`) or module:Class / file.py:Class."),
     duration: Optional[float] = typer.Option(None, help="Simulated duration (s)."),
     reference: Optional[str] = typer.Option(None, help="Reference input: step or ramp."),
     accuracy: Optional[float] = typer.Option(None, help="Integrator accuracy."),
@@ -99,6 +101,25 @@ def model(
     out.parent.mkdir(parents=True, exist_ok=True)
     built.printToXML(str(out))
     console.print(f"wrote {out}")
+
+
+@app.command()
+def controllers() -> None:
+    """List the controller presets with their parameters and FSC windows."""
+    table = Table(title="controller presets (use with --controller NAME)")
+    for column in ("name", "law", "parameters", "right-leg windows (deg)", "opposing", "description"):
+        table.add_column(column, overflow="fold")
+    for name, preset in PRESETS.items():
+        if name.endswith("@thesis") and PRESETS.get(name.removesuffix("@thesis")) is preset:
+            continue  # an alias that still equals its preset
+        parameters = ", ".join(f"{k}={v}" for k, v in preset.parameters.items())
+        windows = ", ".join(f"{g} [{a:g}, {b:g}]" for g, (a, b) in preset.windows_deg.items())
+        opposing = (f"{preset.opposing_gain:g} x {'+'.join(preset.opposing_groups)}"
+                    if preset.opposing_gain else "-")
+        table.add_row(name, preset.law.__name__, parameters, windows, opposing, preset.description)
+    console.print(table)
+    console.print("Every NAME also answers as NAME@thesis, which keeps the thesis's values; "
+                  "a user's law runs as --controller module:Class or path/file.py:Class.")
 
 
 def _completed_metrics(folder: Path, scenario: Scenario) -> dict | None:

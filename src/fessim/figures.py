@@ -34,12 +34,18 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
                     label="crank (OpenSim)")
     angle_axis.plot(time_s, trace["ideal_crank_angle_rad"] * 180 / math.pi, color="tab:red",
                     lw=0.6, label="ideal (at the reference velocity)")
+    if "oscillator_angle_rad" in trace:
+        angle_axis.plot(time_s, trace["oscillator_angle_rad"] * 180 / math.pi, color="tab:green",
+                        lw=0.6, label="controller oscillator c1")
     angle_axis.set_ylabel("crank angle (deg)")
     angle_axis.legend(loc="upper right", fontsize="small")
     velocity_axis.plot(time_s, trace["crank_velocity_rad_s"] * 180 / math.pi, color="tab:blue",
                        lw=0.8, label="crank (OpenSim)")
     velocity_axis.plot(time_s, trace["reference_velocity_rad_s"] * 180 / math.pi,
                        color="tab:red", lw=0.8, label="reference")
+    if "oscillator_velocity_rad_s" in trace:
+        velocity_axis.plot(time_s, trace["oscillator_velocity_rad_s"] * 180 / math.pi,
+                           color="tab:green", lw=0.8, label="coupled oscillators output")
     velocity_axis.set_ylabel("crank velocity (deg/s)")
     velocity_axis.set_xlabel("time (s)")
     velocity_axis.legend(loc="lower right", fontsize="small")

@@ -16,7 +16,6 @@ from typing import Callable
 import opensim as osim
 import pandas as pd
 
-from fessim.controllers.presets import build_controller
 from fessim.exercises import EXERCISES, Exercise
 from fessim.metrics import cycling_metrics
 from fessim.plant import Plant, PlantFailure
@@ -53,6 +52,7 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, duration_
     law.reset(observation)
     fsc.reset(observation)
     ideal_angle_rad = observation.crank_angle_rad
+    signals = getattr(law, "signals", dict)  # optional: a law's internal signals for the trace
     rows: list[dict] = []
     try:
         for k in range(round(duration_s / control_period_s)):
@@ -69,8 +69,9 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, duration_
                 "ideal_crank_angle_rad": ideal_angle_rad % (2 * math.pi),
                 "crank_velocity_rad_s": observation.crank_velocity_rad_s,
                 "command": command,
+                **signals(),
                 **{f"stim_{group}": level for group, level in stimulation.items()},
-                "fsc_state": "+".join(g for g, level in stimulation.items() if level > 0) or "-",
+                "fsc_state": fsc.state,
                 **{f"activation_{m}": a for m, a in plant.activations().items()},
                 "load_torque_n_m": load_torque_n_m,
                 "constraint_gap_m": plant.constraint_gap_m,
@@ -91,9 +92,7 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     """Simulate one scenario; with out_dir, write its results folder (kept on failure or Ctrl-C)."""
     started = time.perf_counter()
     exercise = EXERCISES[scenario.exercise]
-    controller = scenario.controller
-    law, fsc = build_controller(controller.name, controller.parameters, controller.windows_deg,
-                                scenario.simulation.control_period_s)
+    law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
     model = exercise.build_model(
         rigid_tendons=scenario.simulation.rigid_tendons,
         drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2)

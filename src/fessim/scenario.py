@@ -17,9 +17,11 @@ import tomli_w
 from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationInfo,
                       field_validator, model_validator)
 
+from fessim.controllers.contract import FiniteStateController, LowLevelController
+from fessim.controllers.factory import build_controller, build_law, is_custom, preset_for, source_digest
 from fessim.controllers.fsc import CrankAngleFSC
+from fessim.controllers.presets import DEFAULT_CONTROLLER
 from fessim.exercises.cycling import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
-from fessim.controllers.presets import DEFAULT_CONTROLLER, PRESETS, build_law
 from fessim.references import RampReference, StepReference
 
 STRICT = ConfigDict(extra="forbid", frozen=True)
@@ -55,34 +57,47 @@ class ReferenceSpec(BaseModel):
 
 
 class ControllerSpec(BaseModel):
-    """A preset by name, with optional overrides of its parameters and right-leg windows (deg)."""
+    """A preset name (or 'module:Class' for a user's law) with optional overrides.
+
+    parameters: the law's constructor values; windows_deg: right-leg FSC windows (deg);
+    opposing_gain, opposing_groups: braking with the other leg when the command is negative.
+    """
 
     model_config = STRICT
     name: str = DEFAULT_CONTROLLER
-    parameters: dict[str, float] = Field(default_factory=dict)
+    parameters: dict[str, float | bool | str] = Field(default_factory=dict)
     windows_deg: dict[str, tuple[float, float]] | None = None
+    opposing_gain: float | None = Field(None, ge=0.0, le=1.0)
+    opposing_groups: tuple[str, ...] | None = None
 
     def resolved(self) -> "ControllerSpec":
         """The same controller with every preset value written out."""
-        preset = PRESETS[self.name]
+        preset = preset_for(self.name)
         return ControllerSpec(
             name=self.name,
             parameters={**preset.parameters, **self.parameters},
             windows_deg=self.windows_deg if self.windows_deg is not None else preset.windows_deg,
+            opposing_gain=preset.opposing_gain if self.opposing_gain is None else self.opposing_gain,
+            opposing_groups=preset.opposing_groups if self.opposing_groups is None else self.opposing_groups,
         )
+
+    def build(self, control_period_s: float) -> tuple[LowLevelController, FiniteStateController]:
+        """The (low-level controller, FSC) pair this spec names."""
+        return build_controller(self.name, self.parameters, self.windows_deg, self.opposing_gain,
+                                self.opposing_groups, control_period_s)
 
     @field_validator("name")
     @classmethod
-    def _known_preset(cls, name: str) -> str:
-        if name not in PRESETS:
-            raise ValueError(f"unknown controller {name!r}; known: {', '.join(sorted(PRESETS))}")
+    def _known_controller(cls, name: str) -> str:
+        preset_for(name)
         return name
 
     @field_validator("parameters")
     @classmethod
-    def _parameters_build(cls, parameters: dict[str, float], info: ValidationInfo) -> dict[str, float]:
+    def _parameters_build(cls, parameters, info: ValidationInfo):
         if "name" in info.data:
-            build_law(info.data["name"], parameters, control_period_s=0.02)
+            preset = preset_for(info.data["name"])
+            build_law(preset.law, {**preset.parameters, **parameters}, control_period_s=0.02)
         return parameters
 
     @field_validator("windows_deg")
@@ -91,6 +106,11 @@ class ControllerSpec(BaseModel):
         if windows_deg is not None:
             CrankAngleFSC(windows_deg)
         return windows_deg
+
+    @model_validator(mode="after")
+    def _fsc_builds(self) -> "ControllerSpec":
+        self.build(control_period_s=0.02)
+        return self
 
 
 class SimulationSpec(BaseModel):
@@ -136,7 +156,10 @@ class Scenario(BaseModel):
         """SHA-256 of the canonical scenario and the fessim version: names the results folder."""
         from fessim import __version__
 
-        canonical = json.dumps({"fessim": __version__, "scenario": self.to_dict()}, sort_keys=True)
+        content = {"fessim": __version__, "scenario": self.to_dict()}
+        if is_custom(self.controller.name):
+            content["controller_source"] = source_digest(self.controller.name)
+        canonical = json.dumps(content, sort_keys=True)
         return hashlib.sha256(canonical.encode()).hexdigest()
 
     def write_toml(self, path: Path) -> None:

@@ -24,7 +24,12 @@ class Observation:
 
 
 class LowLevelController(Protocol):
-    """Computes the stimulation command from the reference and the observation."""
+    """Computes the signed stimulation command u from the reference and the observation.
+
+    Constructor keyword arguments are its parameters (scenario `controller.parameters`); it may
+    take `control_period_s`, and may declare `TUNABLE = {name: (low, high)}` for tuning and a
+    `signals() -> dict[str, float]` method whose values the trace records each step.
+    """
 
     def reset(self, observation: Observation) -> None: ...
 
@@ -32,9 +37,13 @@ class LowLevelController(Protocol):
 
 
 class FiniteStateController(Protocol):
-    """Routes a command to muscle groups (e.g. 'RQ', 'LH') as stimulations in [0, 1]."""
+    """Routes a command to muscle groups (e.g. 'RQ', 'LH') as stimulations in [0, 1].
+
+    `state` names the FSC's current state (for the trace) after each step.
+    """
 
     groups: tuple[str, ...]
+    state: str
 
     def reset(self, observation: Observation) -> None: ...
 

@@ -32,21 +32,40 @@ def validate_window(group: str, window_deg: tuple[float, float]) -> None:
         raise ValueError(f"window {group} = {list(window_deg)} deg is outside [0, 360]")
 
 
+def opposite_side(group: str) -> str:
+    """The same muscle group on the other leg: 'RQ' -> 'LQ'."""
+    return ("L" if group[0] == "R" else "R") + group[1:]
+
+
 class CrankAngleFSC:
     """Crank-angle windows per right-leg group ('RQ', 'RH', 'RG'); left leg delayed by 180 deg.
 
-    A positive command goes to every group whose window holds the crank angle; a negative
-    command stimulates nothing (opposing-muscle braking is a different FSC).
+    A positive command goes to every group whose window holds the crank angle. A negative command
+    stimulates nothing, unless opposing_gain > 0 (section 5.3.2): then, for each opposing group
+    kind (e.g. 'Q') whose window holds the angle on one leg, the same group of the other leg,
+    which at this angle pushes against the motion, gets |command| * opposing_gain.
+    After each step, `state` names the groups whose window holds the crank angle.
     """
 
-    def __init__(self, windows_deg: Mapping[str, tuple[float, float]]):
+    TUNABLE = {"window_deg": (0.0, 360.0), "opposing_gain": (0.0, 1.0)}
+
+    def __init__(self, windows_deg: Mapping[str, tuple[float, float]], opposing_gain: float = 0.0,
+                 opposing_groups: tuple[str, ...] = ("Q",)):
         for group, window in windows_deg.items():
             if group not in {"RQ", "RH", "RG"}:
                 raise ValueError(f"window group must be RQ, RH or RG (right leg), got {group!r}")
             validate_window(group, window)
+        if not 0.0 <= opposing_gain <= 1.0:
+            raise ValueError(f"opposing_gain must be in [0, 1], got {opposing_gain}")
+        unknown = set(opposing_groups) - {g[1:] for g in windows_deg}
+        if opposing_gain > 0 and unknown:
+            raise ValueError(f"opposing group {sorted(unknown)[0]!r} has no window")
         self.windows_deg = {g: (float(a), float(b)) for g, (a, b) in windows_deg.items()}
+        self.opposing_gain = float(opposing_gain)
+        self.opposing_groups = tuple(opposing_groups)
         kinds = [g[1:] for g in self.windows_deg]
         self.groups = tuple(side + kind for kind in kinds for side in ("R", "L"))
+        self.state = ""
 
     def reset(self, observation: Observation) -> None:
         """Stateless: nothing to reset."""
@@ -64,5 +83,14 @@ class CrankAngleFSC:
 
     def step(self, observation: Observation, command: float) -> dict[str, float]:
         active = self.active_groups(math.degrees(observation.crank_angle_rad))
-        level = min(max(command, 0.0), 1.0)
-        return {g: (level if g in active else 0.0) for g in self.groups}
+        self.state = "+".join(g for g in self.groups if g in active) or "-"
+        stimulation = dict.fromkeys(self.groups, 0.0)
+        if command > 0:
+            for group in active:
+                stimulation[group] = min(command, 1.0)
+        elif command < 0 and self.opposing_gain > 0:
+            braking = min(-command * self.opposing_gain, 1.0)
+            for group in active:
+                if group[1:] in self.opposing_groups:
+                    stimulation[opposite_side(group)] = braking
+        return stimulation

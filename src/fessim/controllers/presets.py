@@ -1,66 +1,75 @@
-"""Named controller presets: a low-level law, its parameters and the FSC windows (Table 5.2)."""
+"""Named controller presets of the thesis (Tables 5.2-5.4): a low-level law and its FSC settings.
+
+Every preset is also registered as NAME@thesis, which keeps the thesis's values when a preset is
+re-tuned for this project's model.
+"""
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-from fessim.controllers.contract import FiniteStateController, LowLevelController
-from fessim.controllers.fsc import CrankAngleFSC
-from fessim.controllers.pi import PIController
+from fessim.controllers.fuzzy import FuzzyController
+from fessim.controllers.oscillators import OscillatorPIController
+from fessim.controllers.pid import PIDController
+
+QH_MANUAL_WINDOWS = {"RQ": (250.0, 90.0), "RH": (20.0, 220.0)}
+QHG_PI_WINDOWS = {"RQ": (303.00, 41.02), "RH": (60.71, 233.85), "RG": (54.38, 109.29)}
 
 
 @dataclass(frozen=True)
 class Preset:
-    """A controller as the thesis tuned it: law class, law parameters, right-leg windows (deg)."""
+    """A controller as the thesis tuned it.
+
+    law: the low-level controller class; parameters: its constructor values;
+    windows_deg: right-leg FSC windows; opposing_gain / opposing_groups: braking with the
+    other leg's groups when the command is negative (0 = off).
+    """
 
     description: str
     law: type
     parameters: Mapping[str, Any]
-    windows_deg: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    windows_deg: Mapping[str, tuple[float, float]]
+    opposing_gain: float = 0.0
+    opposing_groups: tuple[str, ...] = field(default=("Q",))
 
+
+_THESIS_PRESETS: dict[str, Preset] = {
+    "qh-manual": Preset(
+        "PI tuned by hand, quadriceps + hamstrings, off while negative (Table 5.2 QH-Manual)",
+        PIDController, {"kp": 2.0, "ki": 1.0}, QH_MANUAL_WINDOWS),
+    "qh-pi1": Preset(
+        "PI tuned by GA, quadriceps + hamstrings, off while negative (Table 5.2 QH-PI 1)",
+        PIDController, {"kp": 4.10, "ki": 1.04},
+        {"RQ": (323.72, 367.61), "RH": (82.28, 143.49)}),
+    "qh-pi2": Preset(
+        "PI tuned by GA, quadriceps + hamstrings, opposing quadriceps brake (Table 5.2 QH-PI 2)",
+        PIDController, {"kp": 1.07, "ki": 0.38, "u_min": -1.0},
+        {"RQ": (237.001, 42.02), "RH": (66.23, 226.38)}, opposing_gain=0.9294),
+    "qhg-pi": Preset(
+        "PI tuned by GA, quadriceps + hamstrings + gluteus, opposing Q and G brake (Table 5.3 QHG-PI)",
+        PIDController, {"kp": 0.35, "ki": 0.31, "u_min": -1.0}, QHG_PI_WINDOWS,
+        opposing_gain=0.59, opposing_groups=("Q", "G")),
+    "qhg-pid": Preset(
+        "PID tuned by GA, quadriceps + hamstrings + gluteus, off while negative (Table 5.3 QHG-PID)",
+        PIDController, {"kp": 0.67, "ki": 1.01, "kd": 0.07},
+        {"RQ": (280.24, 27.17), "RH": (38.38, 203.07), "RG": (19.13, 110.22)}),
+    "qhg-fuzzy": Preset(
+        "Mamdani fuzzy controller, G_e 1.3, G_de 0.022, antisymmetric Table 5.4, QHG-PI windows",
+        FuzzyController, {"g_e": 1.3, "g_de": 0.022, "rule_table": "antisymmetric"},
+        QHG_PI_WINDOWS),
+    "qhg-pi-osc": Preset(
+        "QHG-PI tracking the coupled oscillators (eq 5.8-5.9, a_c1 1.42), opposing gain 0.75",
+        OscillatorPIController, {"kp": 0.35, "ki": 0.31, "a_c1": 1.42, "u_min": -1.0},
+        QHG_PI_WINDOWS, opposing_gain=0.75, opposing_groups=("Q", "G")),
+}
 
 PRESETS: dict[str, Preset] = {
-    "qh-manual": Preset(
-        description="PI tuned by hand on quadriceps + hamstrings, off while its output is negative "
-                    "(Table 5.2, QH-Manual)",
-        law=PIController,
-        parameters={"kp": 2.0, "ki": 1.0},
-        windows_deg={"RQ": (250.0, 90.0), "RH": (20.0, 220.0)},
-    ),
+    **_THESIS_PRESETS,
+    **{f"{name}@thesis": preset for name, preset in _THESIS_PRESETS.items()},
+    "qhg-fuzzy@thesis": Preset(
+        "QHG-Fuzzy with Table 5.4 exactly as printed (PB at e=PS/de=Z and e=PB/de=NS)",
+        FuzzyController, {"g_e": 1.3, "g_de": 0.022, "rule_table": "printed"}, QHG_PI_WINDOWS),
 }
 
 DEFAULT_CONTROLLER = "qh-manual"
-
-
-def law_parameter_names(law: type) -> list[str]:
-    """Parameters a law accepts from a scenario (its init fields but the control period)."""
-    return [f.name for f in dataclasses.fields(law) if f.init and f.name != "control_period_s"]
-
-
-def build_law(name: str, parameters: Mapping[str, Any], control_period_s: float) -> LowLevelController:
-    """The preset's low-level controller with scenario parameter overrides applied.
-
-    Raises ValueError naming the unknown parameter or the bad value.
-    """
-    preset = PRESETS[name]
-    known = law_parameter_names(preset.law)
-    unknown = sorted(set(parameters) - set(known))
-    if unknown:
-        raise ValueError(f"unknown parameter {unknown[0]!r} for {name}; known: {', '.join(known)}")
-    return preset.law(**{**preset.parameters, **parameters}, control_period_s=control_period_s)
-
-
-def build_controller(
-    name: str,
-    parameters: Mapping[str, Any],
-    windows_deg: Mapping[str, tuple[float, float]] | None,
-    control_period_s: float,
-) -> tuple[LowLevelController, FiniteStateController]:
-    """The (low-level controller, FSC) pair of a preset with scenario overrides applied."""
-    if name not in PRESETS:
-        raise ValueError(f"unknown controller {name!r}; known: {', '.join(sorted(PRESETS))}")
-    law = build_law(name, parameters, control_period_s)
-    fsc = CrankAngleFSC(windows_deg if windows_deg is not None else PRESETS[name].windows_deg)
-    return law, fsc

@@ -1,0 +1,103 @@
+"""Build a (low-level controller, FSC) pair from a preset name or a user's class.
+
+A user's controller is named 'package.module:ClassName' or 'path/to/file.py:ClassName'; it is a
+low-level law (see contract.py) and is combined with the crank-angle FSC of the scenario's
+windows, QH-Manual's by default.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import importlib.util
+import inspect
+import sys
+from pathlib import Path
+from typing import Any, Mapping
+
+from fessim.controllers.contract import FiniteStateController, LowLevelController
+from fessim.controllers.fsc import CrankAngleFSC
+from fessim.controllers.presets import PRESETS, QH_MANUAL_WINDOWS, Preset
+
+
+def is_custom(name: str) -> bool:
+    """True for 'module:Class' names, which load a user's controller class."""
+    return ":" in name
+
+
+def load_custom_class(name: str) -> type:
+    """Import the class named 'package.module:Class' or 'file.py:Class'; ValueError if impossible."""
+    module_name, _, class_name = name.rpartition(":")
+    try:
+        if module_name.endswith(".py"):
+            path = Path(module_name).resolve()
+            spec = importlib.util.spec_from_file_location(f"fessim_user_{path.stem}", path)
+            if spec is None or not path.exists():
+                raise ImportError(f"no file {module_name}")
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[spec.name] = module
+            spec.loader.exec_module(module)
+        else:
+            if "" not in sys.path:
+                sys.path.insert(0, "")  # the working directory, as `python -m` would
+            module = importlib.import_module(module_name)
+    except Exception as error:  # a user's module may fail in any way: report it in one line
+        raise ValueError(f"cannot import {module_name!r}: {error}") from None
+    law = getattr(module, class_name, None)
+    if not inspect.isclass(law) or not all(callable(getattr(law, m, None)) for m in ("reset", "step")):
+        raise ValueError(f"{name!r} is not a class with reset() and step() methods")
+    return law
+
+
+def source_digest(name: str) -> str:
+    """Hash of a user's controller source, so editing it changes the scenario hash."""
+    return hashlib.sha256(inspect.getsource(inspect.getmodule(load_custom_class(name))).encode()).hexdigest()
+
+
+def preset_for(name: str) -> Preset:
+    """The preset of that name, or a preset-like record for a user's class."""
+    if is_custom(name):
+        return Preset(f"user controller {name}", load_custom_class(name), {}, QH_MANUAL_WINDOWS)
+    if name not in PRESETS:
+        raise ValueError(f"unknown controller {name!r}; known: {', '.join(sorted(PRESETS))} "
+                         "or module:Class")
+    return PRESETS[name]
+
+
+def law_parameter_names(law: type) -> list[str]:
+    """Parameters a law takes from a scenario: its constructor's keywords but control_period_s."""
+    parameters = inspect.signature(law).parameters
+    return [p for p in parameters if p not in ("self", "control_period_s")
+            and parameters[p].kind in (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)]
+
+
+def build_law(law: type, parameters: Mapping[str, Any], control_period_s: float) -> LowLevelController:
+    """Instantiate a law with its parameters; ValueError names an unknown or bad parameter."""
+    known = law_parameter_names(law)
+    unknown = sorted(set(parameters) - set(known))
+    if unknown:
+        raise ValueError(f"unknown parameter {unknown[0]!r} for {law.__name__}; known: {', '.join(known)}")
+    extra = {"control_period_s": control_period_s} if "control_period_s" in inspect.signature(law).parameters else {}
+    try:
+        return law(**parameters, **extra)
+    except TypeError as error:
+        raise ValueError(str(error)) from None
+
+
+def build_controller(
+    name: str,
+    parameters: Mapping[str, Any],
+    windows_deg: Mapping[str, tuple[float, float]] | None,
+    opposing_gain: float | None,
+    opposing_groups: tuple[str, ...] | None,
+    control_period_s: float,
+) -> tuple[LowLevelController, FiniteStateController]:
+    """The (low-level controller, FSC) pair, scenario values over the preset's."""
+    preset = preset_for(name)
+    law = build_law(preset.law, {**preset.parameters, **parameters}, control_period_s)
+    fsc = CrankAngleFSC(
+        windows_deg if windows_deg is not None else preset.windows_deg,
+        opposing_gain=preset.opposing_gain if opposing_gain is None else opposing_gain,
+        opposing_groups=preset.opposing_groups if opposing_groups is None else tuple(opposing_groups),
+    )
+    return law, fsc
