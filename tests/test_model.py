@@ -14,7 +14,7 @@ def plant():
     model = cycling.build_tricycle()
     groups = {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS}
     return Plant(model, groups, accuracy=1e-4, constraint_gap_m=cycling.pedal_gap_m,
-                 load_actuator=cycling.LOAD_ACTUATOR)
+                 extra_actuators=(cycling.LOAD_ACTUATOR,))
 
 
 def test_model_has_the_tricycle_and_no_contact(plant):

@@ -61,7 +61,7 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, duration_
             command = law.step(t_s, observation, reference_rad_s)
             stimulation = fsc.step(observation, command)
             load_torque_n_m = 0.0
-            plant.apply(stimulation, load_torque_n_m)
+            plant.apply(stimulation, {exercise.load_actuator: load_torque_n_m})
             rows.append({
                 "time_s": t_s,
                 "reference_velocity_rad_s": reference_rad_s,
@@ -104,7 +104,7 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     try:
         plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
                       scenario.simulation.accuracy, exercise.constraint_gap_m,
-                      load_actuator=exercise.load_actuator)
+                      extra_actuators=(exercise.load_actuator,))
         rows, status, reason = closed_loop(plant, exercise, law, fsc, scenario.reference.build(),
                                            scenario.duration_s, scenario.simulation.control_period_s,
                                            on_step)

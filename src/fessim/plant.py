@@ -26,6 +26,7 @@ class Plant:
     accuracy: integrator accuracy (relative error per step).
     constraint_gap_m: distance by which the model's closing constraints are violated in a state.
     max_constraint_gap_m: above this the plant reports a broken constraint.
+    extra_actuators: other actuators driven each step through apply(actuator_controls=...).
 
     After construction and each advance, `constraint_gap_m` holds the current state's gap (m).
     """
@@ -37,7 +38,7 @@ class Plant:
         accuracy: float,
         constraint_gap_m: Callable[[osim.Model, osim.State], float],
         max_constraint_gap_m: float = 1e-3,
-        load_actuator: str | None = None,
+        extra_actuators: tuple[str, ...] = (),
     ):
         self.model = model
         self.group_muscles = dict(group_muscles)
@@ -46,7 +47,7 @@ class Plant:
         self._controller = osim.PrescribedController()
         self._controller.setName("fes_stimulator")
         muscle_names = [m for muscles in self.group_muscles.values() for m in muscles]
-        actuator_names = muscle_names + ([load_actuator] if load_actuator else [])
+        actuator_names = muscle_names + list(extra_actuators)
         for name in actuator_names:
             self._controller.addActuator(model.getActuators().get(name))
             self._controller.prescribeControlForActuator(name, osim.Constant(0.0))
@@ -59,7 +60,6 @@ class Plant:
         functions = self._controller.get_ControlFunctions()
         constants = [osim.Constant.safeDownCast(functions.get(i)) for i in range(functions.getSize())]
         self._excitation = dict(zip(actuator_names, constants))
-        self._load_actuator = load_actuator
         self._muscles = {name: model.getMuscles().get(name) for name in muscle_names}
         self.manager = osim.Manager(model)
         self.manager.setIntegratorAccuracy(accuracy)
@@ -70,13 +70,15 @@ class Plant:
     def state(self) -> osim.State:
         return self.manager.getState()
 
-    def apply(self, stimulation: Mapping[str, float], load_torque_n_m: float = 0.0) -> None:
-        """Hold each group's stimulation on its muscles, and the load torque, until the next step."""
+    def apply(self, stimulation: Mapping[str, float],
+              actuator_controls: Mapping[str, float] | None = None) -> None:
+        """Hold each group's stimulation on its muscles, and each extra actuator's control
+        (e.g. a crank load torque in N m), until the next step."""
         for group, level in stimulation.items():
             for muscle in self.group_muscles[group]:
                 self._excitation[muscle].setValue(level)
-        if self._load_actuator:
-            self._excitation[self._load_actuator].setValue(load_torque_n_m)
+        for actuator, control in (actuator_controls or {}).items():
+            self._excitation[actuator].setValue(control)
 
     def advance(self, t_end_s: float) -> osim.State:
         """Integrate to t_end_s; raise PlantFailure when OpenSim fails or the state is unusable."""

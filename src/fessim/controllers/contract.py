@@ -23,6 +23,23 @@ class Observation:
     crank_velocity_rad_s: float
 
 
+@dataclass(frozen=True)
+class RowingObservation:
+    """What the ergometer's sensors report at one control step.
+
+    seat_position_m / handle_position_m: along the ergometer rail (thesis convention: seat at
+    +0.29 m in Catch, -0.07 m in Handle Pull); velocities are their time derivatives;
+    motion_angle_rad: eq 6.1-6.2, 0 at Catch, pi at Handle Pull, in [0, 2 pi).
+    """
+
+    time_s: float
+    seat_position_m: float
+    seat_velocity_m_s: float
+    handle_position_m: float
+    handle_velocity_m_s: float
+    motion_angle_rad: float
+
+
 class LowLevelController(Protocol):
     """Computes the signed stimulation command u from the reference and the observation.
 
