@@ -16,6 +16,7 @@ from rich.table import Table
 
 from fessim.controllers.presets import PRESETS
 from fessim.exercises import EXERCISES
+from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.scenario import Scenario, ScenarioError, build_scenario, load_scenario
 
@@ -53,6 +54,16 @@ def run(
     rigid_tendons: Optional[bool] = typer.Option(None, "--rigid-tendons/--elastic-tendons",
                                                  help="Tendon model of the muscles."),
     seed: Optional[int] = typer.Option(None, help="Seed of every random draw."),
+    noise: Optional[bool] = typer.Option(None, "--noise/--no-noise", help="Sensor noise on the feedback."),
+    noise_velocity: Optional[float] = typer.Option(None, help="Noise amplitude on velocities (deg/s)."),
+    load: Optional[str] = typer.Option(None, help="Crank load: none, viscous, bushing or constant."),
+    load_damping: Optional[float] = typer.Option(None, help="Viscous/bushing damping (N m/(rad/s))."),
+    load_torque: Optional[float] = typer.Option(None, help="Constant load torque (N m)."),
+    fatigue: Optional[bool] = typer.Option(None, "--fatigue/--no-fatigue", help="Muscle fatigue (eq 4.2)."),
+    fatigue_tf: Optional[float] = typer.Option(None, help="Fatigue time constant T_f (s)."),
+    fatigue_tr: Optional[float] = typer.Option(None, help="Rest time constant T_r (s)."),
+    height: Optional[float] = typer.Option(None, help="Subject height (m), scaled from 1.80 m."),
+    mass: Optional[float] = typer.Option(None, help="Subject mass (kg) [default: the base BMI]."),
     out: Optional[Path] = typer.Option(None, help="Results folder [default: runs/<exercise>-<hash>]."),
     csv: bool = typer.Option(False, "--csv", help="Also write the trace as CSV."),
     force: bool = typer.Option(False, "--force", help="Recompute even if the folder holds this run."),
@@ -61,7 +72,13 @@ def run(
     """Simulate one scenario and write its results folder. Flags override the file's values."""
     overrides = {"controller.name": controller, "duration_s": duration, "reference.kind": reference,
                  "simulation.accuracy": accuracy, "simulation.rigid_tendons": rigid_tendons,
-                 "seed": seed}
+                 "seed": seed, "environment.noise.enabled": noise,
+                 "environment.noise.velocity_amplitude_deg_s": noise_velocity,
+                 "environment.load.kind": load, "environment.load.damping_n_m_s_rad": load_damping,
+                 "environment.load.torque_n_m": load_torque, "environment.fatigue.enabled": fatigue,
+                 "environment.fatigue.fatigue_time_constant_s": fatigue_tf,
+                 "environment.fatigue.rest_time_constant_s": fatigue_tr,
+                 "subject.height_m": height, "subject.mass_kg": mass}
     try:
         scenario = _scenario_from(target, overrides)
     except ScenarioError as error:
@@ -76,8 +93,11 @@ def run(
                   TextColumn("{task.completed:.2f} / {task.total:.2f} s simulated"),
                   TimeElapsedColumn(), console=console, disable=not progress) as bar:
         task = bar.add_task("run", total=scenario.duration_s)
-        result = simulate(scenario, out_dir=folder, csv=csv,
-                          on_step=lambda t_s: bar.update(task, completed=t_s))
+        try:
+            result = simulate(scenario, out_dir=folder, csv=csv,
+                              on_step=lambda t_s: bar.update(task, completed=t_s))
+        except SubjectError as error:
+            raise _bad_input(f"scenario field 'subject': {error}") from None
     _print_metrics(result.metrics)
     console.print(f"results in {folder} ({result.wall_time_s:.1f} s wall time)")
     if result.status == "failed":

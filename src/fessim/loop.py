@@ -17,6 +17,7 @@ import opensim as osim
 import pandas as pd
 
 from fessim.exercises import EXERCISES, Exercise
+from fessim.exercises.subjects import SubjectError
 from fessim.metrics import cycling_metrics
 from fessim.plant import Plant, PlantFailure
 from fessim.results import ResultsFolder
@@ -45,13 +46,15 @@ class Run:
         return self.status == "completed"
 
 
-def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, duration_s: float,
-                control_period_s: float, on_step: Callable[[float], None]) -> tuple[list[dict], str, str | None]:
+def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environment: Environment,
+                duration_s: float, control_period_s: float,
+                on_step: Callable[[float], None]) -> tuple[list[dict], str, str | None]:
     """Run Figure 4.2 step by step; return the trace rows, the status and the failure reason."""
-    observation = exercise.observe(plant.model, plant.state)
+    truth = exercise.observe(plant.model, plant.state)
+    observation = environment.noise.measure(truth) if environment.noise else truth
     law.reset(observation)
     fsc.reset(observation)
-    ideal_angle_rad = observation.crank_angle_rad
+    ideal_angle_rad = truth.crank_angle_rad
     signals = getattr(law, "signals", dict)  # optional: a law's internal signals for the trace
     rows: list[dict] = []
     try:
@@ -60,24 +63,30 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, duration_
             reference_rad_s = reference(t_s)
             command = law.step(t_s, observation, reference_rad_s)
             stimulation = fsc.step(observation, command)
-            load_torque_n_m = 0.0
-            plant.apply(stimulation, {exercise.load_actuator: load_torque_n_m})
+            applied = environment.fatigue.step(stimulation, control_period_s) if environment.fatigue else stimulation
+            load_torque_n_m = environment.load.actuator_torque_n_m(truth.crank_velocity_rad_s)
+            plant.apply(applied, {exercise.load_actuator: load_torque_n_m})
             rows.append({
                 "time_s": t_s,
                 "reference_velocity_rad_s": reference_rad_s,
-                "crank_angle_rad": observation.crank_angle_rad,
+                "crank_angle_rad": truth.crank_angle_rad,
                 "ideal_crank_angle_rad": ideal_angle_rad % (2 * math.pi),
-                "crank_velocity_rad_s": observation.crank_velocity_rad_s,
+                "crank_velocity_rad_s": truth.crank_velocity_rad_s,
+                **({f"measured_{name}": value for name, value in vars(observation).items() if name != "time_s"}
+                   if environment.noise else {}),
                 "command": command,
                 **signals(),
                 **{f"stim_{group}": level for group, level in stimulation.items()},
+                **({f"applied_{group}": level for group, level in applied.items()} if environment.fatigue else {}),
+                **({f"fatigue_{group}": f for group, f in environment.fatigue.factors.items()} if environment.fatigue else {}),
                 "fsc_state": fsc.state,
                 **{f"activation_{m}": a for m, a in plant.activations().items()},
-                "load_torque_n_m": load_torque_n_m,
+                "load_torque_n_m": load_torque_n_m + exercise.passive_load_torque_n_m(plant.model, plant.state),
                 "constraint_gap_m": plant.constraint_gap_m,
             })
             plant.advance((k + 1) * control_period_s)
-            observation = exercise.observe(plant.model, plant.state)
+            truth = exercise.observe(plant.model, plant.state)
+            observation = environment.noise.measure(truth) if environment.noise else truth
             ideal_angle_rad += reference_rad_s * control_period_s
             on_step(plant.state.getTime())
     except PlantFailure as failure:
@@ -95,19 +104,24 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
     model = exercise.build_model(
         rigid_tendons=scenario.simulation.rigid_tendons,
-        drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2)
+        drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2,
+        height_m=scenario.subject.height_m, mass_kg=scenario.subject.mass_kg,
+        bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad)
     folder = ResultsFolder(Path(out_dir)) if out_dir is not None else None
     if folder:
         folder.start(scenario, model)
-    plant = None
+    plant, misfit = None, None
     rows: list[dict] = []
     try:
         plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
                       scenario.simulation.accuracy, exercise.constraint_gap_m,
-                      extra_actuators=(exercise.load_actuator,))
+                      extra_actuators=(exercise.load_actuator,), check_fits=exercise.check_fits)
         rows, status, reason = closed_loop(plant, exercise, law, fsc, scenario.reference.build(),
+                                           scenario.environment.build(scenario.seed),
                                            scenario.duration_s, scenario.simulation.control_period_s,
                                            on_step)
+    except SubjectError as error:
+        status, reason, misfit = "failed", str(error), error
     except PlantFailure as failure:
         status, reason = "failed", str(failure)
     except KeyboardInterrupt:
@@ -119,4 +133,6 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     if folder:
         folder.finish(run, plant.states_table() if plant else None, csv=csv)
         run.folder = folder.path
+    if misfit:
+        raise misfit  # bad input: the folder says why, the caller reports it
     return run

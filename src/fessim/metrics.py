@@ -71,12 +71,12 @@ def stimulation_groups(trace: pd.DataFrame) -> list[str]:
 
 def cycling_metrics(trace: pd.DataFrame) -> dict[str, float]:
     """Every section 5.3 measure as a flat mapping whose keys carry their units."""
-    time_s = trace["time_s"].to_numpy()
-    reference = trace["reference_velocity_rad_s"].to_numpy()
-    velocity = trace["crank_velocity_rad_s"].to_numpy()
     metrics: dict[str, float] = {}
     if len(trace) == 0:
         return metrics
+    time_s = trace["time_s"].to_numpy()
+    reference = trace["reference_velocity_rad_s"].to_numpy()
+    velocity = trace["crank_velocity_rad_s"].to_numpy()
     target = reference[0]
     metrics["rise_time_s"] = rise_time_s(time_s, velocity, target)
     first_segment = first_reference_segment(reference)

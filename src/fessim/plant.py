@@ -27,6 +27,7 @@ class Plant:
     constraint_gap_m: distance by which the model's closing constraints are violated in a state.
     max_constraint_gap_m: above this the plant reports a broken constraint.
     extra_actuators: other actuators driven each step through apply(actuator_controls=...).
+    check_fits: called on the assembled state; raises when the subject does not fit the equipment.
 
     After construction and each advance, `constraint_gap_m` holds the current state's gap (m).
     """
@@ -39,6 +40,7 @@ class Plant:
         constraint_gap_m: Callable[[osim.Model, osim.State], float],
         max_constraint_gap_m: float = 1e-3,
         extra_actuators: tuple[str, ...] = (),
+        check_fits: Callable[[osim.Model, osim.State], None] | None = None,
     ):
         self.model = model
         self.group_muscles = dict(group_muscles)
@@ -52,11 +54,20 @@ class Plant:
             self._controller.addActuator(model.getActuators().get(name))
             self._controller.prescribeControlForActuator(name, osim.Constant(0.0))
         model.addController(self._controller)
+        level = osim.Logger.getLevelString()
+        osim.Logger.setLevelString("off")  # a failed assembly is reported once, by check_fits
         try:
             state = model.initSystem()
-            model.equilibrateMuscles(state)
         except RuntimeError as error:
             raise PlantFailure(f"OpenSim could not assemble the model: {_first_line(error)}") from error
+        finally:
+            osim.Logger.setLevelString(level)
+        if check_fits:
+            check_fits(model, state)
+        try:
+            model.equilibrateMuscles(state)
+        except RuntimeError as error:
+            raise PlantFailure(f"OpenSim could not equilibrate the muscles: {_first_line(error)}") from error
         functions = self._controller.get_ControlFunctions()
         constants = [osim.Constant.safeDownCast(functions.get(i)) for i in range(functions.getSize())]
         self._excitation = dict(zip(actuator_names, constants))

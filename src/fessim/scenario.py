@@ -22,6 +22,7 @@ from fessim.controllers.factory import build_controller, build_law, is_custom, p
 from fessim.controllers.fsc import CrankAngleFSC
 from fessim.controllers.presets import DEFAULT_CONTROLLER
 from fessim.exercises.cycling import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
+from fessim.environment import CrankLoad, Environment, Fatigue, SensorNoise
 from fessim.references import RampReference, StepReference
 
 STRICT = ConfigDict(extra="forbid", frozen=True)
@@ -129,6 +130,79 @@ class EquipmentSpec(BaseModel):
     drivetrain_inertia_kg_m2: float = Field(DEFAULT_DRIVETRAIN_INERTIA_KG_M2, gt=0.0)
 
 
+class NoiseSpec(BaseModel):
+    """Uniform white sensor noise (max absolute value) on every fed-back signal (section 4.3.2)."""
+
+    model_config = STRICT
+    enabled: bool = False
+    angle_amplitude_deg: float = Field(5.0, ge=0.0)
+    velocity_amplitude_deg_s: float = Field(5.0, ge=0.0)
+    position_amplitude_m: float = Field(0.005, ge=0.0)
+    linear_velocity_amplitude_m_s: float = Field(0.02, ge=0.0)
+
+
+    def build(self, seed: int) -> SensorNoise | None:
+        if not self.enabled:
+            return None
+        return SensorNoise(angle_rad=math.radians(self.angle_amplitude_deg),
+                           angular_velocity_rad_s=math.radians(self.velocity_amplitude_deg_s),
+                           position_m=self.position_amplitude_m,
+                           linear_velocity_m_s=self.linear_velocity_amplitude_m_s, seed=seed)
+
+
+class LoadSpec(BaseModel):
+    """Crank load: 'viscous' torque -c w (section 5.1.4), damping 'bushing' (5.3.5), or a
+    'constant' torque that is zero while the crank is still."""
+
+    model_config = STRICT
+    kind: Literal["none", "viscous", "bushing", "constant"] = "none"
+    damping_n_m_s_rad: float = Field(2.0, ge=0.0)
+    torque_n_m: float = Field(5.0, ge=0.0)
+    still_below_deg_s: float = Field(1.0, ge=0.0)
+
+    def build(self) -> CrankLoad:
+        return CrankLoad(kind=self.kind, damping_n_m_s_rad=self.damping_n_m_s_rad,
+                         torque_n_m=self.torque_n_m, still_below_rad_s=math.radians(self.still_below_deg_s))
+
+    @property
+    def bushing_damping_n_m_s_rad(self) -> float:
+        """Damping of the model's BushingForce (0 unless kind is 'bushing')."""
+        return self.damping_n_m_s_rad if self.kind == "bushing" else 0.0
+
+
+class FatigueSpec(BaseModel):
+    """First-order muscle fatigue per group, eq 4.2-4.3."""
+
+    model_config = STRICT
+    enabled: bool = False
+    fatigue_time_constant_s: float = Field(30.0, gt=0.0)
+    rest_time_constant_s: float = Field(30.0, gt=0.0)
+
+    def build(self) -> Fatigue | None:
+        return Fatigue(self.fatigue_time_constant_s, self.rest_time_constant_s) if self.enabled else None
+
+
+class EnvironmentSpec(BaseModel):
+    """The P input of Figure 4.2."""
+
+    model_config = STRICT
+    noise: NoiseSpec = Field(default_factory=NoiseSpec)
+    load: LoadSpec = Field(default_factory=LoadSpec)
+    fatigue: FatigueSpec = Field(default_factory=FatigueSpec)
+
+    def build(self, seed: int) -> Environment:
+        return Environment(noise=self.noise.build(seed), fatigue=self.fatigue.build(),
+                           load=self.load.build())
+
+
+class SubjectSpec(BaseModel):
+    """The subject: the base model scaled to a height; mass None keeps the base model's BMI."""
+
+    model_config = STRICT
+    height_m: float = Field(1.80, gt=0.5, lt=2.5)
+    mass_kg: float | None = Field(None, gt=10.0, lt=300.0)
+
+
 class Scenario(BaseModel):
     """Everything that defines one simulation run."""
 
@@ -138,6 +212,8 @@ class Scenario(BaseModel):
     seed: int = 0
     reference: ReferenceSpec = Field(default_factory=ReferenceSpec)
     controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    environment: EnvironmentSpec = Field(default_factory=EnvironmentSpec)
+    subject: SubjectSpec = Field(default_factory=SubjectSpec)
     equipment: EquipmentSpec = Field(default_factory=EquipmentSpec)
     simulation: SimulationSpec = Field(default_factory=SimulationSpec)
 

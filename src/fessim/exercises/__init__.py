@@ -16,7 +16,9 @@ class Exercise:
     group_muscles: Callable[[str], tuple[str, ...]]
     observe: Callable
     constraint_gap_m: Callable
-    load_actuator: str | None
+    load_actuator: str
+    passive_load_torque_n_m: Callable
+    check_fits: Callable
 
 
 EXERCISES = {
@@ -26,5 +28,7 @@ EXERCISES = {
         observe=cycling.observe,
         constraint_gap_m=cycling.pedal_gap_m,
         load_actuator=cycling.LOAD_ACTUATOR,
+        passive_load_torque_n_m=cycling.bushing_torque_n_m,
+        check_fits=cycling.check_feet_reach_pedals,
     ),
 }

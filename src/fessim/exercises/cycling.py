@@ -13,6 +13,7 @@ from importlib import resources
 import opensim as osim
 
 from fessim.controllers.contract import Observation
+from fessim.exercises.subjects import SubjectError, default_mass_kg, scale_model
 
 BASE_MODEL_FILE = "gait10dof18musc.osim"
 
@@ -28,8 +29,9 @@ PEDAL_MASS_KG = 0.1
 
 CRANK_COORDINATE = "crankSetToGround"
 LOAD_ACTUATOR = "crank_load"
+CRANK_BUSHING = "crank_bushing"
 
-# Table 5.1: initial value (degrees, or metres for translations) and whether the joint is locked.
+# Table 5.1 (1.80 m): initial value (degrees, or metres for translations) and whether it is locked.
 TABLE_5_1_POSE: dict[str, tuple[float, bool]] = {
     "pelvis_tilt": (44.712, True),
     "pelvis_tx": (-0.708, True),
@@ -44,6 +46,19 @@ TABLE_5_1_POSE: dict[str, tuple[float, bool]] = {
     CRANK_COORDINATE: (7.5113, False),
 }
 TRANSLATIONS = {"pelvis_tx", "pelvis_ty"}
+BASE_HEIGHT_M = 1.80
+# Tables 5.5 (1.70 m) and 5.6 (1.90 m): the same joints, locked alike, other initial values.
+POSE_BY_HEIGHT_M: dict[float, dict[str, float]] = {
+    1.70: {"pelvis_tilt": 44.712, "pelvis_tx": -0.663, "pelvis_ty": 0.052, "hip_flexion_r": 104.005,
+           "knee_angle_r": -81.732, "ankle_angle_r": 0.0, "hip_flexion_l": 78.655,
+           "knee_angle_l": -82.525, "ankle_angle_l": 0.0, "lumbar_extension": 0.0,
+           CRANK_COORDINATE: 2.720},
+    BASE_HEIGHT_M: {name: value for name, (value, _) in TABLE_5_1_POSE.items()},
+    1.90: {"pelvis_tilt": 44.475, "pelvis_tx": -0.768, "pelvis_ty": 0.048, "hip_flexion_r": 97.705,
+           "knee_angle_r": -78.804, "ankle_angle_r": -0.002, "hip_flexion_l": 73.640,
+           "knee_angle_l": -75.551, "ankle_angle_l": 0.002, "lumbar_extension": 0.0,
+           CRANK_COORDINATE: 6.755},
+}
 
 # Muscle groups of DESIGN.md, per side: Q quadriceps, H hamstrings, G gluteus.
 GROUP_MUSCLES: dict[str, tuple[str, ...]] = {
@@ -75,10 +90,15 @@ class TricycleOptions:
 
     rigid_tendons: Millard muscles with inextensible tendons (much faster, less faithful).
     drivetrain_inertia_kg_m2: inertia about the crank axle of the crankset and what it drives.
+    height_m, mass_kg: the subject, scaled from the 1.80 m base model (mass None: same BMI).
+    bushing_damping_n_m_s_rad: a damping BushingForce on the crank (0 = none), section 5.3.5.
     """
 
     rigid_tendons: bool = False
     drivetrain_inertia_kg_m2: float = DEFAULT_DRIVETRAIN_INERTIA_KG_M2
+    height_m: float = BASE_HEIGHT_M
+    mass_kg: float | None = None
+    bushing_damping_n_m_s_rad: float = 0.0
 
 
 def _add_body(model, name: str, mass_kg: float, inertia_kg_m2: tuple[float, float, float]):
@@ -103,12 +123,34 @@ def _remove_contact_forces(model) -> None:
             forces.remove(i)
 
 
-def _apply_pose(model) -> None:
+# The seat (pelvis position) adjusts over the tables' range and SEAT_MARGIN_M beyond it.
+SEAT_MARGIN_M = 0.05
+
+
+def pose_for_height(height_m: float) -> dict[str, float]:
+    """Initial values (deg, m) for a subject's height: Tables 5.1, 5.5, 5.6, linear in between.
+
+    Outside 1.70-1.90 m the nearest two tables are extrapolated, but the seat stops at the end of
+    its adjustment range; OpenSim's assembly then moves the free joints onto the crank.
+    """
+    heights = sorted(POSE_BY_HEIGHT_M)
+    low, high = (heights[0], heights[1]) if height_m <= heights[1] else (heights[1], heights[2])
+    weight = (height_m - low) / (high - low)
+    pose = {name: POSE_BY_HEIGHT_M[low][name] + weight * (POSE_BY_HEIGHT_M[high][name] - POSE_BY_HEIGHT_M[low][name])
+            for name in TABLE_5_1_POSE}
+    for name in TRANSLATIONS:
+        table_values = [POSE_BY_HEIGHT_M[h][name] for h in heights]
+        pose[name] = min(max(pose[name], min(table_values) - SEAT_MARGIN_M), max(table_values) + SEAT_MARGIN_M)
+    return pose
+
+
+def _apply_pose(model, pose: dict[str, float]) -> None:
     coordinates = model.updCoordinateSet()
-    for name, (value, locked) in TABLE_5_1_POSE.items():
+    for name, (_, locked) in TABLE_5_1_POSE.items():
         if name == CRANK_COORDINATE:
             continue
         coordinate = coordinates.get(name)
+        value = pose[name]
         coordinate.setDefaultValue(value if name in TRANSLATIONS else math.radians(value))
         coordinate.setDefaultLocked(locked)
 
@@ -122,8 +164,13 @@ def build_tricycle(options: TricycleOptions = TricycleOptions()) -> osim.Model:
     """
     model = osim.Model(base_model_path())
     model.setName("fessim_tricycle")
+    if options.height_m != BASE_HEIGHT_M or options.mass_kg is not None:
+        base_mass_kg = sum(model.getBodySet().get(i).getMass() for i in range(model.getBodySet().getSize()))
+        mass_kg = options.mass_kg or default_mass_kg(options.height_m, BASE_HEIGHT_M, base_mass_kg)
+        scale_model(model, options.height_m / BASE_HEIGHT_M, mass_kg)
     _remove_contact_forces(model)
-    _apply_pose(model)
+    pose = pose_for_height(options.height_m)
+    _apply_pose(model, pose)
 
     crank = _add_body(model, "crankset", CRANK_MASS_KG,
                       (1e-2, 1e-2, options.drivetrain_inertia_kg_m2))
@@ -131,8 +178,7 @@ def build_tricycle(options: TricycleOptions = TricycleOptions()) -> osim.Model:
                         crank, osim.Vec3(0), osim.Vec3(0))
     crank_coordinate = pin.updCoordinate()
     crank_coordinate.setName(CRANK_COORDINATE)
-    value_deg, _ = TABLE_5_1_POSE[CRANK_COORDINATE]
-    crank_coordinate.setDefaultValue(math.radians(value_deg))
+    crank_coordinate.setDefaultValue(math.radians(pose[CRANK_COORDINATE]))
     crank_coordinate.setRangeMin(-1e6)
     crank_coordinate.setRangeMax(1e6)
     model.addJoint(pin)
@@ -149,7 +195,7 @@ def build_tricycle(options: TricycleOptions = TricycleOptions()) -> osim.Model:
         constraint.setName(f"pedal_{side}_on_crank")
         model.addConstraint(constraint)
 
-    load = osim.TorqueActuator()
+    load = osim.TorqueActuator()  # control = torque on the crank, forward-positive (N m)
     load.setName(LOAD_ACTUATOR)
     load.setBodyA(model.getGround())
     load.setBodyB(crank)
@@ -158,6 +204,11 @@ def build_tricycle(options: TricycleOptions = TricycleOptions()) -> osim.Model:
     load.setMinControl(-1e6)
     load.setMaxControl(1e6)
     model.addForce(load)
+    if options.bushing_damping_n_m_s_rad > 0:
+        zero = osim.Vec3(0)
+        model.addForce(osim.BushingForce(
+            CRANK_BUSHING, model.getGround(), crank, zero, zero, zero,
+            osim.Vec3(0, 0, options.bushing_damping_n_m_s_rad)))
 
     if options.rigid_tendons:
         muscles = model.updMuscles()
@@ -185,6 +236,27 @@ def observe(model: osim.Model, state: osim.State) -> Observation:
         crank_angle_rad=crank_angle_rad(crank.getValue(state)),
         crank_velocity_rad_s=-crank.getSpeedValue(state),
     )
+
+
+def bushing_torque_n_m(model: osim.Model, state: osim.State) -> float:
+    """Torque of the crank's BushingForce on the crank, forward-positive (N m); 0 without one."""
+    if not model.getForceSet().contains(CRANK_BUSHING):
+        return 0.0
+    bushing = model.getForceSet().get(CRANK_BUSHING)
+    model.realizeDynamics(state)
+    values = bushing.getRecordValues(state)
+    labels = bushing.getRecordLabels()
+    on_crank_z = next(values.get(i) for i in range(labels.size())
+                      if labels.get(i) == f"{CRANK_BUSHING}.crankset.torque.Z")
+    return -on_crank_z  # forward pedalling is -Z
+
+
+def check_feet_reach_pedals(model: osim.Model, state: osim.State, tolerance_m: float = 1e-4) -> None:
+    """Raise SubjectError when assembly left a pedal off its spindle (feet cannot reach)."""
+    gap_m = pedal_gap_m(model, state)
+    if gap_m > tolerance_m:
+        raise SubjectError(f"the feet cannot reach the pedals: a pedal stays {gap_m * 1000:.0f} mm "
+                           "from its spindle after assembly")
 
 
 def pedal_gap_m(model: osim.Model, state: osim.State) -> float:

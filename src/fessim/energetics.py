@@ -1,0 +1,172 @@
+"""Muscle energetics of sections 4.5, 5.4 and 6.3: metabolic rate, work rate, efficiency (eq 4.4-4.5).
+
+The metabolic rate is OpenSim's Umberger2010MuscleMetabolicsProbe (Umberger et al. 2003 with the
+lengthening heat and the positive-only work of Umberger 2010), over the muscles the FSC drives only,
+normalised to W/kg of their muscle tissue as the thesis reports it. The probe reports one total per
+muscle (W), not its terms, so `add_metabolics_probe` adds the reported probe and three copies with
+one term each switched on (activation-maintenance heat, shortening-lengthening heat, work).
+
+Settings (all probes), and why:
+- basal_rate_on = False: the thesis counts the FSC muscles only, no whole-body basal heat.
+- include_negative_mechanical_work = False: "the negative work was not calculated" (section 5.4);
+  this also sets the lengthening heat coefficient to 0.3 alpha_S,slow (Umberger 2010).
+  The negative fibre power is reported separately (`work_rate_negative_w`).
+- forbid_negative_total_power = False: as published (Umberger 2010); with no negative work in the
+  sum the total cannot go negative anyway.
+- use_Bhargava_recruitment_model = False: the thesis cites Umberger et al. (2003), whose fibre-type
+  fractions are fixed; Bhargava's orderly (slow-first) recruitment does not describe FES, which
+  recruits fibres non-selectively or fast-first (thesis section 3.2).
+- enforce_minimum_heat_rate_per_muscle = True: Umberger et al. (2003) p 104, total heat of a muscle
+  at least 1 W/kg (OpenSim's default). In the reported probe only; the term probes are unclamped,
+  so metabolic = max(heat_am + heat_sl, 1) + work_rate per muscle.
+- aerobic_factor S = 1.5 (primarily aerobic, OpenSim's default); muscle_effort_scaling_factor = 1.
+- Muscle mass m = F_max / sigma * rho * l_opt with the probe's defaults sigma = 0.25 MPa,
+  rho = 1059.7 kg/m^3, unless explicit masses are given.
+- Slow-twitch fractions: SLOW_TWITCH_FRACTION (Johnson et al. 1973, as compiled by Uchida et al.
+  2016; a lumped muscle takes the value of its main component).
+- use_force_dependent_shortening_prop_constant does not exist on this probe (it belongs to
+  Bhargava2004MuscleMetabolicsProbe); the shortening heat here depends on velocity, not force.
+
+The probe uses the muscle's excitation u and activation a (A = u if u > a, else (u + a) / 2), so a
+state must be read with the excitation that drove it: read before applying the next stimulation.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+import opensim as osim
+import pandas as pd
+
+SLOW_TWITCH_FRACTION: dict[str, float] = {
+    # gait10dof18musc (cycling)
+    "rect_fem": 0.3865, "vasti": 0.543, "hamstrings": 0.5425, "bifemsh": 0.529, "glut_max": 0.55,
+    # Hamner 2010 (rowing)
+    "vas_int": 0.543, "bifemlh": 0.5425,
+}
+AEROBIC_FACTOR = 1.5
+
+# One probe per quantity: the reported total and each term alone (activation-maintenance heat,
+# shortening-lengthening heat, mechanical work), as (name, (am_on, sl_on, work_on)).
+PROBES: dict[str, tuple[str, tuple[bool, bool, bool]]] = {
+    "metabolic": ("umberger2010_metabolic", (True, True, True)),
+    "heat_am": ("umberger2010_heat_am", (True, False, False)),
+    "heat_sl": ("umberger2010_heat_sl", (False, True, False)),
+    "work_rate": ("umberger2010_work_rate", (False, False, True)),
+}
+
+
+def _base_name(muscle: str) -> str:
+    return muscle.rsplit("_", 1)[0] if muscle.endswith(("_r", "_l")) else muscle
+
+
+def add_metabolics_probe(model: osim.Model, muscle_names, slow_twitch_fraction:
+                         Mapping[str, float] | None = None,
+                         muscle_mass_kg: Mapping[str, float] | None = None) -> None:
+    """Add the Umberger 2010 probes over `muscle_names`, configured as the module docstring says.
+
+    Call on a built model before its system is initialised (before Plant).
+    slow_twitch_fraction: per muscle, overrides SLOW_TWITCH_FRACTION (0-1).
+    muscle_mass_kg: explicit masses (kg) per muscle; the others get the probe's computed mass.
+    """
+    fractions = dict(slow_twitch_fraction or {})
+    masses = dict(muscle_mass_kg or {})
+    for muscle in muscle_names:
+        if muscle not in fractions and _base_name(muscle) not in SLOW_TWITCH_FRACTION:
+            raise ValueError(f"no slow-twitch fraction for muscle '{muscle}': pass slow_twitch_fraction")
+        fractions.setdefault(muscle, SLOW_TWITCH_FRACTION[_base_name(muscle)])
+    for name, (am_on, sl_on, work_on) in PROBES.values():
+        probe = osim.Umberger2010MuscleMetabolicsProbe(am_on, sl_on, False, work_on)
+        probe.setName(name)
+        model.addProbe(probe)  # first add it, then its muscles (they need the model)
+        probe.set_report_total_metabolics_only(False)
+        probe.set_include_negative_mechanical_work(False)
+        probe.set_forbid_negative_total_power(False)
+        probe.set_use_Bhargava_recruitment_model(False)
+        probe.set_enforce_minimum_heat_rate_per_muscle(True)
+        probe.set_aerobic_factor(AEROBIC_FACTOR)
+        probe.set_muscle_effort_scaling_factor(1.0)
+        for muscle in muscle_names:
+            if muscle in masses:
+                probe.addMuscle(muscle, fractions[muscle], masses[muscle])
+            else:
+                probe.addMuscle(muscle, fractions[muscle])
+
+
+def _probe(model: osim.Model, kind: str) -> osim.Umberger2010MuscleMetabolicsProbe:
+    return osim.Umberger2010MuscleMetabolicsProbe.safeDownCast(
+        model.getProbeSet().get(PROBES[kind][0]))
+
+
+def muscle_masses_kg(model: osim.Model, muscle_names) -> dict[str, float]:
+    """Mass of each muscle as the probe uses it (kg); the model's system must be initialised."""
+    probe = _probe(model, "metabolic")
+    return {muscle: probe.getMuscleMass(muscle) for muscle in muscle_names}
+
+
+def body_mass_kg(model: osim.Model, exclude_bodies=()) -> float:
+    """Total mass of the model's bodies (kg), leaving out equipment bodies such as the crank."""
+    bodies = model.getBodySet()
+    excluded = set(exclude_bodies)
+    return sum(bodies.get(i).getMass() for i in range(bodies.getSize())
+               if bodies.get(i).getName() not in excluded)
+
+
+class MetabolicsReader:
+    """Reads the energetics of `muscle_names` from a state of a model holding the probes.
+
+    Build it after the model's system is initialised (after Plant). `read(state)` returns, per
+    muscle m, in W/kg of that muscle: metabolic_{m}_w_kg (eq 4.4, reported probe), heat_am_{m}_w_kg
+    (activation-maintenance heat), heat_sl_{m}_w_kg (shortening-lengthening heat), work_rate_{m}_w_kg
+    (positive fibre work rate); the same four as *_total_w_kg over the muscles' total mass; and in W:
+    metabolic_total_w, work_rate_positive_w (the probe's work, summed) and work_rate_negative_w (sum
+    of the negative parts of the fibre power -F_active v_fibre, <= 0, not in the probe).
+    """
+
+    def __init__(self, model: osim.Model, muscle_names):
+        self.muscle_names = tuple(muscle_names)
+        self.masses_kg = muscle_masses_kg(model, self.muscle_names)
+        self._model = model
+        self._mass_kg = np.array([self.masses_kg[m] for m in self.muscle_names])
+        self._total_mass_kg = float(self._mass_kg.sum())
+        self._probes = {kind: _probe(model, kind) for kind in PROBES}
+        self._rows = {}
+        for kind, probe in self._probes.items():
+            labels = probe.getProbeOutputLabels()
+            index = {labels.get(i): i for i in range(labels.getSize())}
+            self._rows[kind] = np.array([index[f"{PROBES[kind][0]}_{m}"] for m in self.muscle_names])
+        self._muscles = [model.getMuscles().get(m) for m in self.muscle_names]
+
+    def read(self, state: osim.State) -> dict[str, float]:
+        """Energetics of the current state (W/kg of muscle and W, as the class docstring lists)."""
+        self._model.realizeDynamics(state)
+        row: dict[str, float] = {}
+        power_w = {}
+        for kind, probe in self._probes.items():
+            per_muscle_w = probe.computeProbeInputs(state).to_numpy()[self._rows[kind]]
+            power_w[kind] = float(per_muscle_w.sum())
+            for muscle, value in zip(self.muscle_names, per_muscle_w / self._mass_kg):
+                row[f"{kind}_{muscle}_w_kg"] = float(value)
+            row[f"{kind}_total_w_kg"] = power_w[kind] / self._total_mass_kg
+        fibre_power_w = [-max(m.getActiveFiberForce(state), 0.0) * m.getFiberVelocity(state)
+                         for m in self._muscles]
+        row["metabolic_total_w"] = power_w["metabolic"]
+        row["work_rate_positive_w"] = power_w["work_rate"]
+        row["work_rate_negative_w"] = float(sum(min(p, 0.0) for p in fibre_power_w))
+        return row
+
+
+def efficiency_percent(trace: pd.DataFrame, start_s: float, end_s: float,
+                       work_column: str = "work_rate_positive_w",
+                       metabolic_column: str = "metabolic_total_w") -> float:
+    """Eq 4.5: mean total positive work rate / mean total metabolic rate x 100 % over
+    start_s <= t <= end_s (s); NaN when the window is empty or the trace ends before end_s."""
+    time_s = trace["time_s"].to_numpy()
+    inside = (time_s >= start_s - 1e-9) & (time_s <= end_s + 1e-9)
+    if not inside.any() or time_s[-1] < end_s - 1e-9:
+        return math.nan
+    metabolic = float(trace[metabolic_column].to_numpy()[inside].mean())
+    work = float(trace[work_column].to_numpy()[inside].mean())
+    return 100.0 * work / metabolic
