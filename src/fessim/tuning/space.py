@@ -30,7 +30,8 @@ def parse_window_bound(name: str) -> tuple[str, int] | None:
     return None
 
 
-def window_bounds(groups: Iterable[str], bounds_deg: tuple[float, float] = (0.0, 360.0)) -> dict[str, tuple[float, float]]:
+def window_bounds(groups: Iterable[str],
+                  bounds_deg: tuple[float, float] = (0.0, 360.0)) -> dict[str, tuple[float, float]]:
     """Start and end bounds (deg) of each right-leg group's window, e.g. groups ('RQ', 'RH')."""
     return {window_bound_name(group, index): bounds_deg for group in groups for index in (0, 1)}
 
