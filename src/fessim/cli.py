@@ -1,4 +1,4 @@
-"""The `fessim` command: run a scenario, list the controllers, write an exercise model.
+"""The `fessim` command: run a scenario or a study, list the controllers, write an exercise model.
 
 Exit codes: 0 done, 1 the simulation failed, 2 bad input, 130 stopped with Ctrl-C.
 """
@@ -19,6 +19,7 @@ from fessim.exercises import EXERCISES
 from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.scenario import Scenario, ScenarioError, build_scenario, load_scenario
+from fessim.study import load_study, run_study
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Simulate FES cycling controllers on OpenSim musculoskeletal models.")
@@ -121,6 +122,42 @@ def model(
     out.parent.mkdir(parents=True, exist_ok=True)
     built.printToXML(str(out))
     console.print(f"wrote {out}")
+
+
+@app.command()
+def study(
+    study_file: Path = typer.Argument(..., help="A study TOML file (base scenario + grids)."),
+    out: Optional[Path] = typer.Option(None, help="Study folder [default: studies/<file name>]."),
+    scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
+    workers: Optional[int] = typer.Option(None, help="Local Dask workers [default: one per core]."),
+) -> None:
+    """Run every scenario of a study grid in parallel on Dask; resume where it stopped."""
+    try:
+        runs = load_study(study_file)
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
+    folder = out or Path("studies") / study_file.stem
+    _run_study_with_progress(runs, folder, scheduler, workers)
+
+
+def _run_study_with_progress(runs, folder: Path, scheduler: str | None, workers: int | None):
+    """Run a study with a progress bar counting runs; exit 130 on Ctrl-C."""
+    with Progress(TextColumn("[bold]study"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
+                  TimeElapsedColumn(), console=console) as bar:
+        task = bar.add_task("runs", total=len(runs))
+        try:
+            table, computed = run_study(runs, folder, scheduler=scheduler, workers=workers,
+                                        on_progress=lambda done, total: bar.update(task, completed=done))
+        except KeyboardInterrupt:
+            typer.echo(f"interrupted: finished runs are kept in {folder}; run again to resume", err=True)
+            raise typer.Exit(EXIT_INTERRUPTED) from None
+    failed = table[table.status == "failed"]
+    console.print(f"{len(runs)} runs in {folder}: {computed} computed now, {len(runs) - computed} already "
+                  f"there, {len(failed)} failed; summary in {folder / 'summary.csv'}")
+    for _, row in failed.iterrows():
+        console.print(f"  failed: {row.controller} / {row.environment} / {row.subject} / seed {row.seed}: "
+                      f"{row.reason}", markup=False)
+    return table
 
 
 @app.command()

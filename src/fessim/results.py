@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -55,5 +56,14 @@ class ResultsFolder:
             "metrics": {k: (None if math.isnan(v) else v) for k, v in run.metrics.items()},
         })
 
+    def mark_failed(self, scenario: "Scenario", reason: str) -> None:
+        """Record a run that could not even start or crashed outside OpenSim."""
+        self.path.mkdir(parents=True, exist_ok=True)
+        self._write_json({"status": "failed", "reason": reason, "scenario_hash": scenario.digest(),
+                          "wall_time_s": 0.0, "simulated_time_s": 0.0, "metrics": {}})
+
     def _write_json(self, content: dict) -> None:
-        (self.path / "metrics.json").write_text(json.dumps(content, indent=2) + "\n")
+        """Write metrics.json atomically: a killed process never leaves half a file."""
+        temporary = self.path / ".metrics.json.tmp"
+        temporary.write_text(json.dumps(content, indent=2) + "\n")
+        os.replace(temporary, self.path / "metrics.json")

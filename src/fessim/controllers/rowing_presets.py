@@ -1,0 +1,82 @@
+"""Named FES rowing controllers of section 6.2 (Table 6.3): a law, the rowing FSC and their settings."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from fessim.controllers.attractor import AttractorController, CoupledAttractorController
+from fessim.controllers.constant import ConstantLevel
+from fessim.controllers.factory import build_law, law_parameter_names
+from fessim.controllers.rowing_fsc import RowingFSC
+
+ATTRACTORS = {"a": 8.32, "b": 1.34, "q": 2.32, "omega_ref_rad_s": 2.33}  # Table 6.3, 'Attractors'
+ATTRACTORS_OSCILLATORS = {"a": 8.32, "b": 1.34, "a_c1": 3.50, "omega_ref_rad_s": 2.30}  # '+ Oscillators'
+
+
+@dataclass(frozen=True)
+class RowingPreset:
+    """A rowing controller as the thesis ran it.
+
+    law: the low-level law class; parameters: its constructor values;
+    fsc: the finite-state controller class; fsc_parameters: its constructor values.
+    """
+
+    description: str
+    law: type
+    parameters: Mapping[str, Any]
+    fsc: type
+    fsc_parameters: Mapping[str, Any]
+
+
+def _constant(level: float) -> RowingPreset:
+    return RowingPreset(f"rowing FSC with constant stimulation {level:.2f} (section 6.2.1)",
+                        ConstantLevel, {"level": level}, RowingFSC, {"routing": "state"})
+
+
+ROWING_PRESETS: dict[str, RowingPreset] = {
+    "constant-0.25": _constant(0.25),
+    "constant-0.50": _constant(0.50),
+    "constant-0.75": _constant(0.75),
+    "att": RowingPreset(
+        "attractor dynamics, Hopf frequency from the seat error (eq 6.9), ATT of section 6.2.2",
+        AttractorController, ATTRACTORS, RowingFSC, {"routing": "sign"}),
+    "att-amp": RowingPreset(
+        "ATT with the Hopf amplitude control of eq 6.10-6.12 (ATT+AMP, section 6.2.3)",
+        AttractorController, {**ATTRACTORS, "amplitude_control": True}, RowingFSC, {"routing": "sign"}),
+    "att-osc": RowingPreset(
+        "attractor dynamics, Hopf frequency from coupled oscillators (eq 6.13-6.18), ATT+OSC of 6.2.4",
+        CoupledAttractorController, ATTRACTORS_OSCILLATORS, RowingFSC, {"routing": "sign"}),
+    "att-osc-amp": RowingPreset(
+        "ATT+OSC with the amplitude control of eq 6.10-6.12 (ATT+OSC+AMP, section 6.2.4)",
+        CoupledAttractorController, {**ATTRACTORS_OSCILLATORS, "amplitude_control": True},
+        RowingFSC, {"routing": "sign"}),
+}
+
+
+def build_rowing_controller(name: str, parameters_override: Mapping[str, Any] | None = None,
+                            control_period_s: float = 0.02) -> tuple[Any, RowingFSC]:
+    """The (law, FSC) pair of a rowing preset, each override going to the one that takes it.
+
+    A law that reads the stroke state (the attractor laws) is made to follow the FSC.
+    ValueError names an unknown preset or parameter, or a bad value.
+    """
+    if name not in ROWING_PRESETS:
+        raise ValueError(f"unknown rowing controller {name!r}; known: {', '.join(ROWING_PRESETS)}")
+    preset = ROWING_PRESETS[name]
+    overrides = dict(parameters_override or {})
+    law_names, fsc_names = law_parameter_names(preset.law), law_parameter_names(preset.fsc)
+    unknown = sorted(set(overrides) - set(law_names) - set(fsc_names))
+    if unknown:
+        raise ValueError(f"unknown parameter {unknown[0]!r} for {name}; known: "
+                         f"{', '.join(law_names + fsc_names)}")
+    law = build_law(preset.law, {**preset.parameters, **{k: v for k, v in overrides.items()
+                                                        if k in law_names}}, control_period_s)
+    try:
+        fsc = preset.fsc(**{**preset.fsc_parameters, **{k: v for k, v in overrides.items()
+                                                        if k in fsc_names}})
+    except TypeError as error:
+        raise ValueError(str(error)) from None
+    if hasattr(law, "follow"):
+        law.follow(fsc)
+    return law, fsc

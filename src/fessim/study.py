@@ -1,0 +1,205 @@
+"""Studies: grids of runs (controllers x environments x subjects x seeds) over a base scenario.
+
+A study file (TOML) holds a `[base]` scenario and one or more `[[grid]]` tables:
+
+    [base]
+    duration_s = 30.0
+
+    [[grid]]
+    controllers = ["qh-manual", "qh-pi1"]
+    seeds = [0]
+    [grid.environments]
+    none = {}
+    noise = { noise = { enabled = true } }
+    [grid.subjects]
+    "1.80 m" = {}
+    "1.70 m" = { height_m = 1.70 }
+
+Runs execute in parallel on Dask distributed (a local cluster, one worker per core, or an
+existing scheduler). Each run's folder is study_dir/runs/<scenario hash>; a run whose folder
+already holds a final status (completed or failed) is never computed again, so a study stopped
+at any moment resumes where it was. summary.parquet / summary.csv hold one row per run.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import pandas as pd
+
+from fessim.scenario import Scenario, ScenarioError, build_scenario
+
+FINAL_STATUSES = {"completed", "failed"}
+LABELS = ("controller", "environment", "subject", "seed")
+
+
+@dataclass(frozen=True)
+class StudyRun:
+    """One cell of a study grid: its labels and its validated scenario."""
+
+    controller: str
+    environment: str
+    subject: str
+    seed: int
+    scenario: Scenario
+
+    @property
+    def key(self) -> str:
+        """The scenario hash that names the run's folder."""
+        return self.scenario.digest()[:16]
+
+
+def _merge(base: dict, extra: dict) -> dict:
+    merged = dict(base)
+    for key, value in extra.items():
+        merged[key] = _merge(merged[key], value) if isinstance(value, dict) and isinstance(merged.get(key), dict) else value
+    return merged
+
+
+def expand_grid(base: dict[str, Any], grid: dict[str, Any]) -> list[StudyRun]:
+    """Every run of one grid table; ScenarioError names the grid cell and the bad field."""
+    unknown = set(grid) - {"controllers", "environments", "subjects", "seeds"}
+    if unknown:
+        raise ScenarioError(f"study grid: unknown key {sorted(unknown)[0]!r} "
+                            "(use controllers, environments, subjects, seeds)")
+    controllers = grid.get("controllers") or [base.get("controller", {}).get("name", "qh-manual")]
+    environments = grid.get("environments") or {"none": {}}
+    subjects = grid.get("subjects") or {"base": {}}
+    seeds = grid.get("seeds") or [base.get("seed", 0)]
+    runs = []
+    for controller, (environment, env_data), (subject, subject_data), seed in itertools.product(
+            controllers, environments.items(), subjects.items(), seeds):
+        controller_data = controller if isinstance(controller, dict) else {"name": controller}
+        data = _merge(base, {"controller": controller_data, "environment": env_data,
+                             "subject": subject_data, "seed": seed})
+        try:
+            scenario = build_scenario(data)
+        except ScenarioError as error:
+            raise ScenarioError(f"study run {controller_data.get('name')} / {environment} / {subject} / "
+                                f"seed {seed}: {error}") from None
+        runs.append(StudyRun(controller_data.get("label", controller_data["name"]), environment,
+                             subject, int(seed), scenario))
+    return runs
+
+
+def load_study(path: Path) -> list[StudyRun]:
+    """The runs of a study file, deduplicated by scenario hash, in file order."""
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise ScenarioError(f"study file not found: {path}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(f"study file {path} is not valid TOML: {error}") from None
+    return study_runs(data)
+
+
+def study_runs(data: dict[str, Any]) -> list[StudyRun]:
+    """The runs of study data (a `base` table and `grid` tables), deduplicated by hash."""
+    unknown = set(data) - {"name", "base", "grid"}
+    if unknown:
+        raise ScenarioError(f"study: unknown key {sorted(unknown)[0]!r} (use name, base, grid)")
+    grids = data.get("grid") or [{}]
+    runs: dict[str, StudyRun] = {}
+    for grid in grids if isinstance(grids, list) else [grids]:
+        for run in expand_grid(data.get("base", {}), grid):
+            runs.setdefault(run.key, run)
+    return list(runs.values())
+
+
+def run_folder(study_dir: Path, run: StudyRun) -> Path:
+    return Path(study_dir) / "runs" / run.key
+
+
+def final_status(folder: Path) -> str | None:
+    """'completed' or 'failed' when the folder holds a finished run, else None."""
+    try:
+        status = json.loads((folder / "metrics.json").read_text()).get("status")
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+    return status if status in FINAL_STATUSES else None
+
+
+def execute_run(scenario_data: dict[str, Any], folder: str) -> str:
+    """Worker task: simulate one scenario into its folder; return its final status.
+
+    Runs on a Dask worker, which builds its own OpenSim model. Anything that goes wrong becomes a
+    failed run with its reason, so the study goes on.
+    """
+    from fessim.loop import simulate  # imported in the worker process
+    from fessim.results import ResultsFolder
+
+    scenario = Scenario.model_validate(scenario_data)
+    try:
+        return simulate(scenario, out_dir=folder).status
+    except Exception as error:  # noqa: BLE001 - a run's failure must not stop the study
+        ResultsFolder(Path(folder)).mark_failed(scenario, f"{type(error).__name__}: {error}")
+        return "failed"
+
+
+def summary_table(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
+    """One row per run with its labels, status, reason, wall time and every metric."""
+    rows = []
+    for run in runs:
+        folder = run_folder(study_dir, run)
+        try:
+            content = json.loads((folder / "metrics.json").read_text())
+        except (FileNotFoundError, json.JSONDecodeError):
+            content = {"status": "pending"}
+        rows.append({"run": run.key, "controller": run.controller, "environment": run.environment,
+                     "subject": run.subject, "seed": run.seed, "status": content.get("status"),
+                     "reason": content.get("reason"), "wall_time_s": content.get("wall_time_s"),
+                     **(content.get("metrics") or {})})
+    return pd.DataFrame(rows)
+
+
+def write_summary(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
+    """Write summary.parquet and summary.csv (atomically) and return the table."""
+    table = summary_table(study_dir, runs)
+    for name, write in (("summary.parquet", table.to_parquet), ("summary.csv", lambda p: table.to_csv(p, index=False))):
+        temporary = Path(study_dir) / f".{name}.tmp"
+        write(temporary)
+        os.replace(temporary, Path(study_dir) / name)
+    return table
+
+
+def run_study(runs: list[StudyRun], study_dir: Path, scheduler: str | None = None,
+              workers: int | None = None, on_progress: Callable[[int, int], None] = lambda done, total: None,
+              ) -> tuple[pd.DataFrame, int]:
+    """Compute every unfinished run on Dask; return the summary and how many runs were computed.
+
+    scheduler: address of an existing Dask scheduler (e.g. tcp://10.0.0.5:8786); None starts a
+    local cluster with `workers` single-threaded worker processes (default: one per core).
+    Ctrl-C cancels what is running; finished runs are kept.
+    """
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    study_dir = Path(study_dir)
+    (study_dir / "runs").mkdir(parents=True, exist_ok=True)
+    pending = [run for run in runs if final_status(run_folder(study_dir, run)) is None]
+    done = len(runs) - len(pending)
+    on_progress(done, len(runs))
+    if pending:
+        cluster = None if scheduler else LocalCluster(
+            n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+            dashboard_address=None)
+        with Client(scheduler or cluster) as client:
+            try:
+                futures = [client.submit(execute_run, run.scenario.model_dump(mode="json"),
+                                         str(run_folder(study_dir, run)), key=f"fessim-run-{run.key}",
+                                         pure=False, retries=2)
+                           for run in pending]
+                for _ in as_completed(futures):
+                    done += 1
+                    write_summary(study_dir, runs)
+                    on_progress(done, len(runs))
+            finally:
+                client.cancel(futures) if "futures" in locals() else None
+        if cluster is not None:
+            cluster.close()
+    return write_summary(study_dir, runs), len(pending)
