@@ -9,6 +9,7 @@ import json
 from pathlib import Path
 from typing import Optional
 
+import pandas as pd
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -18,6 +19,7 @@ from fessim.controllers.presets import PRESETS
 from fessim.exercises import EXERCISES
 from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
+from fessim.report import write_report
 from fessim.scenario import Scenario, ScenarioError, build_scenario, load_scenario
 from fessim.study import load_study, run_study
 
@@ -158,6 +160,16 @@ def _run_study_with_progress(runs, folder: Path, scheduler: str | None, workers:
         console.print(f"  failed: {row.controller} / {row.environment} / {row.subject} / seed {row.seed}: "
                       f"{row.reason}", markup=False)
     return table
+
+
+@app.command()
+def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`.")) -> None:
+    """Draw a study's bar charts and collect every run's figure into report.html."""
+    summary = study_dir / "summary.parquet"
+    if not summary.exists():
+        raise _bad_input(f"{study_dir} holds no summary.parquet: run `fessim study` first")
+    page = write_report(study_dir, pd.read_parquet(summary), title=f"fessim study {study_dir.name}")
+    console.print(f"wrote {page}")
 
 
 @app.command()

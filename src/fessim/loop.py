@@ -16,6 +16,8 @@ from typing import Callable
 import opensim as osim
 import pandas as pd
 
+from fessim.energetics import MetabolicsReader, add_metabolics_probe
+from fessim.environment import Environment
 from fessim.exercises import EXERCISES, Exercise
 from fessim.exercises.subjects import SubjectError
 from fessim.metrics import cycling_metrics
@@ -47,8 +49,8 @@ class Run:
 
 
 def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environment: Environment,
-                duration_s: float, control_period_s: float,
-                on_step: Callable[[float], None]) -> tuple[list[dict], str, str | None]:
+                duration_s: float, control_period_s: float, on_step: Callable[[float], None],
+                energetics: MetabolicsReader | None = None) -> tuple[list[dict], str, str | None]:
     """Run Figure 4.2 step by step; return the trace rows, the status and the failure reason."""
     truth = exercise.observe(plant.model, plant.state)
     observation = environment.noise.measure(truth) if environment.noise else truth
@@ -65,6 +67,7 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
             stimulation = fsc.step(observation, command)
             applied = environment.fatigue.step(stimulation, control_period_s) if environment.fatigue else stimulation
             load_torque_n_m = environment.load.actuator_torque_n_m(truth.crank_velocity_rad_s)
+            energy = energetics.read(plant.state) if energetics else {}  # before apply: state's inputs
             plant.apply(applied, {exercise.load_actuator: load_torque_n_m})
             rows.append({
                 "time_s": t_s,
@@ -83,6 +86,7 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
                 **{f"activation_{m}": a for m, a in plant.activations().items()},
                 "load_torque_n_m": load_torque_n_m + exercise.passive_load_torque_n_m(plant.model, plant.state),
                 "constraint_gap_m": plant.constraint_gap_m,
+                **energy,
             })
             plant.advance((k + 1) * control_period_s)
             truth = exercise.observe(plant.model, plant.state)
@@ -107,6 +111,9 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
         drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2,
         height_m=scenario.subject.height_m, mass_kg=scenario.subject.mass_kg,
         bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad)
+    driven_muscles = [m for group in fsc.groups for m in exercise.group_muscles(group)]
+    if scenario.simulation.energetics:
+        add_metabolics_probe(model, driven_muscles)
     folder = ResultsFolder(Path(out_dir)) if out_dir is not None else None
     if folder:
         folder.start(scenario, model)
@@ -116,10 +123,11 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
         plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
                       scenario.simulation.accuracy, exercise.constraint_gap_m,
                       extra_actuators=(exercise.load_actuator,), check_fits=exercise.check_fits)
+        reader = MetabolicsReader(plant.model, driven_muscles) if scenario.simulation.energetics else None
         rows, status, reason = closed_loop(plant, exercise, law, fsc, scenario.reference.build(),
                                            scenario.environment.build(scenario.seed),
                                            scenario.duration_s, scenario.simulation.control_period_s,
-                                           on_step)
+                                           on_step, reader)
     except SubjectError as error:
         status, reason, misfit = "failed", str(error), error
     except PlantFailure as failure:

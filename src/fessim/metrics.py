@@ -14,6 +14,8 @@ import math
 import numpy as np
 import pandas as pd
 
+from fessim.energetics import efficiency_percent
+
 STEADY_STATE_WINDOWS_S = {"t1": (14.0, 19.0), "t2": (24.0, 29.0)}
 RAD_S_TO = {"deg_s": 180.0 / math.pi, "rad_s": 1.0, "rpm": 60.0 / (2.0 * math.pi)}
 
@@ -69,6 +71,19 @@ def stimulation_groups(trace: pd.DataFrame) -> list[str]:
     return [c.removeprefix("stim_") for c in trace.columns if c.startswith("stim_")]
 
 
+def energetics_metrics(trace: pd.DataFrame, window: str, start_s: float, end_s: float) -> dict[str, float]:
+    """Mean metabolic and positive work rates (W/kg of driven muscle) and efficiency (eq 4.5)."""
+    time_s = trace["time_s"].to_numpy()
+    inside = (time_s >= start_s - 1e-9) & (time_s <= end_s + 1e-9)
+    complete = inside.any() and time_s[-1] >= end_s - 1e-9
+    mean = (lambda column: float(trace[column].to_numpy()[inside].mean()) if complete else math.nan)
+    return {
+        f"{window}_metabolic_rate_w_kg": mean("metabolic_total_w_kg"),
+        f"{window}_work_rate_w_kg": mean("work_rate_total_w_kg"),
+        f"{window}_efficiency_percent": efficiency_percent(trace, start_s, end_s),
+    }
+
+
 def cycling_metrics(trace: pd.DataFrame) -> dict[str, float]:
     """Every section 5.3 measure as a flat mapping whose keys carry their units."""
     metrics: dict[str, float] = {}
@@ -87,6 +102,9 @@ def cycling_metrics(trace: pd.DataFrame) -> dict[str, float]:
         for name, value in window_errors(time_s, reference, velocity, start_s, end_s).items():
             for unit, factor in RAD_S_TO.items():
                 metrics[f"{window}_{name}_{unit}"] = value * factor
+    if "metabolic_total_w" in trace:
+        start_s, end_s = STEADY_STATE_WINDOWS_S["t1"]
+        metrics.update(energetics_metrics(trace, "t1", start_s, end_s))
     groups = stimulation_groups(trace)
     for group in groups:
         mean, nonzero_mean = stimulation_averages(trace[f"stim_{group}"].to_numpy())

@@ -115,12 +115,14 @@ class ControllerSpec(BaseModel):
 
 
 class SimulationSpec(BaseModel):
-    """Numerical settings: control period, integrator accuracy, tendon model."""
+    """Numerical settings: control period, integrator accuracy, tendon model, and whether to
+    record the muscles' metabolic and work rates (Umberger probe, about 4 % slower)."""
 
     model_config = STRICT
     control_period_s: float = Field(0.02, gt=0.0, le=1.0)
     accuracy: float = Field(1e-4, gt=0.0, le=1e-1)
     rigid_tendons: bool = False
+    energetics: bool = True
 
 
 class EquipmentSpec(BaseModel):

@@ -1,0 +1,122 @@
+"""The study report: Figure 5.8-style bar charts, every run's time series, one HTML page.
+
+Bar charts: one panel per metric, a group of bars per controller, one colour per environment,
+one figure per subject. Everything is read from the study's summary table and run folders.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+PERFORMANCE_PANELS = [
+    ("t1_max_error_deg_s", "maximum error t1 (deg/s)"), ("t2_max_error_deg_s", "maximum error t2 (deg/s)"),
+    ("t1_rmse_rad_s", "RMSE t1 (rad/s)"), ("t2_rmse_rad_s", "RMSE t2 (rad/s)"),
+    ("rise_time_s", "rise time (s)"), ("overshoot_deg_s", "overshoot (deg/s)"),
+]
+ACTIVATION_PANELS = [
+    (f"stim_{which}_{kind}", f"{label} {name} stimulation (both legs)")
+    for kind, name in (("Q", "quadriceps"), ("H", "hamstrings"), ("G", "gluteus"))
+    for which, label in (("mean", "average"), ("nonzero_mean", "nonzero average"))
+]
+
+
+@dataclass(frozen=True)
+class ClaimResult:
+    """A thesis claim beside what this project measures."""
+
+    figures: str
+    claim: str
+    measured: str
+    holds: bool | None  # None: could not be evaluated (missing runs)
+
+
+def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, path: Path) -> bool:
+    """Grouped bars (controllers x environments) per metric; False when no panel has data."""
+    panels = [(column, label) for column, label in panels if column in table and table[column].notna().any()]
+    if not panels:
+        return False
+    controllers = list(dict.fromkeys(table.controller))
+    environments = list(dict.fromkeys(table.environment))
+    columns = 2 if len(panels) > 1 else 1
+    rows = math.ceil(len(panels) / columns)
+    figure, axes = plt.subplots(rows, columns, figsize=(6.5 * columns, 2.8 * rows), squeeze=False)
+    width = 0.8 / len(environments)
+    colours = plt.get_cmap("tab10")
+    for axis, (column, label) in zip(axes.flat, panels):
+        for e, environment in enumerate(environments):
+            values = [table[(table.controller == c) & (table.environment == environment)][column].mean()
+                      for c in controllers]
+            axis.bar(np.arange(len(controllers)) + (e - (len(environments) - 1) / 2) * width, values,
+                     width, label=environment, color=colours(e))
+        axis.set_xticks(np.arange(len(controllers)), controllers, fontsize="small")
+        axis.set_title(label, fontsize="medium")
+    for axis in list(axes.flat)[len(panels):]:
+        axis.set_visible(False)
+    axes.flat[0].legend(fontsize="small", ncols=min(len(environments), 4))
+    figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return True
+
+
+def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim study",
+                 claims: list[ClaimResult] | None = None) -> Path:
+    """Draw the bar charts per subject and write report.html beside them; return its path."""
+    study_dir = Path(study_dir)
+    figures_dir = study_dir / "report"
+    figures_dir.mkdir(exist_ok=True)
+    sections = []
+    if claims:
+        rows = "".join(
+            f"<tr><td>{html.escape(c.figures)}</td><td>{html.escape(c.claim)}</td>"
+            f"<td>{html.escape(c.measured)}</td><td class='{_verdict(c.holds)}'>{_verdict(c.holds)}</td></tr>"
+            for c in claims)
+        sections.append("<h2>The thesis's claims, measured here</h2><table><tr><th>figures</th><th>claim"
+                        f"</th><th>measured here</th><th>holds</th></tr>{rows}</table>")
+    counts = table.status.value_counts().to_dict()
+    sections.append("<h2>Runs</h2><p>" + ", ".join(f"{n} {s}" for s, n in counts.items()) + "</p>")
+    failed = table[table.status != "completed"]
+    if len(failed):
+        sections.append("<ul>" + "".join(
+            f"<li>{html.escape(f'{r.controller} / {r.environment} / {r.subject} / seed {r.seed}')}: "
+            f"{html.escape(str(r.status))}, {html.escape(str(r.reason))}</li>" for r in failed.itertuples()) + "</ul>")
+    for subject in dict.fromkeys(table.subject):
+        part = table[table.subject == subject]
+        for name, panels in (("performance", PERFORMANCE_PANELS), ("stimulation", ACTIVATION_PANELS)):
+            path = figures_dir / f"{_slug(subject)}-{name}.png"
+            if bar_chart(part, panels, f"{name}, subject {subject}", path):
+                sections.append(f"<h2>{html.escape(name)}: subject {html.escape(str(subject))}</h2>"
+                                f"<img src='report/{path.name}'>")
+    cells = "".join(
+        f"<figure><a href='runs/{r.run}/figure.png'><img src='runs/{r.run}/figure.png'></a><figcaption>"
+        f"{html.escape(f'{r.controller} / {r.environment} / {r.subject} / seed {r.seed} ({r.status})')}"
+        "</figcaption></figure>" for r in table.itertuples() if (study_dir / "runs" / r.run / "figure.png").exists())
+    sections.append(f"<h2>Every run (Figure 5.7 layout)</h2><div class='grid'>{cells}</div>")
+    page = study_dir / "report.html"
+    page.write_text(f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:sans-serif;max-width:1400px;margin:auto}}img{{max-width:100%}}
+table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:4px 8px;vertical-align:top}}
+.yes{{background:#d8f5d0}}.no{{background:#f8d4d0}}.unknown{{background:#eee}}
+.grid{{display:grid;grid-template-columns:repeat(3,1fr);gap:8px}}figure{{margin:0}}</style></head>
+<body><h1>{html.escape(title)}</h1>{''.join(sections)}</body></html>
+""")
+    return page
+
+
+def _verdict(holds: bool | None) -> str:
+    return "unknown" if holds is None else ("yes" if holds else "no")
+
+
+def _slug(text: str) -> str:
+    return "".join(ch if ch.isalnum() else "-" for ch in str(text)).strip("-") or "subject"
