@@ -6,6 +6,9 @@ Exit codes: 0 done, 1 the simulation failed, 2 bad input, 130 stopped with Ctrl-
 from __future__ import annotations
 
 import json
+import time
+import tomllib
+from importlib import resources
 from pathlib import Path
 from typing import Optional
 
@@ -15,19 +18,21 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from fessim.claims import check_claims, claims_markdown
 from fessim.controllers.presets import PRESETS
 from fessim.exercises import EXERCISES
 from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.report import write_report
 from fessim.scenario import Scenario, ScenarioError, build_scenario, load_scenario
-from fessim.study import load_study, run_study
+from fessim.study import load_study, run_study, study_runs
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Simulate FES cycling controllers on OpenSim musculoskeletal models.")
 console = Console()
 
 EXERCISE_NAMES = tuple(EXERCISES)
+THESIS_STUDIES = {"cycling": "cycling_thesis.toml"}
 EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
 
 
@@ -160,6 +165,35 @@ def _run_study_with_progress(runs, folder: Path, scheduler: str | None, workers:
         console.print(f"  failed: {row.controller} / {row.environment} / {row.subject} / seed {row.seed}: "
                       f"{row.reason}", markup=False)
     return table
+
+
+@app.command()
+def reproduce(
+    exercise: str = typer.Argument(..., help="'cycling': the thesis's section 5.3 study matrix."),
+    out: Optional[Path] = typer.Option(None, help="Study folder [default: studies/reproduce-<exercise>]."),
+    scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
+    workers: Optional[int] = typer.Option(None, help="Local Dask workers [default: one per core]."),
+    duration: Optional[float] = typer.Option(None, help="Shorter runs for a quick look (s) [default 30]."),
+) -> None:
+    """Run the thesis's study matrix and report each claim beside the value measured here."""
+    if exercise not in THESIS_STUDIES:
+        raise _bad_input(f"nothing to reproduce for {exercise!r}; use one of {', '.join(THESIS_STUDIES)}")
+    data = tomllib.loads(resources.files("fessim.studies").joinpath(THESIS_STUDIES[exercise]).read_text())
+    if duration is not None:
+        data["base"]["duration_s"] = duration
+    try:
+        runs = study_runs(data)
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
+    folder = out or Path("studies") / f"reproduce-{exercise}"
+    started = time.perf_counter()
+    table = _run_study_with_progress(runs, folder, scheduler, workers)
+    claims = check_claims(table)
+    page = write_report(folder, table, title=f"fessim reproduces the thesis's {exercise} study", claims=claims)
+    (folder / "claims.md").write_text(claims_markdown(claims) + "\n")
+    held = sum(c.holds is True for c in claims)
+    console.print(f"{held} of {len(claims)} claims hold here; report in {page}, claims in "
+                  f"{folder / 'claims.md'} ({time.perf_counter() - started:.0f} s)")
 
 
 @app.command()

@@ -1,0 +1,249 @@
+"""The thesis's claims about its cycling study (section 5.3), checked against a study summary.
+
+Each claim names the thesis figures it comes from, quotes or paraphrases the claim, and computes
+the value measured here and whether the claim holds on this project's model.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import pandas as pd
+
+from fessim.report import ClaimResult
+
+BASE = "1.80 m"
+QH = ("qh-manual", "qh-pi1", "qh-pi2")
+QHG = ("qhg-pi", "qhg-pid", "qhg-fuzzy", "qhg-pi-osc")
+ENVIRONMENTS = ("none", "noise", "torque")
+BUSHINGS = ("none", "bushing 1", "bushing 2", "bushing 3", "bushing 4", "bushing 5")
+
+
+class Missing(Exception):
+    """A run the claim needs is absent, failed or lacks the metric."""
+
+
+def value(table: pd.DataFrame, controller: str, environment: str, metric: str, subject: str = BASE) -> float:
+    """One metric of one completed run of the summary; Missing otherwise."""
+    rows = table[(table.controller == controller) & (table.environment == environment)
+                 & (table.subject == subject) & (table.status == "completed")]
+    if rows.empty or metric not in rows or pd.isna(rows[metric].iloc[0]):
+        raise Missing(f"{controller} / {environment} / {subject}")
+    return float(rows[metric].iloc[0])
+
+
+def status(table: pd.DataFrame, controller: str, environment: str, subject: str) -> str:
+    rows = table[(table.controller == controller) & (table.environment == environment) & (table.subject == subject)]
+    if rows.empty:
+        raise Missing(f"{controller} / {environment} / {subject}")
+    return str(rows.status.iloc[0])
+
+
+def _fmt(values: dict[str, float], unit: str) -> str:
+    return ", ".join(f"{k} {v:.3g}" for k, v in values.items()) + f" {unit}"
+
+
+def overshoot_above_50(t):
+    values = {f"{c} {e}": value(t, c, e, "overshoot_deg_s") for c in ("qh-manual", "qh-pi1") for e in ENVIRONMENTS}
+    return _fmt(values, "deg/s"), all(v > 50 for v in values.values())
+
+
+def pi1_beats_manual_without_modifications(t):
+    pairs = {f"{w} {m}": (value(t, "qh-pi1", "none", f"{w}_{m}"), value(t, "qh-manual", "none", f"{w}_{m}"))
+             for w in ("t1", "t2") for m in ("max_error_deg_s", "rmse_deg_s")}
+    return ("; ".join(f"{k}: PI 1 {a:.3g} vs Manual {b:.3g} deg/s" for k, (a, b) in pairs.items()),
+            all(a < b for a, b in pairs.values()))
+
+
+def manual_with_torque_is_smallest(t):
+    errors = {f"{c} {e}": value(t, c, e, "t1_max_error_deg_s") for c in QH for e in ENVIRONMENTS}
+    smallest = min(errors, key=errors.get)
+    return (f"QH-Manual torque t1 max error {errors['qh-manual torque']:.3g} deg/s, RMSE "
+            f"{value(t, 'qh-manual', 'torque', 't1_rmse_rad_s'):.3g} rad/s (thesis 3.31 deg/s, 0.03 rad/s); "
+            f"smallest: {smallest} {errors[smallest]:.3g}", smallest == "qh-manual torque")
+
+
+def pi2_beats_pi1(t):
+    pairs = {f"{e} {w} {m}": (value(t, "qh-pi2", e, f"{w}_{m}"), value(t, "qh-pi1", e, f"{w}_{m}"))
+             for e in ("none", "torque") for w in ("t1", "t2") for m in ("max_error_deg_s", "rmse_deg_s")}
+    wins = sum(a < b for a, b in pairs.values())
+    return f"QH-PI 2 smaller in {wins} of {len(pairs)} comparisons", wins == len(pairs)
+
+
+def opposing_overshoot_below_50(t):
+    values = {e: value(t, "qh-pi2", e, "overshoot_deg_s") for e in ENVIRONMENTS}
+    return "QH-PI 2 " + _fmt(values, "deg/s"), all(v < 50 for v in values.values())
+
+
+def qh_rise_time(t):
+    values = {f"{c} {e}": value(t, c, e, "rise_time_s") for c in QH for e in ENVIRONMENTS}
+    return f"{min(values.values()):.3f}-{max(values.values()):.3f} s", max(values.values()) <= 0.065
+
+
+def pi1_slow_with_torque_pi2_on_target(t):
+    pi1 = value(t, "qh-pi1", "torque", "t2_mean_velocity_deg_s")
+    pi2 = value(t, "qh-pi2", "torque", "t2_mean_velocity_deg_s")
+    return (f"t2 mean velocity with torque: QH-PI 1 {pi1:.1f}, QH-PI 2 {pi2:.1f} deg/s",
+            pi1 < 0.97 * 300 and abs(pi2 - 300) < 0.03 * 300)
+
+
+def qhg_pi_and_pid_no_overshoot(t):
+    values = {c: value(t, c, "none", "overshoot_deg_s") for c in ("qhg-pi", "qhg-pid")}
+    return _fmt(values, "deg/s") + " (none)", all(v < 5 for v in values.values())
+
+
+def osc_overshoot_below_30(t):
+    values = {e: value(t, "qhg-pi-osc", e, "overshoot_deg_s") for e in ENVIRONMENTS}
+    return "QHG-PI+OSC " + _fmt(values, "deg/s"), all(v < 30 for v in values.values())
+
+
+def fuzzy_high_overshoot(t):
+    fuzzy = value(t, "qhg-fuzzy", "none", "overshoot_deg_s")
+    others = {c: value(t, c, "none", "overshoot_deg_s") for c in ("qhg-pi", "qhg-pid", "qhg-pi-osc")}
+    return f"QHG-Fuzzy {fuzzy:.3g}; " + _fmt(others, "deg/s"), fuzzy > max(others.values())
+
+
+def pid_slowest_rise(t):
+    values = {f"{c} {e}": value(t, c, e, "rise_time_s") for c in QHG for e in ENVIRONMENTS}
+    slowest = max(values, key=values.get)
+    return (f"slowest: {slowest} {values[slowest]:.3f} s (thesis: QHG-PID torque 0.35 s); others from "
+            f"{min(values.values()):.3f} s", slowest.startswith("qhg-pid"))
+
+
+def osc_close_or_better_than_pi(t):
+    pairs = {f"{e} {w} {m}": (value(t, "qhg-pi-osc", e, f"{w}_{m}"), value(t, "qhg-pi", e, f"{w}_{m}"))
+             for e in ("none", "torque") for w in ("t1", "t2") for m in ("max_error_deg_s", "rmse_deg_s")}
+    close = sum(a <= 1.1 * b for a, b in pairs.values())
+    return f"QHG-PI+OSC within 10 % of or below QHG-PI in {close} of {len(pairs)}", close == len(pairs)
+
+
+def fuzzy_with_torque_misses_reference(t):
+    v1 = value(t, "qhg-fuzzy", "torque", "t1_mean_velocity_deg_s")
+    v2 = value(t, "qhg-fuzzy", "torque", "t2_mean_velocity_deg_s")
+    return f"t1 {v1:.1f} deg/s (200), t2 {v2:.1f} deg/s (300)", v1 < 0.95 * 200 or v2 < 0.95 * 300
+
+
+def pid_noisy_errors(t):
+    pid = value(t, "qhg-pid", "noise", "t1_max_error_deg_s")
+    pi = value(t, "qhg-pi", "noise", "t1_max_error_deg_s")
+    return f"t1 max error with noise: QHG-PID {pid:.3g}, QHG-PI {pi:.3g} deg/s", pid > pi
+
+
+def _increasing(values: list[float]) -> bool:
+    return all(b >= a for a, b in zip(values, values[1:]))
+
+
+def load_raises(metric: str, unit: str) -> Callable:
+    def check(t):
+        series = {c: [value(t, c, e, metric) for e in BUSHINGS] for c in ("qhg-pi", "qhg-pi-osc", "qhg-fuzzy")}
+        text = "; ".join(f"{c}: " + " -> ".join(f"{v:.3g}" for v in vs) for c, vs in series.items())
+        return f"{text} {unit} (0-5 N m/(rad/s))", all(_increasing(vs) for vs in series.values())
+    return check
+
+
+def load_lowers_velocity(t):
+    series = {c: [value(t, c, e, "t1_mean_velocity_deg_s") for e in BUSHINGS] for c in ("qhg-pi", "qhg-pi-osc", "qhg-fuzzy")}
+    text = "; ".join(f"{c}: " + " -> ".join(f"{v:.0f}" for v in vs) for c, vs in series.items())
+    return f"t1 mean velocity {text} deg/s", all(_increasing(vs[::-1]) for vs in series.values())
+
+
+def pi_no_overshoot_with_load(t):
+    values = {e: value(t, "qhg-pi", e, "overshoot_deg_s") for e in BUSHINGS[1:]}
+    return "QHG-PI " + _fmt(values, "deg/s"), all(v < 5 for v in values.values())
+
+
+def bushing_3_errors(t):
+    values = {c: value(t, c, "bushing 3", "t1_max_error_deg_s") for c in ("qhg-pi-osc", "qhg-pi", "qhg-fuzzy")}
+    return (_fmt(values, "deg/s") + " (thesis 108.57, 122.04, 121.61)",
+            values["qhg-pi-osc"] < min(values["qhg-pi"], values["qhg-fuzzy"]))
+
+
+def tall_with_torque_breaks(t):
+    states = {c: status(t, c, "torque", "1.90 m") for c in ("qhg-pi", "qhg-pi-osc")}
+    return ", ".join(f"{c} (1.90 m, torque): {s}" for c, s in states.items()), all(s == "failed" for s in states.values())
+
+
+def fuzzy_other_heights_miss_reference(t):
+    values = {h: value(t, "qhg-fuzzy", "torque", "t1_mean_velocity_deg_s", subject=h) for h in ("1.70 m", "1.90 m")}
+    return "QHG-Fuzzy torque t1 mean velocity " + _fmt(values, "deg/s"), all(v < 0.95 * 200 for v in values.values())
+
+
+def torque_raises_nonzero_activation(t):
+    pairs = {f"{c} {h}": (value(t, c, "torque", "stim_nonzero_mean_Q", h), value(t, c, "none", "stim_nonzero_mean_Q", h))
+             for c in ("qhg-pi", "qhg-pi-osc", "qhg-fuzzy") for h in ("1.70 m", "1.90 m")}
+    return ("; ".join(f"{k}: {a:.2f} vs {b:.2f}" for k, (a, b) in pairs.items()),
+            all(a > 1.2 * b for a, b in pairs.values()))
+
+
+def fatigue_halves_manual_error(t):
+    ratio = value(t, "qh-manual", "fatigue T_r 30 s", "t1_max_error_deg_s") / value(t, "qh-manual", "none", "t1_max_error_deg_s")
+    return f"QH-Manual t1 max error with fatigue (T_r 30 s) / without: {ratio:.2f}", ratio < 0.75
+
+
+def fatigue_activation(t):
+    controllers = ("qh-manual", "qh-pi1", "qh-pi2", "qhg-pi", "qhg-pi-osc", "qhg-fuzzy")
+    means = {c: [value(t, c, e, "stim_mean_Q") for e in ("none", "fatigue T_r 30 s", "fatigue T_r 60 s")]
+             for c in controllers}
+    text = "; ".join(f"{c}: {a:.3f}/{b:.3f}/{d:.3f}" for c, (a, b, d) in means.items())
+    holds = all(abs(b - a) <= 0.15 * a and d >= b for a, b, d in means.values())
+    return f"average Q stimulation none/T_r 30/T_r 60: {text}", holds
+
+
+CLAIMS: list[tuple[str, str, Callable]] = [
+    ("5.10-5.12", "QH-Manual and QH-PI 1 overshoot more than 50 deg/s in all simulations", overshoot_above_50),
+    ("5.12", "Without modifications QH-PI 1 has smaller maximum errors and RMSEs than QH-Manual in t1 and t2",
+     pi1_beats_manual_without_modifications),
+    ("5.12", "QH-Manual with torque has the smallest maximum errors and RMSEs (3.31 deg/s, 0.03 rad/s in t1)",
+     manual_with_torque_is_smallest),
+    ("5.13-5.15", "QH-PI 2 has smaller maximum errors and RMSEs than QH-PI 1, without modifications and with torque",
+     pi2_beats_pi1),
+    ("5.13-5.15", "Opposing muscles (QH-PI 2) reduce the overshoot below 50 deg/s", opposing_overshoot_below_50),
+    ("5.12, 5.15", "Rise time is 0.04 s for QH controllers (0.06 s for QH-PI 2 with noise)", qh_rise_time),
+    ("5.13", "With torque, QH-PI 1's t2 mean velocity stays below 300 deg/s while QH-PI 2's is near it",
+     pi1_slow_with_torque_pi2_on_target),
+    ("5.16-5.19", "QHG-PI and QHG-PID have no overshoot", qhg_pi_and_pid_no_overshoot),
+    ("5.16, 5.19", "QHG-PI+OSC has a modest overshoot below 30 deg/s", osc_overshoot_below_30),
+    ("5.17, 5.19", "QHG-Fuzzy has a high overshoot", fuzzy_high_overshoot),
+    ("5.19", "QHG-PID has the longest rise time (0.35 s with torque); the others 0.04-0.06 s", pid_slowest_rise),
+    ("5.19", "QHG-PI+OSC has close or better maximum errors and RMSEs than QHG-PI without modifications and with torque",
+     osc_close_or_better_than_pi),
+    ("5.17", "QHG-Fuzzy with torque does not reach the desired velocity", fuzzy_with_torque_misses_reference),
+    ("5.19", "QHG-PID has high maximum errors with noise", pid_noisy_errors),
+    ("5.25", "Stimulation rises with the bushing damping", load_raises("stim_mean_Q", "(average Q)")),
+    ("5.26", "Maximum errors rise with the bushing damping", load_raises("t1_max_error_deg_s", "deg/s (t1)")),
+    ("5.21-5.24", "The mean velocity falls as the load grows", load_lowers_velocity),
+    ("5.26", "QHG-PI has no overshoot with any load", pi_no_overshoot_with_load),
+    ("5.22", "At 3 N m/(rad/s) QHG-PI+OSC has the smallest t1 maximum error", bushing_3_errors),
+    ("5.27, 5.29", "QHG-PI and QHG-PI+OSC (1.90 m) with torque stop working", tall_with_torque_breaks),
+    ("5.28, 5.30", "QHG-Fuzzy (1.70 m and 1.90 m) with torque does not reach the desired velocity",
+     fuzzy_other_heights_miss_reference),
+    ("5.31-5.33", "Nonzero average activation increases a lot with torque for the scaled models",
+     torque_raises_nonzero_activation),
+    ("5.37, 5.41", "Fatigue roughly halves QH-Manual's maximum error", fatigue_halves_manual_error),
+    ("5.39, 5.40", "Average activation barely changes with T_r = 30 s and is slightly greater with T_r = 60 s",
+     fatigue_activation),
+]
+
+
+def check_claims(table: pd.DataFrame) -> list[ClaimResult]:
+    """Every claim of CLAIMS evaluated on a study summary."""
+    results = []
+    for figures, claim, check in CLAIMS:
+        try:
+            measured, holds = check(table)
+        except Missing as missing:
+            measured, holds = f"missing run: {missing}", None
+        except (ValueError, ZeroDivisionError) as error:
+            measured, holds = f"cannot evaluate: {error}", None
+        results.append(ClaimResult(figures, claim, measured, bool(holds) if holds is not None else None))
+    return results
+
+
+def claims_markdown(results: list[ClaimResult]) -> str:
+    """The claim-by-claim table as Markdown (for notes and terminals)."""
+    lines = ["| figures | claim | measured here | holds |", "|---|---|---|---|"]
+    for r in results:
+        verdict = "?" if r.holds is None else ("yes" if r.holds else "no")
+        lines.append(f"| {r.figures} | {r.claim} | {r.measured} | {verdict} |")
+    return "\n".join(lines)
+

@@ -1,0 +1,196 @@
+"""The rowing FSC (section 6.2, Figure 3.2), the constant law (6.2.1) and the seven rowing presets."""
+
+import itertools
+import math
+
+import pytest
+
+from fessim.controllers.constant import ConstantLevel
+from fessim.controllers.contract import RowingObservation
+from fessim.controllers.rowing_fsc import RowingFSC
+from fessim.controllers.rowing_presets import ROWING_PRESETS, build_rowing_controller
+
+DT_S = 0.02
+
+
+def observation(t_s, seat_m, handle_m, seat_velocity_m_s=0.0):
+    return RowingObservation(t_s, seat_m, seat_velocity_m_s, handle_m, 0.0, 0.0)
+
+
+# (time s, seat m, handle m, expected state) with the defaults: tolerance 0.02 m (Catch at
+# s >= 0.27, Handle Pull at s <= -0.05), Catch held 0.1 s, pull complete after 0.20 m of handle.
+SYNTHETIC_STROKE = [
+    (0.00, 0.28, 0.23, "catch"),        # starts in Catch
+    (0.04, 0.28, 0.23, "catch"),        # held 0.04 s < 0.1 s
+    (0.10, 0.28, 0.23, "drive"),        # held 0.1 s: Drive
+    (0.30, 0.10, 0.05, "drive"),
+    (0.50, -0.04, -0.09, "drive"),      # -0.04 > -0.05: not yet Handle Pull
+    (0.52, -0.06, -0.11, "handle_pull"),  # the pull starts at handle -0.11 m
+    (0.70, -0.07, -0.25, "handle_pull"),  # -0.25 > -0.11 - 0.20
+    (0.80, -0.07, -0.32, "recovery"),   # -0.32 <= -0.31: pull complete
+    (1.00, 0.10, 0.05, "recovery"),
+    (1.20, 0.26, 0.21, "recovery"),     # 0.26 < 0.27
+    (1.22, 0.28, 0.23, "catch"),
+    (1.30, 0.28, 0.23, "catch"),        # 0.08 s in Catch
+    (1.34, 0.28, 0.23, "drive"),        # 0.12 s in Catch
+]
+
+
+def test_fsc_states_over_a_synthetic_stroke():
+    fsc = RowingFSC()
+    fsc.reset(observation(*SYNTHETIC_STROKE[0][:3]))
+    for t_s, seat_m, handle_m, expected in SYNTHETIC_STROKE:
+        fsc.step(observation(t_s, seat_m, handle_m), 0.5)
+        assert fsc.state == expected, t_s
+        assert fsc.arm_pull == (expected == "handle_pull"), t_s
+
+
+def test_constant_level_goes_to_the_state_group():
+    fsc, law = RowingFSC(routing="state"), ConstantLevel(level=0.5)
+    fsc.reset(observation(*SYNTHETIC_STROKE[0][:3]))
+    expected_group = {"catch": "H", "drive": "Q", "handle_pull": "Q", "recovery": "H"}
+    for t_s, seat_m, handle_m, state in SYNTHETIC_STROKE:
+        o = observation(t_s, seat_m, handle_m)
+        stimulation = fsc.step(o, law.step(t_s, o, 0.0))
+        assert stimulation == {g: (0.5 if g == expected_group[state] else 0.0) for g in ("Q", "H")}
+
+
+def test_a_pull_that_never_completes_ends_after_handle_pull_max_s():
+    fsc = RowingFSC(catch_hold_s=0.0, handle_pull_max_s=0.5)
+    fsc.reset(observation(0.0, 0.28, 0.23))
+    fsc.step(observation(0.02, 0.28, 0.23), 0.5)
+    assert fsc.state == "drive"
+    fsc.step(observation(0.40, -0.06, -0.11), 0.5)
+    assert fsc.state == "handle_pull"
+    fsc.step(observation(0.88, -0.07, -0.12), 0.5)
+    assert fsc.state == "handle_pull"
+    fsc.step(observation(0.90, -0.07, -0.12), 0.5)
+    assert fsc.state == "recovery"
+
+
+def test_one_decision_per_observation_time():
+    fsc = RowingFSC(catch_hold_s=0.0)
+    first = observation(0.0, 0.28, 0.23)
+    fsc.reset(first)
+    fsc.step(first, 0.5)  # the loop's first step sees the reset observation: no transition
+    assert fsc.state == "catch"
+    later = observation(0.02, 0.28, 0.23)
+    assert fsc.update(later) == "drive"
+    fsc.step(later, 0.5)  # already decided for t = 0.02 s: no second transition
+    assert fsc.state == "drive"
+
+
+def test_sign_routing_maps_x_to_quadriceps_or_hamstrings_clipped():
+    fsc = RowingFSC(routing="sign")
+    fsc.reset(observation(0.0, 0.28, 0.23))
+    assert fsc.step(observation(0.0, 0.28, 0.23), 0.3) == {"Q": 0.3, "H": 0.0}
+    assert fsc.step(observation(0.0, 0.28, 0.23), -1.4) == {"Q": 0.0, "H": 1.0}
+    assert fsc.step(observation(0.0, 0.28, 0.23), 0.0) == {"Q": 0.0, "H": 0.0}
+
+
+def test_seat_normalized_is_eq_6_1():
+    fsc = RowingFSC()
+    assert fsc.seat_normalized(0.29) == pytest.approx(1.0)
+    assert fsc.seat_normalized(-0.07) == pytest.approx(-1.0)
+    assert fsc.seat_normalized(0.11) == pytest.approx(0.0)
+    s = 0.2
+    assert fsc.seat_normalized(s) == pytest.approx((s + 0.07) / 0.36 - (0.29 - s) / 0.36)
+
+
+@pytest.mark.parametrize("bad", [{"routing": "window"}, {"seat_catch_m": -0.1}, {"seat_tolerance_m": 0.2},
+                                 {"catch_hold_s": -1.0}, {"handle_pull_stroke_m": 0.0},
+                                 {"handle_pull_max_s": 0.0}])
+def test_bad_fsc_settings_are_refused(bad):
+    with pytest.raises(ValueError):
+        RowingFSC(**bad)
+
+
+def test_constant_level_is_checked():
+    assert ConstantLevel(0.25).step(0.0, observation(0.0, 0.28, 0.23), 1.0) == 0.25
+    with pytest.raises(ValueError, match="level"):
+        ConstantLevel(1.5)
+
+
+def test_the_seven_presets_exist():
+    assert set(ROWING_PRESETS) == {"constant-0.25", "constant-0.50", "constant-0.75", "att", "att-amp",
+                                   "att-osc", "att-osc-amp"}
+
+
+def motion_angle_rad(seat_m, velocity_m_s):
+    """eq 6.1-6.2 with s_c = 0.29 m, s_hp = -0.07 m, in [0, 2 pi)."""
+    seat_normalized = (seat_m + 0.07) / 0.36 - (0.29 - seat_m) / 0.36
+    return math.atan2(-velocity_m_s, seat_normalized) % (2 * math.pi)
+
+
+def row_toy_ergometer(law, fsc, duration_s=10.0):
+    """A toy ergometer: 40 kg on the rail, 400 N per unit of (H - Q), 300 N s/m of damping, stops at
+    the Catch and Handle Pull positions, hands 0.05 m behind the seat pulled back at 0.6 m/s during
+    the arm pull and let forward at 0.6 m/s after. Returns (state, stimulation) per step."""
+    seat_m, velocity_m_s, pull_m = 0.28, 0.0, 0.0
+    o = RowingObservation(0.0, seat_m, 0.0, seat_m - 0.05, 0.0, motion_angle_rad(seat_m, 0.0))
+    law.reset(o)
+    fsc.reset(o)
+    samples = []
+    for k in range(round(duration_s / DT_S)):
+        stimulation = fsc.step(o, law.step(k * DT_S, o, 0.0))
+        samples.append((fsc.state, stimulation))
+        handle_before_m = seat_m - 0.05 + pull_m
+        for _ in range(20):
+            h_s = DT_S / 20
+            velocity_m_s += (400.0 * (stimulation["H"] - stimulation["Q"]) - 300.0 * velocity_m_s) / 40.0 * h_s
+            seat_m += velocity_m_s * h_s
+            if not -0.07 <= seat_m <= 0.29:
+                seat_m, velocity_m_s = min(max(seat_m, -0.07), 0.29), 0.0
+            pull_m = max(pull_m - 0.6 * h_s, -0.3) if fsc.arm_pull else min(pull_m + 0.6 * h_s, 0.0)
+        handle_m = seat_m - 0.05 + pull_m
+        o = RowingObservation((k + 1) * DT_S, seat_m, velocity_m_s, handle_m, (handle_m - handle_before_m) / DT_S,
+                              motion_angle_rad(seat_m, velocity_m_s))
+    return samples
+
+
+@pytest.mark.parametrize("name", sorted(ROWING_PRESETS))
+def test_every_preset_builds_and_stimulates_within_0_1(name):
+    law, fsc = build_rowing_controller(name, {}, DT_S)
+    samples = row_toy_ergometer(law, fsc)
+    assert fsc.groups == ("Q", "H")
+    for state, stimulation in samples:
+        assert state in {"catch", "drive", "handle_pull", "recovery"}
+        assert set(stimulation) == {"Q", "H"}
+        assert all(0.0 <= level <= 1.0 for level in stimulation.values())
+        assert min(stimulation.values()) == 0.0  # never both groups at once
+    assert isinstance(fsc.arm_pull, bool)
+    assert all(math.isfinite(v) for v in getattr(law, "signals", dict)().values())
+
+
+@pytest.mark.parametrize("name", ["constant-0.25", "constant-0.50", "constant-0.75", "att", "att-amp"])
+def test_presets_row_full_strokes_on_the_toy_ergometer(name):
+    # checks the sign conventions end to end: quadriceps drive the seat back, hamstrings forward
+    states = [state for state, _ in row_toy_ergometer(*build_rowing_controller(name, {}, DT_S))]
+    sequence = [state for state, _ in itertools.groupby(states)]
+    assert sequence[:9] == ["catch", "drive", "handle_pull", "recovery"] * 2 + ["catch"]
+
+
+def test_strokes_per_minute_rise_with_the_constant_level_on_the_toy_ergometer():
+    def strokes(name):
+        states = [s for s, _ in row_toy_ergometer(*build_rowing_controller(name, {}, DT_S))]
+        return sum(a == "recovery" and b == "catch" for a, b in zip(states, states[1:]))
+
+    assert strokes("constant-0.25") < strokes("constant-0.50") < strokes("constant-0.75")
+
+
+def test_overrides_go_to_the_law_or_the_fsc():
+    law, fsc = build_rowing_controller("constant-0.25", {"level": 0.6, "catch_hold_s": 0.3}, DT_S)
+    assert law.level == 0.6 and fsc.catch_hold_s == 0.3
+    law, fsc = build_rowing_controller("att-osc", {"a_c1": 2.0}, 0.01)
+    assert (law.a_c1, law.omega_ref_rad_s, law.control_period_s, law.fsc) == (2.0, 2.30, 0.01, fsc)
+
+
+@pytest.mark.parametrize("name, overrides, message", [
+    ("nope", {}, "unknown rowing controller"),
+    ("att", {"a_c1": 1.0}, "unknown parameter 'a_c1'"),
+    ("constant-0.50", {"level": 2.0}, "level"),
+    ("att", {"seat_tolerance_m": -1.0}, "seat_tolerance_m"),
+])
+def test_bad_presets_and_overrides_are_refused(name, overrides, message):
+    with pytest.raises(ValueError, match=message):
+        build_rowing_controller(name, overrides, DT_S)
