@@ -37,6 +37,9 @@ HANDLE_PULL_SEAT_POSITION_M = -0.07
 KNEE_EXTENSION_LIMIT_DEG = -30.0
 KNEE_FLEXION_LIMIT_DEG = -115.0
 KNEE_COORDINATES = ("knee_angle_r", "knee_angle_l")
+# The arms have no muscles: these free coordinates get a passive damper each (ErgometerOptions).
+DAMPED_ARM_COORDINATES = tuple(f"{name}_{side}" for side in ("r", "l")
+                               for name in ("arm_flex", "arm_add", "elbow_flex", "wrist_flex"))
 
 PRO_SUP_RANGE_MAX_DEG = 180.0
 RAIL_HEIGHT_M = 0.40  # base origin above the floor: only where the model is drawn
@@ -107,6 +110,8 @@ class ErgometerOptions:
     max_arm_pull_force_n: upper bound of the arm pull actuator's control (N).
     knee_limit_stiffness_n_m_per_deg, knee_limit_damping_n_m_s_per_deg, knee_limit_transition_deg:
         the CoordinateLimitForce beyond -30 deg and -115 deg, in OpenSim's degree-based units.
+    arm_damping_n_m_s_per_rad: viscous damping on each free arm coordinate (shoulder flexion and
+        adduction, elbow, wrist flexion); 0 leaves the muscle-less arms swinging undamped.
     """
 
     inclination_deg: float = 1.0
@@ -114,9 +119,10 @@ class ErgometerOptions:
     chain_max_isometric_force_n: float = 1000.0
     chain_fiber_stretch_at_pose: float = 0.6
     max_arm_pull_force_n: float = 1000.0
-    knee_limit_stiffness_n_m_per_deg: float = 20.0
-    knee_limit_damping_n_m_s_per_deg: float = 0.5
+    knee_limit_stiffness_n_m_per_deg: float = 100.0
+    knee_limit_damping_n_m_s_per_deg: float = 1.0
     knee_limit_transition_deg: float = 2.0
+    arm_damping_n_m_s_per_rad: float = 1.0
 
 
 def _vec(values) -> osim.Vec3:
@@ -271,6 +277,14 @@ def build_ergometer(options: ErgometerOptions = ErgometerOptions()) -> osim.Mode
             KNEE_FLEXION_LIMIT_DEG, options.knee_limit_stiffness_n_m_per_deg,
             options.knee_limit_damping_n_m_s_per_deg, options.knee_limit_transition_deg)
         model.addForce(limit)
+
+    if options.arm_damping_n_m_s_per_rad > 0:
+        for coordinate in DAMPED_ARM_COORDINATES:
+            damper = osim.SpringGeneralizedForce(coordinate)
+            damper.setName(f"{coordinate}_damping")
+            damper.setStiffness(0.0)
+            damper.setViscosity(options.arm_damping_n_m_s_per_rad)
+            model.addForce(damper)
 
     model.finalizeConnections()
     return model

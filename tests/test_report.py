@@ -1,0 +1,59 @@
+"""Study report and the thesis's claims, on a synthetic summary and on a tiny real study."""
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from fessim.claims import check_claims, claims_markdown, opposing_overshoot_below_50, value, Missing
+from fessim.cli import app
+from fessim.report import bar_chart
+from fessim.study import run_study, study_runs
+
+
+def summary(rows):
+    base = {"subject": "1.80 m", "seed": 0, "status": "completed", "reason": None, "run": "x"}
+    return pd.DataFrame([{**base, **row} for row in rows])
+
+
+def test_a_claim_holds_or_not_from_the_measured_values():
+    table = summary([{"controller": "qh-pi2", "environment": e, "overshoot_deg_s": v}
+                     for e, v in (("none", 20.0), ("noise", 30.0), ("torque", 10.0))])
+    measured, holds = opposing_overshoot_below_50(table)
+    assert holds is True and "none 20" in measured
+    table.loc[1, "overshoot_deg_s"] = 55.0
+    assert opposing_overshoot_below_50(table)[1] is False
+
+
+def test_failed_or_absent_runs_make_a_claim_unknown_not_false():
+    table = summary([{"controller": "qh-pi2", "environment": "none", "overshoot_deg_s": 20.0, "status": "failed"}])
+    with pytest.raises(Missing):
+        value(table, "qh-pi2", "none", "overshoot_deg_s")
+    results = check_claims(table)
+    assert all(r.holds is None for r in results)
+    assert claims_markdown(results).count("| ? |") == len(results)
+
+
+def test_bar_chart_skips_metrics_nobody_has(tmp_path):
+    table = summary([{"controller": c, "environment": e, "overshoot_deg_s": 1.0}
+                     for c in ("a", "b") for e in ("none", "noise")])
+    assert bar_chart(table, [("overshoot_deg_s", "overshoot")], "t", tmp_path / "a.png")
+    assert (tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
+    assert not bar_chart(table, [("t1_rmse_rad_s", "RMSE")], "t", tmp_path / "b.png")
+
+
+def test_report_command_writes_charts_and_links_every_run(tmp_path):
+    runs = study_runs({"base": {"duration_s": 0.3}, "grid": [{
+        "controllers": ["qh-manual", "qh-pi2"],
+        "environments": {"none": {}, "noise": {"noise": {"enabled": True}}}}]})
+    run_study(runs, tmp_path, workers=1)
+    result = CliRunner().invoke(app, ["report", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    page = (tmp_path / "report.html").read_text()
+    assert page.count("<figure>") == 4
+    assert (tmp_path / "report" / "base-performance.png").exists()
+    assert (tmp_path / "report" / "base-stimulation.png").exists()
+
+
+def test_report_of_a_folder_without_a_study_is_bad_input(tmp_path):
+    result = CliRunner().invoke(app, ["report", str(tmp_path)])
+    assert result.exit_code == 2 and "no summary.parquet" in result.output
