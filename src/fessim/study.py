@@ -187,7 +187,7 @@ def run_study(runs: list[StudyRun], study_dir: Path, scheduler: str | None = Non
     if pending:
         cluster = None if scheduler else LocalCluster(
             n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-            dashboard_address=None)
+            dashboard_address=":0")
         with Client(scheduler or cluster) as client:
             try:
                 futures = [client.submit(execute_run, run.scenario.model_dump(mode="json"),
