@@ -24,8 +24,9 @@ from fessim.exercises import EXERCISES
 from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.report import write_report
-from fessim.scenario import Scenario, ScenarioError, build_scenario, load_scenario
+from fessim.scenario import Scenario, ScenarioError, TuningSpec, build_scenario, load_scenario
 from fessim.study import load_study, run_study, study_runs
+from fessim.tune import tune, tuning_space
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Simulate FES cycling controllers on OpenSim musculoskeletal models.")
@@ -165,6 +166,48 @@ def _run_study_with_progress(runs, folder: Path, scheduler: str | None, workers:
         console.print(f"  failed: {row.controller} / {row.environment} / {row.subject} / seed {row.seed}: "
                       f"{row.reason}", markup=False)
     return table
+
+
+@app.command("tune")
+def tune_command(
+    scenario_file: Path = typer.Argument(..., help="Scenario TOML; its [tuning] table is optional."),
+    optimizer: Optional[str] = typer.Option(None, help="ga (the thesis's, default) or cmaes."),
+    population: Optional[int] = typer.Option(None, help="Individuals per generation [10]."),
+    generations: Optional[int] = typer.Option(None, help="Generations [10]."),
+    seed: Optional[int] = typer.Option(None, help="Seed of the optimiser's draws [0]."),
+    fitness: Optional[str] = typer.Option(None, help="velocity-error, balanced, rowing-speed or module:function."),
+    out: Optional[Path] = typer.Option(None, help="Tuning folder [default: tunings/<file name>]."),
+    scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
+    workers: Optional[int] = typer.Option(None, help="Local Dask workers [default: one per core]."),
+) -> None:
+    """Tune the scenario's controller parameters; resumes from the folder's checkpoint."""
+    overrides = {"tuning.optimizer": optimizer, "tuning.population": population,
+                 "tuning.generations": generations, "tuning.seed": seed, "tuning.fitness": fitness}
+    try:
+        scenario = load_scenario(scenario_file, overrides)
+        space = tuning_space(scenario, scenario.tuning or TuningSpec())
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
+    tuning = scenario.tuning or TuningSpec()
+    folder = out or Path("tunings") / scenario_file.stem
+    console.print(f"tuning {', '.join(space.names)} of {scenario.controller.name} with {tuning.optimizer}: "
+                  f"{tuning.population} x {tuning.generations}, cost {tuning.fitness}")
+    started = time.perf_counter()
+    with Progress(TextColumn("[bold]tuning"), BarColumn(), TextColumn("{task.completed}/{task.total} evaluations"),
+                  TimeElapsedColumn(), console=console) as bar:
+        task = bar.add_task("evaluations", total=tuning.population * tuning.generations)
+        try:
+            result = tune(scenario, folder, scheduler, workers,
+                          on_evaluation=lambda done, total: bar.update(task, completed=done))
+        except KeyboardInterrupt:
+            typer.echo(f"interrupted: run again to resume from {folder / 'checkpoint.json'}", err=True)
+            raise typer.Exit(EXIT_INTERRUPTED) from None
+        except ValueError as error:
+            raise _bad_input(str(error)) from None
+    failed = int((result.evaluations.status == "failed").sum())
+    best = ", ".join(f"{k}={v:.4g}" for k, v in result.best_params.items())
+    console.print(f"best cost {result.best_cost:.6g} with {best}; {failed} failed evaluations; "
+                  f"{time.perf_counter() - started:.0f} s; best scenario in {folder / 'best.toml'}")
 
 
 @app.command()

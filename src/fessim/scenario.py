@@ -205,6 +205,24 @@ class SubjectSpec(BaseModel):
     mass_kg: float | None = Field(None, gt=10.0, lt=300.0)
 
 
+class TuningSpec(BaseModel):
+    """How `fessim tune` tunes this scenario's controller; ignored by `fessim run`.
+
+    parameters: the subset to tune (default: every tunable one the controller declares);
+    bounds: overrides of declared bounds; fitness: a named cost or 'module:function' of the trace.
+    """
+
+    model_config = STRICT
+    optimizer: Literal["ga", "cmaes"] = "ga"
+    population: int = Field(10, ge=2)
+    generations: int = Field(10, ge=1)
+    seed: int = 0
+    parameters: tuple[str, ...] | None = None
+    bounds: dict[str, tuple[float, float]] = Field(default_factory=dict)
+    fitness: str = "velocity-error"
+    stimulation_weight: float = Field(0.0, ge=0.0)
+
+
 class Scenario(BaseModel):
     """Everything that defines one simulation run."""
 
@@ -218,6 +236,7 @@ class Scenario(BaseModel):
     subject: SubjectSpec = Field(default_factory=SubjectSpec)
     equipment: EquipmentSpec = Field(default_factory=EquipmentSpec)
     simulation: SimulationSpec = Field(default_factory=SimulationSpec)
+    tuning: TuningSpec | None = None
 
     @model_validator(mode="after")
     def _at_least_one_step(self) -> "Scenario":
@@ -231,10 +250,11 @@ class Scenario(BaseModel):
         return resolved.model_dump(mode="json", exclude_none=True)
 
     def digest(self) -> str:
-        """SHA-256 of the canonical scenario and the fessim version: names the results folder."""
+        """SHA-256 of the canonical scenario (tuning settings aside, as they change no run) and the
+        fessim version: names the results folder."""
         from fessim import __version__
 
-        content = {"fessim": __version__, "scenario": self.to_dict()}
+        content = {"fessim": __version__, "scenario": {k: v for k, v in self.to_dict().items() if k != "tuning"}}
         if is_custom(self.controller.name):
             content["controller_source"] = source_digest(self.controller.name)
         canonical = json.dumps(content, sort_keys=True)

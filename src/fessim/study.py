@@ -27,6 +27,7 @@ import itertools
 import json
 import os
 import tomllib
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
@@ -168,38 +169,61 @@ def write_summary(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
     return table
 
 
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None):
+    """A Dask client: on an existing scheduler (e.g. tcp://10.0.0.5:8786), or on a local cluster
+    of `workers` single-threaded worker processes (default: one per core), closed afterwards."""
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        with Client(scheduler) as client:
+            yield client
+        return
+    with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
+        yield client
+
+
+def compute_runs(client, scenarios_and_folders: list[tuple[Scenario, Path]],
+                 on_done: Callable[[Path], None] = lambda folder: None) -> int:
+    """Simulate every scenario whose folder holds no final status; return how many were computed.
+
+    on_done is called with each folder as its run finishes. Ctrl-C cancels what is running.
+    """
+    from dask.distributed import as_completed
+
+    pending = [(s, f) for s, f in scenarios_and_folders if final_status(f) is None]
+    futures = {client.submit(execute_run, scenario.model_dump(mode="json"), str(folder),
+                             key=f"fessim-run-{folder.name}-{scenario.digest()[:8]}", pure=False, retries=2): folder
+               for scenario, folder in pending}
+    try:
+        for future in as_completed(futures):
+            on_done(futures[future])
+    finally:
+        client.cancel(list(futures))
+    return len(pending)
+
+
 def run_study(runs: list[StudyRun], study_dir: Path, scheduler: str | None = None,
               workers: int | None = None, on_progress: Callable[[int, int], None] = lambda done, total: None,
               ) -> tuple[pd.DataFrame, int]:
     """Compute every unfinished run on Dask; return the summary and how many runs were computed.
 
-    scheduler: address of an existing Dask scheduler (e.g. tcp://10.0.0.5:8786); None starts a
-    local cluster with `workers` single-threaded worker processes (default: one per core).
-    Ctrl-C cancels what is running; finished runs are kept.
+    scheduler / workers: as dask_client. Ctrl-C cancels what is running; finished runs are kept.
     """
-    from dask.distributed import Client, LocalCluster, as_completed
-
     study_dir = Path(study_dir)
     (study_dir / "runs").mkdir(parents=True, exist_ok=True)
-    pending = [run for run in runs if final_status(run_folder(study_dir, run)) is None]
-    done = len(runs) - len(pending)
+    items = [(run.scenario, run_folder(study_dir, run)) for run in runs]
+    done = sum(final_status(folder) is not None for _, folder in items)
     on_progress(done, len(runs))
-    if pending:
-        cluster = None if scheduler else LocalCluster(
-            n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-            dashboard_address=":0")
-        with Client(scheduler or cluster) as client:
-            try:
-                futures = [client.submit(execute_run, run.scenario.model_dump(mode="json"),
-                                         str(run_folder(study_dir, run)), key=f"fessim-run-{run.key}",
-                                         pure=False, retries=2)
-                           for run in pending]
-                for _ in as_completed(futures):
-                    done += 1
-                    write_summary(study_dir, runs)
-                    on_progress(done, len(runs))
-            finally:
-                client.cancel(futures) if "futures" in locals() else None
-        if cluster is not None:
-            cluster.close()
-    return write_summary(study_dir, runs), len(pending)
+    computed = 0
+    if done < len(runs):
+        def finished(folder: Path) -> None:
+            nonlocal done
+            done += 1
+            write_summary(study_dir, runs)
+            on_progress(done, len(runs))
+
+        with dask_client(scheduler, workers) as client:
+            computed = compute_runs(client, items, finished)
+    return write_summary(study_dir, runs), computed

@@ -30,9 +30,16 @@ CHAIN_EXCITATION = 0.1  # the chain is always active at 0.1 (section 6.1.5)
 CHAIN_OPTIMAL_FIBER_LENGTH_M = 1.01
 CHAIN_TENDON_SLACK_LENGTH_M = 0.30
 
-# Seat positions of eq 6.1 in the thesis convention (see README: this geometry's knee stops).
-CATCH_SEAT_POSITION_M = 0.29
-HANDLE_PULL_SEAT_POSITION_M = -0.07
+# Seat positions of eq 6.1 (thesis convention): where this geometry puts the knee stops, the
+# seat at knee -115 deg (Catch) and -30 deg (Handle Pull). The thesis's model gave 0.29 and -0.07;
+# with the Table 6.1 pose on Hamner 2010 the stops sit at 0.283 and -0.096 (0.379 m apart).
+CATCH_SEAT_POSITION_M = 0.283
+HANDLE_PULL_SEAT_POSITION_M = -0.096
+
+# Voluntary arm pull defaults for the FSC's Handle Pull state: this force (N) pulls the handle from
+# where the drive leaves it (about -0.16 m) to the finish, hands at the abdomen, in about 0.4 s.
+ARM_PULL_FORCE_N = 200.0
+HANDLE_FINISH_POSITION_M = -0.45
 
 KNEE_EXTENSION_LIMIT_DEG = -30.0
 KNEE_FLEXION_LIMIT_DEG = -115.0
@@ -120,7 +127,7 @@ class ErgometerOptions:
     chain_fiber_stretch_at_pose: float = 0.6
     max_arm_pull_force_n: float = 1000.0
     knee_limit_stiffness_n_m_per_deg: float = 100.0
-    knee_limit_damping_n_m_s_per_deg: float = 1.0
+    knee_limit_damping_n_m_s_per_deg: float = 4.0
     knee_limit_transition_deg: float = 2.0
     arm_damping_n_m_s_per_rad: float = 1.0
 

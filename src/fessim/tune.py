@@ -1,0 +1,162 @@
+"""`fessim tune`: tune a scenario's controller with the thesis's GA or CMA-ES, in parallel on Dask.
+
+The tunable parameters are those the controller declares: its law's TUNABLE bounds, the start
+and end of every FSC window (0-360 deg; an arc may wrap) and the opposing gain when the preset
+brakes with it. A generation is simulated in parallel; each individual is a normal run folder
+(tuning_dir/runs/<hash>), so an individual seen before (the GA's elite) is never simulated twice.
+
+The tuning folder holds evaluations.parquet/csv (every individual: parameters, cost, status,
+reason, metrics, run folder), best.toml (the best scenario, accepted unchanged by `fessim run`
+and `fessim study`), convergence.png (best and mean cost per generation) and checkpoint.json
+(written after every generation: a stopped tuning resumes from it).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Callable
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from fessim.controllers.factory import preset_for  # noqa: E402
+from fessim.scenario import Scenario, ScenarioError, TuningSpec  # noqa: E402
+from fessim.study import compute_runs, dask_client, final_status  # noqa: E402
+from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, fitness_function, run_tuning  # noqa: E402
+from fessim.tuning.space import parse_window_bound, window_bound_name  # noqa: E402
+
+WINDOW_BOUNDS_DEG = (0.0, 360.0)
+OPPOSING_GAIN_BOUNDS = (0.0, 1.0)
+
+
+def declared_space(scenario: Scenario) -> ParameterSpace:
+    """Every tunable parameter of the scenario's controller, with the declared bounds."""
+    spec = scenario.controller.resolved()
+    law = preset_for(spec.name).law
+    bounds = dict(getattr(law, "TUNABLE", {}))
+    for group in spec.windows_deg or {}:
+        for index in (0, 1):
+            bounds[window_bound_name(group, index)] = WINDOW_BOUNDS_DEG
+    if spec.opposing_gain:
+        bounds["opposing_gain"] = OPPOSING_GAIN_BOUNDS
+    return ParameterSpace(bounds)
+
+
+def tuning_space(scenario: Scenario, tuning: TuningSpec) -> ParameterSpace:
+    """The declared space, cut to tuning.parameters and with tuning.bounds applied."""
+    space = declared_space(scenario)
+    bounds = space.bounds
+    for name in list(tuning.parameters or []) + list(tuning.bounds):
+        if name not in bounds:
+            raise ScenarioError(f"scenario field 'tuning': {name!r} is not tunable here; "
+                                f"tunable: {', '.join(bounds)}")
+    bounds.update({name: tuple(b) for name, b in tuning.bounds.items()})
+    chosen = ParameterSpace(bounds)
+    return chosen.subset(tuning.parameters) if tuning.parameters else chosen
+
+
+def initial_parameters(scenario: Scenario, space: ParameterSpace) -> dict[str, float]:
+    """The scenario's own values of the tuned parameters (window ends taken modulo 360)."""
+    spec = scenario.controller.resolved()
+    values = {}
+    for name in space.names:
+        window = parse_window_bound(name)
+        if window:
+            values[name] = spec.windows_deg[window[0]][window[1]] % 360.0
+        elif name == "opposing_gain":
+            values[name] = spec.opposing_gain
+        else:
+            values[name] = float(spec.parameters[name])
+    return values
+
+
+def with_parameters(scenario: Scenario, params: dict[str, float]) -> Scenario:
+    """The scenario with tuned values written into its controller, tuning section dropped."""
+    spec = scenario.controller.resolved()
+    parameters = dict(spec.parameters)
+    windows = {g: list(w) for g, w in (spec.windows_deg or {}).items()}
+    opposing_gain = spec.opposing_gain
+    for name, value in params.items():
+        window = parse_window_bound(name)
+        if window:
+            windows[window[0]][window[1]] = round(float(value), 6)
+        elif name == "opposing_gain":
+            opposing_gain = float(value)
+        else:
+            parameters[name] = float(value)
+    data = scenario.model_dump(mode="json", exclude_none=True)
+    data.pop("tuning", None)
+    data["controller"] = {**spec.model_dump(mode="json", exclude_none=True), "parameters": parameters,
+                          "windows_deg": windows, "opposing_gain": opposing_gain}
+    return Scenario.model_validate(data)
+
+
+def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, workers: int | None = None,
+         on_evaluation: Callable[[int, int], None] = lambda done, total: None):
+    """Run the tuning the scenario's [tuning] section describes; write the tuning folder."""
+    tuning = scenario.tuning or TuningSpec()
+    space = tuning_space(scenario, tuning)
+    cost_of = fitness_function(tuning.fitness, stimulation_weight=tuning.stimulation_weight)
+    optimizer = OPTIMIZERS[tuning.optimizer](space, seed=tuning.seed, population_size=tuning.population,
+                                             initial_params=initial_parameters(scenario, space))
+    tuning_dir = Path(tuning_dir)
+    (tuning_dir / "runs").mkdir(parents=True, exist_ok=True)
+    total = tuning.population * tuning.generations
+    done = 0
+
+    def evaluate(population: list[dict[str, float]]) -> list[Evaluation]:
+        nonlocal done
+        scenarios = [with_parameters(scenario, params) for params in population]
+        folders = [tuning_dir / "runs" / s.digest()[:16] for s in scenarios]
+
+        def finished(folder: Path) -> None:
+            nonlocal done
+            done += 1
+            on_evaluation(done, total)
+
+        unique = dict(zip(folders, scenarios))  # identical individuals are simulated once
+        done += len(population) - len(unique) + sum(final_status(f) is not None for f in unique)
+        compute_runs(client, [(s, f) for f, s in unique.items()], finished)
+        on_evaluation(done, total)
+        return [_evaluation(folder, cost_of) for folder in folders]
+
+    with dask_client(scheduler, workers) as client:
+        result = run_tuning(optimizer, evaluate, tuning.generations, tuning_dir / "checkpoint.json")
+    _write_outputs(tuning_dir, scenario, result)
+    return result
+
+
+def _evaluation(folder: Path, cost_of) -> Evaluation:
+    content = json.loads((folder / "metrics.json").read_text())
+    metrics = {k: v for k, v in (content.get("metrics") or {}).items() if v is not None}
+    if content.get("status") != "completed":
+        return Evaluation(None, reason=content.get("reason") or "failed", metrics=metrics, run_folder=str(folder))
+    return Evaluation(float(cost_of(pd.read_parquet(folder / "trace.parquet"))), metrics=metrics,
+                      run_folder=str(folder))
+
+
+def _write_outputs(tuning_dir: Path, scenario: Scenario, result) -> None:
+    evaluations = result.evaluations
+    evaluations.to_parquet(tuning_dir / "evaluations.parquet")
+    evaluations.to_csv(tuning_dir / "evaluations.csv", index=False)
+    with_parameters(scenario, result.best_params).write_toml(tuning_dir / "best.toml")
+    history = result.history
+    figure, axis = plt.subplots(figsize=(7, 4))
+    axis.plot(history.generation + 1, history.best_cost, "o-", label="best")
+    axis.plot(history.generation + 1, history.mean_cost, "s--", label="mean")
+    axis.set_xlabel("generation")
+    axis.set_ylabel(f"cost ({(scenario.tuning or TuningSpec()).fitness}, lower is better)")
+    axis.legend()
+    figure.tight_layout()
+    figure.savefig(tuning_dir / "convergence.png", dpi=110)
+    plt.close(figure)
+    summary = {"best_cost": result.best_cost, "best_parameters": result.best_params,
+               "evaluations": len(evaluations)}
+    temporary = tuning_dir / ".best.json.tmp"
+    temporary.write_text(json.dumps(summary, indent=2) + "\n")
+    os.replace(temporary, tuning_dir / "best.json")

@@ -1,0 +1,90 @@
+"""fessim tune end to end: a tiny GA through a real local Dask cluster, resume, best scenario."""
+
+import json
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from fessim.cli import app
+from fessim.scenario import ScenarioError, TuningSpec, build_scenario, load_scenario
+from fessim.tune import declared_space, initial_parameters, tuning_space, with_parameters
+
+runner = CliRunner()
+TINY = 'duration_s = 0.5\n[controller]\nname = "qh-manual"\n'
+
+
+def test_declared_space_holds_law_windows_and_opposing_gain():
+    space = declared_space(build_scenario({"controller": {"name": "qh-pi2"}}))
+    assert space.bounds["kp"] == (0.0, 10.0)
+    assert space.bounds["windows_deg.RQ.0"] == (0.0, 360.0)
+    assert space.bounds["windows_deg.RH.1"] == (0.0, 360.0)
+    assert space.bounds["opposing_gain"] == (0.0, 1.0)
+    assert "opposing_gain" not in declared_space(build_scenario({})).bounds
+
+
+def test_subset_and_bounds_from_the_file_and_unknown_names_rejected():
+    scenario = build_scenario({"controller": {"name": "qh-pi1"}})
+    space = tuning_space(scenario, TuningSpec(parameters=("kp", "windows_deg.RQ.1"), bounds={"kp": (1.0, 5.0)}))
+    assert space.bounds == {"kp": (1.0, 5.0), "windows_deg.RQ.1": (0.0, 360.0)}
+    # QH-PI 1's RQ end 367.61 deg is the same arc as 7.61 deg
+    assert initial_parameters(scenario, space) == {"kp": 4.10, "windows_deg.RQ.1": pytest.approx(7.61)}
+    with pytest.raises(ScenarioError, match="'u_min' is not tunable"):
+        tuning_space(build_scenario({"controller": {"name": "qh-pi1"}}), TuningSpec(parameters=("u_min",)))
+
+
+def test_tuned_values_land_in_the_controller():
+    scenario = build_scenario({"controller": {"name": "qh-pi2"}, "tuning": {"population": 4}})
+    tuned = with_parameters(scenario, {"kp": 3.0, "windows_deg.RQ.0": 200.0, "opposing_gain": 0.5})
+    assert tuned.controller.parameters["kp"] == 3.0
+    assert tuned.controller.windows_deg["RQ"] == (200.0, 42.02)
+    assert tuned.controller.opposing_gain == 0.5
+    assert tuned.tuning is None
+
+
+def tune_in(folder, generations, scenario_file):
+    return runner.invoke(app, ["tune", str(scenario_file), "--population", "4", "--generations",
+                               str(generations), "--seed", "5", "--out", str(folder), "--workers", "2"])
+
+
+@pytest.fixture(scope="module")
+def tiny_tuning(tmp_path_factory):
+    base = tmp_path_factory.mktemp("tune")
+    scenario_file = base / "tiny.toml"
+    scenario_file.write_text(TINY + '[tuning]\nparameters = ["kp", "ki"]\n')
+    result = tune_in(base / "whole", 2, scenario_file)
+    assert result.exit_code == 0, result.output
+    return base, scenario_file
+
+
+def test_a_tiny_tuning_writes_its_folder(tiny_tuning):
+    base, _ = tiny_tuning
+    folder = base / "whole"
+    evaluations = pd.read_parquet(folder / "evaluations.parquet")
+    assert len(evaluations) == 8 and set(evaluations.generation) == {0, 1}
+    assert ((evaluations.kp >= 0) & (evaluations.kp <= 10) & (evaluations.ki >= 0) & (evaluations.ki <= 10)).all()
+    assert (evaluations.status == "ok").all()
+    assert evaluations.iloc[0][["kp", "ki"]].tolist() == [2.0, 1.0]  # the preset seeds generation 0
+    best = json.loads((folder / "best.json").read_text())
+    assert best["best_cost"] == pytest.approx(evaluations.cost.min())
+    assert (folder / "convergence.png").read_bytes()[:4] == b"\x89PNG"
+    best_scenario = load_scenario(folder / "best.toml")
+    assert best_scenario.controller.parameters["kp"] == pytest.approx(best["best_parameters"]["kp"])
+
+
+def test_best_scenario_runs_unchanged(tiny_tuning, tmp_path):
+    base, _ = tiny_tuning
+    result = runner.invoke(app, ["run", str(base / "whole" / "best.toml"), "--out", str(tmp_path), "--no-progress"])
+    assert result.exit_code == 0, result.output
+
+
+def test_an_interrupted_tuning_resumes_to_the_same_result(tiny_tuning):
+    base, scenario_file = tiny_tuning
+    assert tune_in(base / "split", 1, scenario_file).exit_code == 0  # stopped after generation 1
+    assert tune_in(base / "split", 2, scenario_file).exit_code == 0  # resumed from its checkpoint
+    whole = json.loads((base / "whole" / "best.json").read_text())
+    split = json.loads((base / "split" / "best.json").read_text())
+    assert split == whole
+    first = pd.read_parquet(base / "whole" / "evaluations.parquet")
+    second = pd.read_parquet(base / "split" / "evaluations.parquet")
+    assert first[["kp", "ki", "cost"]].equals(second[["kp", "ki", "cost"]])
