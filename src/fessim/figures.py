@@ -54,3 +54,31 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     figure.tight_layout()
     figure.savefig(path, dpi=120)
     plt.close(figure)
+
+
+def plot_energetics(traces: dict[str, pd.DataFrame], path: Path, window_s: float = 1.0) -> bool:
+    """Metabolic rate, positive work rate and efficiency over time, one line per run (Fig 5.44).
+
+    Rates are W/kg of the driven muscles; efficiency (eq 4.5) is taken over a moving window of
+    window_s seconds. False when no trace holds energetics.
+    """
+    traces = {label: t for label, t in traces.items() if "metabolic_total_w" in t and len(t)}
+    if not traces:
+        return False
+    figure, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7.5))
+    for label, trace in traces.items():
+        samples = max(1, round(window_s / float(trace["time_s"].diff().median())))
+        metabolic = trace["metabolic_total_w"].rolling(samples, min_periods=samples).mean()
+        work = trace["work_rate_positive_w"].rolling(samples, min_periods=samples).mean()
+        axes[0].plot(trace["time_s"], trace["metabolic_total_w_kg"], lw=0.7, label=label)
+        axes[1].plot(trace["time_s"], trace["work_rate_total_w_kg"], lw=0.7, label=label)
+        axes[2].plot(trace["time_s"], 100 * work / metabolic, lw=0.9, label=label)
+    axes[0].set_ylabel("metabolic rate\n(W/kg muscle)")
+    axes[1].set_ylabel("positive work rate\n(W/kg muscle)")
+    axes[2].set_ylabel(f"efficiency (%)\n{window_s:g} s window")
+    axes[2].set_xlabel("time (s)")
+    axes[0].legend(fontsize="small", ncols=min(len(traces), 4))
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return True

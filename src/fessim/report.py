@@ -18,6 +18,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from fessim.figures import plot_energetics  # noqa: E402
+
+ENERGETICS_PANELS = [
+    ("t1_metabolic_rate_w_kg", "metabolic rate t1 (W/kg muscle)"), ("t1_work_rate_w_kg", "work rate t1 (W/kg muscle)"),
+    ("t1_efficiency_percent", "efficiency t1 (%)"),
+]
 PERFORMANCE_PANELS = [
     ("t1_max_error_deg_s", "maximum error t1 (deg/s)"), ("t2_max_error_deg_s", "maximum error t2 (deg/s)"),
     ("t1_rmse_rad_s", "RMSE t1 (rad/s)"), ("t2_rmse_rad_s", "RMSE t2 (rad/s)"),
@@ -93,11 +99,19 @@ def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim stud
             f"{html.escape(str(r.status))}, {html.escape(str(r.reason))}</li>" for r in failed.itertuples()) + "</ul>")
     for subject in dict.fromkeys(table.subject):
         part = table[table.subject == subject]
-        for name, panels in (("performance", PERFORMANCE_PANELS), ("stimulation", ACTIVATION_PANELS)):
+        for name, panels in (("performance", PERFORMANCE_PANELS), ("stimulation", ACTIVATION_PANELS),
+                             ("energetics", ENERGETICS_PANELS)):
             path = figures_dir / f"{_slug(subject)}-{name}.png"
             if bar_chart(part, panels, f"{name}, subject {subject}", path):
                 sections.append(f"<h2>{html.escape(name)}: subject {html.escape(str(subject))}</h2>"
                                 f"<img src='report/{path.name}'>")
+    for (subject, environment), part in table[table.status == "completed"].groupby(["subject", "environment"], sort=False):
+        traces = {r.controller: pd.read_parquet(study_dir / "runs" / r.run / "trace.parquet")
+                  for r in part.itertuples() if (study_dir / "runs" / r.run / "trace.parquet").exists()}
+        path = figures_dir / f"{_slug(subject)}-{_slug(environment)}-energetics.png"
+        if plot_energetics(traces, path):
+            sections.append(f"<h2>energetics: subject {html.escape(str(subject))}, {html.escape(str(environment))}"
+                            f"</h2><img src='report/{path.name}'>")
     cells = "".join(
         f"<figure><a href='runs/{r.run}/figure.png'><img src='runs/{r.run}/figure.png'></a><figcaption>"
         f"{html.escape(f'{r.controller} / {r.environment} / {r.subject} / seed {r.seed} ({r.status})')}"
