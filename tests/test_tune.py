@@ -88,3 +88,18 @@ def test_an_interrupted_tuning_resumes_to_the_same_result(tiny_tuning):
     first = pd.read_parquet(base / "whole" / "evaluations.parquet")
     second = pd.read_parquet(base / "split" / "evaluations.parquet")
     assert first[["kp", "ki", "cost"]].equals(second[["kp", "ki", "cost"]])
+
+
+def test_a_pi_preset_does_not_tune_a_derivative_gain_but_a_pid_preset_does():
+    assert "kd" not in declared_space(build_scenario({"controller": {"name": "qh-pi1"}})).bounds
+    assert declared_space(build_scenario({"controller": {"name": "qhg-pid"}})).bounds["kd"] == (0.0, 1.0)
+
+
+def test_a_user_law_tunes_everything_it_declares_from_its_defaults():
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parent.parent / "examples" / "hysteresis_controller.py"
+    scenario = build_scenario({"controller": {"name": f"{example}:HysteresisController"}})
+    space = declared_space(scenario)
+    assert {"on_level", "band_rad_s"} <= set(space.bounds)
+    assert initial_parameters(scenario, space.subset(["on_level"])) == {"on_level": 0.3}

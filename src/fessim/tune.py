@@ -13,6 +13,7 @@ and `fessim study`), convergence.png (best and mean cost per generation) and che
 
 from __future__ import annotations
 
+import inspect
 import json
 import os
 from pathlib import Path
@@ -35,10 +36,15 @@ OPPOSING_GAIN_BOUNDS = (0.0, 1.0)
 
 
 def declared_space(scenario: Scenario) -> ParameterSpace:
-    """Every tunable parameter of the scenario's controller, with the declared bounds."""
+    """Every tunable parameter of the scenario's controller, with the declared bounds.
+
+    A preset tunes the declared parameters it sets (a PI preset keeps kd out); a user's law
+    tunes all it declares.
+    """
     spec = scenario.controller.resolved()
     law = preset_for(spec.name).law
-    bounds = dict(getattr(law, "TUNABLE", {}))
+    declared = getattr(law, "TUNABLE", {})
+    bounds = {name: b for name, b in declared.items() if name in spec.parameters or not spec.parameters}
     for group in spec.windows_deg or {}:
         for index in (0, 1):
             bounds[window_bound_name(group, index)] = WINDOW_BOUNDS_DEG
@@ -70,8 +76,10 @@ def initial_parameters(scenario: Scenario, space: ParameterSpace) -> dict[str, f
             values[name] = spec.windows_deg[window[0]][window[1]] % 360.0
         elif name == "opposing_gain":
             values[name] = spec.opposing_gain
-        else:
+        elif name in spec.parameters:
             values[name] = float(spec.parameters[name])
+        else:
+            values[name] = float(inspect.signature(preset_for(spec.name).law).parameters[name].default)
     return values
 
 

@@ -8,6 +8,10 @@ Frames: the ergometer base is welded to the ground tilted by the machine's incli
 its +X runs along the rail towards the feet (the subject faces +X), +Y is up. The seat and the
 handle slide along base +X, so both positions grow towards the feet: the seat is at its largest
 in Catch (knees bent) and smallest in Handle Pull (legs straight).
+
+Integrator accuracy: the Thelen fibre dynamics are stiff, so a loose accuracy makes the
+error-controlled explicit integrator reject steps. Measured on a 5 s open-loop stroke: 1e-3 runs
+0.12-0.15x real time, 1e-4 0.44-0.51x, 1e-5 0.56x, 1e-7 0.64x; use 1e-5 or tighter for rowing.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ SEAT_COORDINATE = "seatToBase"
 HANDLE_COORDINATE = "cylinderToBase"
 CHAIN_MUSCLE = "chain"
 ARM_PULL_ACTUATOR = "arm_pull"
-CHAIN_EXCITATION = 0.1  # the chain is always active at 0.1 (section 6.1.5)
+CHAIN_EXCITATION = 0.1  # control the loop gives CHAIN_MUSCLE every step: always active (6.1.5)
 CHAIN_OPTIMAL_FIBER_LENGTH_M = 1.01
 CHAIN_TENDON_SLACK_LENGTH_M = 0.30
 
@@ -43,9 +47,10 @@ HANDLE_FINISH_POSITION_M = -0.45
 
 KNEE_EXTENSION_LIMIT_DEG = -30.0
 KNEE_FLEXION_LIMIT_DEG = -115.0
-KNEE_COORDINATES = ("knee_angle_r", "knee_angle_l")
+SIDES = ("r", "l")
+KNEE_COORDINATES = tuple(f"knee_angle_{side}" for side in SIDES)
 # The arms have no muscles: these free coordinates get a passive damper each (ErgometerOptions).
-DAMPED_ARM_COORDINATES = tuple(f"{name}_{side}" for side in ("r", "l")
+DAMPED_ARM_COORDINATES = tuple(f"{name}_{side}" for side in SIDES
                                for name in ("arm_flex", "arm_add", "elbow_flex", "wrist_flex"))
 
 PRO_SUP_RANGE_MAX_DEG = 180.0
@@ -57,7 +62,7 @@ SMALL_BODY_INERTIA_KG_M2 = 1e-3
 
 # Table 6.1: initial value (degrees, or metres for the two sliders) and whether it is locked.
 TABLE_6_1_POSE: dict[str, tuple[float, bool]] = {
-    **{f"{name}_{side}": entry for side in "rl" for name, entry in {
+    **{f"{name}_{side}": entry for side in SIDES for name, entry in {
         "hip_flexion": (114.218, False),
         "hip_adduction": (-0.548, False),
         "hip_rotation": (1.551, False),
@@ -87,7 +92,6 @@ GROUP_MUSCLES: dict[str, tuple[str, ...]] = {
     "H": ("bifemlh", "bifemsh"),
 }
 ALL_GROUPS = ("Q", "H")
-SIDES = ("r", "l")
 
 
 def group_muscles(group: str) -> tuple[str, ...]:
@@ -212,8 +216,9 @@ def build_ergometer(options: ErgometerOptions = ErgometerOptions()) -> osim.Mode
     welded on it; handle on a slider (cylinderToBase); calcn welded to the base and hand mass
     centres point-constrained to the handle, where the Table 6.1 pose puts them; the chain as a
     Thelen2003Muscle from the handle to the base; a PointActuator pulling the handle back along
-    the rail (control = newtons); CoordinateLimitForce on both knees. Only the eight FES leg
-    muscles stay. Returns the model with its connections finalised, not initialised.
+    the rail (control = newtons); CoordinateLimitForce on both knees; a viscous damper on each
+    free arm coordinate. Only the eight FES leg muscles stay. Returns the model with its
+    connections finalised, not initialised.
     """
     model = osim.Model(base_model_path())
     model.setName("fessim_rowing_ergometer")
@@ -223,8 +228,8 @@ def build_ergometer(options: ErgometerOptions = ErgometerOptions()) -> osim.Mode
 
     seat_at_pose_m = TABLE_6_1_POSE[SEAT_COORDINATE][0]
     handle_at_pose_m = TABLE_6_1_POSE[HANDLE_COORDINATE][0]
-    # Pelvis frame in the base frame at the pose: the pelvis is welded upright on the seat.
-    pelvis_in_base = osim.Vec3(seat_at_pose_m, PELVIS_ABOVE_SEAT_M, 0.0)
+    # Pelvis origin in the base frame at the pose: the pelvis is welded upright on the seat.
+    pelvis_in_base = (seat_at_pose_m, PELVIS_ABOVE_SEAT_M, 0.0)
 
     joints = model.updJointSet()
     joints.remove(joints.getIndex("ground_pelvis"))
@@ -238,21 +243,20 @@ def build_ergometer(options: ErgometerOptions = ErgometerOptions()) -> osim.Mode
     model.addJoint(osim.WeldJoint("pelvisToSeat", seat, osim.Vec3(0, PELVIS_ABOVE_SEAT_M, 0), osim.Vec3(0),
                                   pelvis, osim.Vec3(0), osim.Vec3(0)))
 
-    grip_mid_in_pelvis = [(grips["r"][i] + grips["l"][i]) / 2 for i in range(3)]
-    handle_line_in_base = (pelvis_in_base.get(0) + grip_mid_in_pelvis[0] - handle_at_pose_m,
-                           pelvis_in_base.get(1) + grip_mid_in_pelvis[1], 0.0)
+    grip_mid_in_base = [pelvis_in_base[i] + (grips["r"][i] + grips["l"][i]) / 2 for i in range(3)]
     handle = _add_body(model, "handle", HANDLE_MASS_KG)
-    _add_slider(model, HANDLE_COORDINATE, base, handle_line_in_base, handle, (-2.0, 2.0))
+    _add_slider(model, HANDLE_COORDINATE, base,
+                (grip_mid_in_base[0] - handle_at_pose_m, grip_mid_in_base[1], 0.0), handle, (-2.0, 2.0))
 
     for side in SIDES:
         foot = feet[side]
-        foot_in_base = _vec(pelvis_in_base.get(i) + foot.p().get(i) for i in range(3))
+        foot_in_base = _vec(pelvis_in_base[i] + foot.p().get(i) for i in range(3))
         weld = osim.WeldConstraint(f"foot_{side}_on_base", base, foot_in_base,
                                    foot.R().convertRotationToBodyFixedXYZ(),
                                    model.getBodySet().get(f"calcn_{side}"), osim.Vec3(0), osim.Vec3(0))
         model.addConstraint(weld)
         hand = model.getBodySet().get(f"hand_{side}")
-        grip_in_handle = _vec(grips[side][i] - grip_mid_in_pelvis[i] for i in range(3))
+        grip_in_handle = _vec(pelvis_in_base[i] + grips[side][i] - grip_mid_in_base[i] for i in range(3))
         point = osim.PointConstraint(handle, grip_in_handle, hand, hand.getMassCenter())
         point.setName(f"hand_{side}_on_handle")
         model.addConstraint(point)
@@ -263,9 +267,8 @@ def build_ergometer(options: ErgometerOptions = ErgometerOptions()) -> osim.Mode
     chain_length_at_pose_m = (CHAIN_TENDON_SLACK_LENGTH_M
                               + options.chain_fiber_stretch_at_pose * CHAIN_OPTIMAL_FIBER_LENGTH_M)
     chain.addNewPathPoint("chain_on_handle", handle, osim.Vec3(0))
-    chain.addNewPathPoint("chain_on_base", base, osim.Vec3(handle_line_in_base[0] + handle_at_pose_m
-                                                           + chain_length_at_pose_m,
-                                                           handle_line_in_base[1], 0.0))
+    chain.addNewPathPoint("chain_on_base", base, osim.Vec3(grip_mid_in_base[0] + chain_length_at_pose_m,
+                                                           grip_mid_in_base[1], 0.0))
     chain.setDefaultActivation(CHAIN_EXCITATION)
     model.addForce(chain)
 
