@@ -86,7 +86,7 @@ def test_installed_command_rejects_an_unknown_exercise_without_traceback():
                             capture_output=True, text=True)
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [
-        "error: unknown exercise 'swimming'; use one of cycling or a scenario .toml file"]
+        "error: unknown exercise 'swimming'; use one of cycling, rowing or a scenario .toml file"]
 
 
 def test_model_command_writes_an_osim_file(tmp_path):

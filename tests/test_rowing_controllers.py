@@ -17,7 +17,10 @@ def observation(t_s, seat_m, handle_m, seat_velocity_m_s=0.0):
     return RowingObservation(t_s, seat_m, seat_velocity_m_s, handle_m, 0.0, 0.0)
 
 
-# (time s, seat m, handle m, expected state) with the defaults: tolerance 0.02 m (Catch at
+# The thesis's positions (the defaults follow this project's ergometer model instead).
+THESIS = {"seat_catch_m": 0.29, "seat_handle_pull_m": -0.07, "handle_pull_stroke_m": 0.20}
+
+# (time s, seat m, handle m, expected state) with THESIS: tolerance 0.02 m (Catch at
 # s >= 0.27, Handle Pull at s <= -0.05), Catch held 0.1 s, pull complete after 0.20 m of handle.
 SYNTHETIC_STROKE = [
     (0.00, 0.28, 0.23, "catch"),        # starts in Catch
@@ -37,7 +40,7 @@ SYNTHETIC_STROKE = [
 
 
 def test_fsc_states_over_a_synthetic_stroke():
-    fsc = RowingFSC()
+    fsc = RowingFSC(**THESIS)
     fsc.reset(observation(*SYNTHETIC_STROKE[0][:3]))
     for t_s, seat_m, handle_m, expected in SYNTHETIC_STROKE:
         fsc.step(observation(t_s, seat_m, handle_m), 0.5)
@@ -46,7 +49,7 @@ def test_fsc_states_over_a_synthetic_stroke():
 
 
 def test_constant_level_goes_to_the_state_group():
-    fsc, law = RowingFSC(routing="state"), ConstantLevel(level=0.5)
+    fsc, law = RowingFSC(routing="state", **THESIS), ConstantLevel(level=0.5)
     fsc.reset(observation(*SYNTHETIC_STROKE[0][:3]))
     expected_group = {"catch": "H", "drive": "Q", "handle_pull": "Q", "recovery": "H"}
     for t_s, seat_m, handle_m, state in SYNTHETIC_STROKE:
@@ -56,7 +59,7 @@ def test_constant_level_goes_to_the_state_group():
 
 
 def test_a_pull_that_never_completes_ends_after_handle_pull_max_s():
-    fsc = RowingFSC(catch_hold_s=0.0, handle_pull_max_s=0.5)
+    fsc = RowingFSC(catch_hold_s=0.0, handle_pull_max_s=0.5, **THESIS)
     fsc.reset(observation(0.0, 0.28, 0.23))
     fsc.step(observation(0.02, 0.28, 0.23), 0.5)
     assert fsc.state == "drive"
@@ -89,7 +92,7 @@ def test_sign_routing_maps_x_to_quadriceps_or_hamstrings_clipped():
 
 
 def test_seat_normalized_is_eq_6_1():
-    fsc = RowingFSC()
+    fsc = RowingFSC(**THESIS)
     assert fsc.seat_normalized(0.29) == pytest.approx(1.0)
     assert fsc.seat_normalized(-0.07) == pytest.approx(-1.0)
     assert fsc.seat_normalized(0.11) == pytest.approx(0.0)
@@ -124,7 +127,7 @@ def motion_angle_rad(seat_m, velocity_m_s):
 
 def row_toy_ergometer(law, fsc, duration_s=10.0):
     """A toy ergometer: 40 kg on the rail, 400 N per unit of (H - Q), 300 N s/m of damping, stops at
-    the Catch and Handle Pull positions, hands 0.05 m behind the seat pulled back at 0.6 m/s during
+    the FSC's Catch and Handle Pull positions, hands 0.05 m behind the seat pulled back at 0.6 m/s during
     the arm pull and let forward at 0.6 m/s after. Returns (state, stimulation) per step."""
     seat_m, velocity_m_s, pull_m = 0.28, 0.0, 0.0
     o = RowingObservation(0.0, seat_m, 0.0, seat_m - 0.05, 0.0, motion_angle_rad(seat_m, 0.0))
@@ -139,9 +142,10 @@ def row_toy_ergometer(law, fsc, duration_s=10.0):
             h_s = DT_S / 20
             velocity_m_s += (400.0 * (stimulation["H"] - stimulation["Q"]) - 300.0 * velocity_m_s) / 40.0 * h_s
             seat_m += velocity_m_s * h_s
-            if not -0.07 <= seat_m <= 0.29:
-                seat_m, velocity_m_s = min(max(seat_m, -0.07), 0.29), 0.0
-            pull_m = max(pull_m - 0.6 * h_s, -0.3) if fsc.arm_pull else min(pull_m + 0.6 * h_s, 0.0)
+            low_m, high_m = fsc.seat_handle_pull_m, fsc.seat_catch_m
+            if not low_m <= seat_m <= high_m:
+                seat_m, velocity_m_s = min(max(seat_m, low_m), high_m), 0.0
+            pull_m = max(pull_m - 0.6 * h_s, -0.4) if fsc.arm_pull else min(pull_m + 0.6 * h_s, 0.0)
         handle_m = seat_m - 0.05 + pull_m
         o = RowingObservation((k + 1) * DT_S, seat_m, velocity_m_s, handle_m, (handle_m - handle_before_m) / DT_S,
                               motion_angle_rad(seat_m, velocity_m_s))

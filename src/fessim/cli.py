@@ -126,7 +126,8 @@ def model(
     """Write the exercise model, as the simulation builds it, to an .osim file."""
     if exercise not in EXERCISE_NAMES:
         raise _bad_input(f"unknown exercise {exercise!r}; use one of {', '.join(EXERCISE_NAMES)}")
-    built = EXERCISES[exercise].build_model(rigid_tendons=rigid_tendons)
+    built = EXERCISES[exercise].build_model(build_scenario({"exercise": exercise,
+                                                           "simulation": {"rigid_tendons": rigid_tendons}}))
     out.parent.mkdir(parents=True, exist_ok=True)
     built.printToXML(str(out))
     console.print(f"wrote {out}")
@@ -279,11 +280,19 @@ def _completed_metrics(folder: Path, scenario: Scenario) -> dict | None:
     return None
 
 
+def _cell(metrics: dict, key: str) -> str:
+    value = metrics.get(key)
+    return "-" if value is None or value != value else f"{value:.3f}"
+
+
 def _print_metrics(metrics: dict) -> None:
-    """Section 5.3 measures as the thesis reports them, then stimulation per muscle group."""
+    """The exercise's measures as the thesis reports them, then stimulation per muscle group."""
     def cell(key: str) -> str:
-        value = metrics.get(key)
-        return "-" if value is None or value != value else f"{value:.3f}"
+        return _cell(metrics, key)
+
+    if "strokes_per_minute" in metrics:
+        _print_rowing_metrics(metrics)
+        return
 
     performance = Table(title="tracking")
     for column in ("measure", "deg/s", "rad/s", "rpm"):
@@ -304,3 +313,25 @@ def _print_metrics(metrics: dict) -> None:
         label = group if len(group) == 2 else f"{group} (both legs)"
         stimulation.add_row(label, cell(f"stim_mean_{group}"), cell(f"stim_nonzero_mean_{group}"))
     console.print(stimulation)
+
+
+def _print_rowing_metrics(metrics: dict) -> None:
+    """Section 6.2's measures."""
+    table = Table(title="rowing")
+    table.add_column("measure")
+    table.add_column("value", justify="right")
+    rows = [("maximum seat velocity (m/s)", "max_seat_velocity_m_s"), ("strokes", "strokes"),
+            ("strokes per minute", "strokes_per_minute"),
+            ("peak knee limit moment, right (N m)", "peak_knee_limit_moment_r_n_m"),
+            ("peak knee limit moment, left (N m)", "peak_knee_limit_moment_l_n_m"),
+            ("metabolic rate 4-9 s (W/kg muscle)", "metabolic_rate_w_kg"),
+            ("work rate 4-9 s (W/kg muscle)", "work_rate_w_kg"), ("efficiency 4-9 s (%)", "efficiency_percent")]
+    rows += [(f"stimulation {g} average / nonzero average", None) for g in ("Q", "H")]
+    for label, key in rows:
+        if key is None:
+            group = label.split()[1]
+            value = f"{_cell(metrics, f'stim_mean_{group}')} / {_cell(metrics, f'stim_nonzero_mean_{group}')}"
+        else:
+            value = _cell(metrics, key)
+        table.add_row(label, value)
+    console.print(table)

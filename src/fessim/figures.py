@@ -82,3 +82,52 @@ def plot_energetics(traces: dict[str, pd.DataFrame], path: Path, window_s: float
     figure.savefig(path, dpi=110)
     plt.close(figure)
     return True
+
+
+def plot_rowing_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
+    """Laid out like Figure 6.3: (a) stimulation, motion angle with the oscillator, seat position
+    and velocity; (b) handle force, position and velocity."""
+    figure, axes = plt.subplots(5, 2, sharex=True, figsize=(13, 10))
+    time_s = trace["time_s"]
+    seat_axes, handle_axes = axes[:, 0], axes[:, 1]
+    for axis, group, name in ((seat_axes[0], "Q", "quadriceps"), (seat_axes[1], "H", "hamstrings")):
+        axis.plot(time_s, trace[f"stim_{group}"], lw=0.8, color="tab:blue")
+        axis.set_ylabel(f"{name}\nstimulation (0-1)")
+        axis.set_ylim(-0.05, 1.05)
+    seat_axes[2].plot(time_s, trace["motion_angle_rad"] * 180 / math.pi, lw=0.8, label="motion angle")
+    if "oscillator_angle_rad" in trace:
+        seat_axes[2].plot(time_s, trace["oscillator_angle_rad"] * 180 / math.pi, lw=0.8, color="tab:green",
+                          label="controller oscillator")
+    seat_axes[2].set_ylabel("angle (deg)")
+    seat_axes[2].legend(fontsize="small", loc="upper right")
+    seat_axes[3].plot(time_s, trace["seat_position_m"], lw=0.8)
+    seat_axes[3].set_ylabel("seat position (m)")
+    seat_axes[4].plot(time_s, trace["seat_velocity_m_s"], lw=0.8)
+    seat_axes[4].set_ylabel("seat velocity (m/s)")
+    seat_axes[4].set_xlabel("time (s)")
+    for column, label in (("arm_pull_force_n", "voluntary arm pull"), ("chain_force_n", "chain")):
+        if column in trace:
+            handle_axes[0].plot(time_s, trace[column], lw=0.8, label=label)
+    handle_axes[0].set_ylabel("handle force (N)")
+    handle_axes[0].legend(fontsize="small", loc="upper right")
+    state_codes = {"catch": 0, "drive": 1, "handle_pull": 2, "recovery": 3}
+    handle_axes[1].step(time_s, trace["fsc_state"].map(state_codes), where="post", lw=0.8)
+    handle_axes[1].set_yticks(list(state_codes.values()), list(state_codes))
+    handle_axes[1].set_ylabel("FSC state")
+    handle_axes[2].plot(time_s, trace["handle_position_m"], lw=0.8)
+    handle_axes[2].set_ylabel("handle position (m)")
+    handle_axes[3].plot(time_s, trace["handle_velocity_m_s"], lw=0.8)
+    handle_axes[3].set_ylabel("handle velocity (m/s)")
+    knees = [c for c in trace.columns if c.startswith("knee_limit_moment_")]
+    for column in knees:
+        side = {"r": "right knee", "l": "left knee"}[column.removeprefix("knee_limit_moment_").removesuffix("_n_m")]
+        handle_axes[4].plot(time_s, trace[column], lw=0.8, label=side)
+    handle_axes[4].set_ylabel("knee limit\nmoment (N m)")
+    handle_axes[4].set_xlabel("time (s)")
+    if knees:
+        handle_axes[4].legend(fontsize="small", loc="upper right")
+    axes[0, 0].set_title(f"(a) seat {title}")
+    axes[0, 1].set_title("(b) handle")
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)

@@ -20,7 +20,6 @@ from fessim.energetics import MetabolicsReader, add_metabolics_probe
 from fessim.environment import Environment
 from fessim.exercises import EXERCISES, Exercise
 from fessim.exercises.subjects import SubjectError
-from fessim.metrics import cycling_metrics
 from fessim.plant import Plant, PlantFailure
 from fessim.results import ResultsFolder
 from fessim.scenario import Scenario
@@ -49,14 +48,19 @@ class Run:
 
 
 def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environment: Environment,
-                duration_s: float, control_period_s: float, on_step: Callable[[float], None],
-                energetics: MetabolicsReader | None = None) -> tuple[list[dict], str, str | None]:
-    """Run Figure 4.2 step by step; return the trace rows, the status and the failure reason."""
+                actuator_controls: Callable, duration_s: float, control_period_s: float,
+                on_step: Callable[[float], None], energetics: MetabolicsReader | None = None,
+                ) -> tuple[list[dict], str, str | None]:
+    """Run Figure 4.2 step by step; return the trace rows, the status and the failure reason.
+
+    actuator_controls(truth, fsc): the machine's actuators for the next step (crank load,
+    ergometer chain and arm pull).
+    """
     truth = exercise.observe(plant.model, plant.state)
     observation = environment.noise.measure(truth) if environment.noise else truth
     law.reset(observation)
     fsc.reset(observation)
-    ideal_angle_rad = truth.crank_angle_rad
+    ideal_phase_rad = getattr(truth, exercise.phase_field)
     signals = getattr(law, "signals", dict)  # optional: a law's internal signals for the trace
     rows: list[dict] = []
     try:
@@ -66,15 +70,15 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
             command = law.step(t_s, observation, reference_rad_s)
             stimulation = fsc.step(observation, command)
             applied = environment.fatigue.step(stimulation, control_period_s) if environment.fatigue else stimulation
-            load_torque_n_m = environment.load.actuator_torque_n_m(truth.crank_velocity_rad_s)
+            controls = actuator_controls(truth, fsc)
             energy = energetics.read(plant.state) if energetics else {}  # before apply: state's inputs
-            plant.apply(applied, {exercise.load_actuator: load_torque_n_m})
+            machine = exercise.record(plant.model, plant.state, controls)
+            plant.apply(applied, controls)
             rows.append({
                 "time_s": t_s,
                 "reference_velocity_rad_s": reference_rad_s,
-                "crank_angle_rad": truth.crank_angle_rad,
-                "ideal_crank_angle_rad": ideal_angle_rad % (2 * math.pi),
-                "crank_velocity_rad_s": truth.crank_velocity_rad_s,
+                **{name: value for name, value in vars(truth).items() if name != "time_s"},
+                f"ideal_{exercise.phase_field}": ideal_phase_rad % (2 * math.pi),
                 **({f"measured_{name}": value for name, value in vars(observation).items() if name != "time_s"}
                    if environment.noise else {}),
                 "command": command,
@@ -84,14 +88,14 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
                 **({f"fatigue_{group}": f for group, f in environment.fatigue.factors.items()} if environment.fatigue else {}),
                 "fsc_state": fsc.state,
                 **{f"activation_{m}": a for m, a in plant.activations().items()},
-                "load_torque_n_m": load_torque_n_m + exercise.passive_load_torque_n_m(plant.model, plant.state),
+                **machine,
                 "constraint_gap_m": plant.constraint_gap_m,
                 **energy,
             })
             plant.advance((k + 1) * control_period_s)
             truth = exercise.observe(plant.model, plant.state)
             observation = environment.noise.measure(truth) if environment.noise else truth
-            ideal_angle_rad += reference_rad_s * control_period_s
+            ideal_phase_rad += reference_rad_s * control_period_s
             on_step(plant.state.getTime())
     except PlantFailure as failure:
         return rows, "failed", str(failure)
@@ -106,11 +110,7 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     started = time.perf_counter()
     exercise = EXERCISES[scenario.exercise]
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
-    model = exercise.build_model(
-        rigid_tendons=scenario.simulation.rigid_tendons,
-        drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2,
-        height_m=scenario.subject.height_m, mass_kg=scenario.subject.mass_kg,
-        bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad)
+    model = exercise.build_model(scenario)
     driven_muscles = [m for group in fsc.groups for m in exercise.group_muscles(group)]
     if scenario.simulation.energetics:
         add_metabolics_probe(model, driven_muscles)
@@ -122,12 +122,13 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     try:
         plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
                       scenario.simulation.accuracy, exercise.constraint_gap_m,
-                      extra_actuators=(exercise.load_actuator,), check_fits=exercise.check_fits)
+                      extra_actuators=exercise.extra_actuators, check_fits=exercise.check_fits)
         reader = MetabolicsReader(plant.model, driven_muscles) if scenario.simulation.energetics else None
-        rows, status, reason = closed_loop(plant, exercise, law, fsc, scenario.reference.build(),
-                                           scenario.environment.build(scenario.seed),
-                                           scenario.duration_s, scenario.simulation.control_period_s,
-                                           on_step, reader)
+        environment = scenario.environment.build(scenario.seed)
+        rows, status, reason = closed_loop(
+            plant, exercise, law, fsc, scenario.reference.build(), environment,
+            lambda truth, fsc: exercise.actuator_controls(truth, fsc, environment, scenario),
+            scenario.duration_s, scenario.simulation.control_period_s, on_step, reader)
     except SubjectError as error:
         status, reason, misfit = "failed", str(error), error
     except PlantFailure as failure:
@@ -136,10 +137,10 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
         status, reason = "interrupted", "stopped by the user before the first step"
     trace = pd.DataFrame(rows)
     trace.attrs = {"status": status, "reason": reason or ""}
-    run = Run(scenario, trace, cycling_metrics(trace), status, reason,
+    run = Run(scenario, trace, exercise.metrics(trace), status, reason,
               wall_time_s=time.perf_counter() - started)
     if folder:
-        folder.finish(run, plant.states_table() if plant else None, csv=csv)
+        folder.finish(run, plant.states_table() if plant else None, exercise.plot, csv=csv)
         run.folder = folder.path
     if misfit:
         raise misfit  # bad input: the folder says why, the caller reports it

@@ -1,4 +1,4 @@
-"""Cycling performance measures of section 5.3, computed from the trace alone.
+"""Performance measures of sections 5.3 (cycling) and 6.2 (rowing), computed from the trace alone.
 
 Rise time (10 % to 90 % of the first reference), overshoot (peak minus the first reference, before
 the reference changes), mean velocity, maximum error and RMSE in the steady-state windows
@@ -17,6 +17,7 @@ import pandas as pd
 from fessim.energetics import efficiency_percent
 
 STEADY_STATE_WINDOWS_S = {"t1": (14.0, 19.0), "t2": (24.0, 29.0)}
+ROWING_ENERGETICS_WINDOW_S = (4.0, 9.0)
 RAD_S_TO = {"deg_s": 180.0 / math.pi, "rad_s": 1.0, "rpm": 60.0 / (2.0 * math.pi)}
 
 
@@ -72,15 +73,17 @@ def stimulation_groups(trace: pd.DataFrame) -> list[str]:
 
 
 def energetics_metrics(trace: pd.DataFrame, window: str, start_s: float, end_s: float) -> dict[str, float]:
-    """Mean metabolic and positive work rates (W/kg of driven muscle) and efficiency (eq 4.5)."""
+    """Mean metabolic and positive work rates (W/kg of driven muscle) and efficiency (eq 4.5) over
+    a window; keys prefixed by the window's label ('' for none)."""
     time_s = trace["time_s"].to_numpy()
     inside = (time_s >= start_s - 1e-9) & (time_s <= end_s + 1e-9)
     complete = inside.any() and time_s[-1] >= end_s - 1e-9
     mean = (lambda column: float(trace[column].to_numpy()[inside].mean()) if complete else math.nan)
+    prefix = f"{window}_" if window else ""
     return {
-        f"{window}_metabolic_rate_w_kg": mean("metabolic_total_w_kg"),
-        f"{window}_work_rate_w_kg": mean("work_rate_total_w_kg"),
-        f"{window}_efficiency_percent": efficiency_percent(trace, start_s, end_s),
+        f"{prefix}metabolic_rate_w_kg": mean("metabolic_total_w_kg"),
+        f"{prefix}work_rate_w_kg": mean("work_rate_total_w_kg"),
+        f"{prefix}efficiency_percent": efficiency_percent(trace, start_s, end_s),
     }
 
 
@@ -116,4 +119,33 @@ def cycling_metrics(trace: pd.DataFrame) -> dict[str, float]:
         mean, nonzero_mean = stimulation_averages(both_legs)
         metrics[f"stim_mean_{kind}"] = mean
         metrics[f"stim_nonzero_mean_{kind}"] = nonzero_mean
+    return metrics
+
+
+def stroke_start_times_s(trace: pd.DataFrame) -> np.ndarray:
+    """Times at which the rowing FSC enters Drive: the start of every stroke."""
+    state = trace["fsc_state"].to_numpy()
+    entering = (state[1:] == "drive") & (state[:-1] != "drive")
+    return trace["time_s"].to_numpy()[1:][entering]
+
+
+def rowing_metrics(trace: pd.DataFrame) -> dict[str, float]:
+    """Section 6.2's measures: maximum seat velocity, strokes per minute (60 / mean stroke
+    period), stimulation averages per group, knee limit moment peaks, and the energetics over
+    4-9 s (metabolic_rate_w_kg, work_rate_w_kg, efficiency_percent)."""
+    metrics: dict[str, float] = {}
+    if len(trace) == 0:
+        return metrics
+    metrics["max_seat_velocity_m_s"] = float(trace["seat_velocity_m_s"].abs().max())
+    starts = stroke_start_times_s(trace)
+    metrics["strokes"] = float(len(starts))
+    metrics["strokes_per_minute"] = 60.0 / float(np.mean(np.diff(starts))) if len(starts) >= 2 else math.nan
+    for column in [c for c in trace.columns if c.startswith("knee_limit_moment_")]:
+        metrics[f"peak_{column}"] = float(trace[column].abs().max())
+    for group in stimulation_groups(trace):
+        mean, nonzero_mean = stimulation_averages(trace[f"stim_{group}"].to_numpy())
+        metrics[f"stim_mean_{group}"] = mean
+        metrics[f"stim_nonzero_mean_{group}"] = nonzero_mean
+    if "metabolic_total_w" in trace:
+        metrics.update(energetics_metrics(trace, "", *ROWING_ENERGETICS_WINDOW_S))
     return metrics

@@ -5,7 +5,7 @@
     trace.parquet   every signal at every control step (trace.csv on request)
     states.sto      the OpenSim states, for replay in the OpenSim GUI with model.osim
     metrics.json    status, failure reason, wall time and every metric
-    figure.png      the run laid out like the thesis's Figure 5.7
+    figure.png      the run laid out like the thesis's Figure 5.7 (cycling) or 6.3 (rowing)
 """
 
 from __future__ import annotations
@@ -14,11 +14,9 @@ import json
 import math
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 import opensim as osim
-
-from fessim.figures import plot_cycling_run
 
 if TYPE_CHECKING:
     from fessim.loop import Run
@@ -37,15 +35,16 @@ class ResultsFolder:
         model.printToXML(str(self.path / "model.osim"))
         self._write_json({"status": "running", "scenario_hash": scenario.digest()})
 
-    def finish(self, run: "Run", states: osim.TimeSeriesTable | None, csv: bool = False) -> None:
+    def finish(self, run: "Run", states: osim.TimeSeriesTable | None, plot: Callable,
+               csv: bool = False) -> None:
+        """Write the trace, states, figure (drawn by `plot`) and, last, metrics.json."""
         run.trace.to_parquet(self.path / "trace.parquet")
         if csv:
             run.trace.to_csv(self.path / "trace.csv", index=False)
         if states is not None and states.getNumRows() > 0:
             osim.STOFileAdapter.write(states, str(self.path / "states.sto"))
         if len(run.trace):
-            plot_cycling_run(run.trace, self.path / "figure.png",
-                             title=f"{run.scenario.controller.name} ({run.status})")
+            plot(run.trace, self.path / "figure.png", title=f"{run.scenario.controller.name} ({run.status})")
         self._write_json({
             "status": run.status,
             "reason": run.reason,

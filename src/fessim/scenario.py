@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 import tomllib
 from pathlib import Path
 from typing import Any, Literal
@@ -18,10 +19,12 @@ from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationI
                       field_validator, model_validator)
 
 from fessim.controllers.contract import FiniteStateController, LowLevelController
-from fessim.controllers.factory import build_controller, build_law, is_custom, preset_for, source_digest
+from fessim.controllers.factory import build_controller, is_custom, preset_exercise, preset_for, source_digest
+from fessim.controllers.laws import build_law
 from fessim.controllers.fsc import CrankAngleFSC
 from fessim.controllers.presets import DEFAULT_CONTROLLER
 from fessim.exercises.cycling import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
+from fessim.exercises.rowing import ARM_PULL_FORCE_N
 from fessim.environment import CrankLoad, Environment, Fatigue, SensorNoise
 from fessim.references import RampReference, StepReference
 
@@ -74,6 +77,8 @@ class ControllerSpec(BaseModel):
     def resolved(self) -> "ControllerSpec":
         """The same controller with every preset value written out."""
         preset = preset_for(self.name)
+        if preset_exercise(self.name) == "rowing":  # the rowing FSC has no windows
+            return ControllerSpec(name=self.name, parameters={**preset.parameters, **self.parameters})
         return ControllerSpec(
             name=self.name,
             parameters={**preset.parameters, **self.parameters},
@@ -96,7 +101,7 @@ class ControllerSpec(BaseModel):
     @field_validator("parameters")
     @classmethod
     def _parameters_build(cls, parameters, info: ValidationInfo):
-        if "name" in info.data:
+        if "name" in info.data and preset_exercise(info.data["name"]) != "rowing":
             preset = preset_for(info.data["name"])
             build_law(preset.law, {**preset.parameters, **parameters}, control_period_s=0.02)
         return parameters
@@ -110,6 +115,8 @@ class ControllerSpec(BaseModel):
 
     @model_validator(mode="after")
     def _fsc_builds(self) -> "ControllerSpec":
+        if preset_exercise(self.name) == "rowing" and (self.windows_deg or self.opposing_gain or self.opposing_groups):
+            raise ValueError("the rowing FSC has no crank windows or opposing muscles")
         self.build(control_period_s=0.02)
         return self
 
@@ -126,10 +133,12 @@ class SimulationSpec(BaseModel):
 
 
 class EquipmentSpec(BaseModel):
-    """The tricycle: inertia about the crank axle of the crankset and what it drives (kg m^2)."""
+    """The machine. Tricycle: inertia about the crank axle of the crankset and what it drives
+    (kg m^2). Ergometer: the voluntary arm pull's force on the handle during Handle Pull (N)."""
 
     model_config = STRICT
     drivetrain_inertia_kg_m2: float = Field(DEFAULT_DRIVETRAIN_INERTIA_KG_M2, gt=0.0)
+    arm_pull_force_n: float = Field(ARM_PULL_FORCE_N, ge=0.0, le=1000.0)
 
 
 class NoiseSpec(BaseModel):
@@ -227,7 +236,7 @@ class Scenario(BaseModel):
     """Everything that defines one simulation run."""
 
     model_config = STRICT
-    exercise: Literal["cycling"] = "cycling"
+    exercise: Literal["cycling", "rowing"] = "cycling"
     duration_s: float = Field(30.0, gt=0.0)
     seed: int = 0
     reference: ReferenceSpec = Field(default_factory=ReferenceSpec)
@@ -238,10 +247,40 @@ class Scenario(BaseModel):
     simulation: SimulationSpec = Field(default_factory=SimulationSpec)
     tuning: TuningSpec | None = None
 
+    @model_validator(mode="before")
+    @classmethod
+    def _exercise_defaults(cls, data: Any) -> Any:
+        """Rowing's defaults differ: 10 s (section 6.2), constant 0.50, omega_ref 2.33 rad/s, 1e-5."""
+        if not isinstance(data, dict) or data.get("exercise") != "rowing":
+            return data
+        data = dict(data)
+        data.setdefault("duration_s", 10.0)
+        data["controller"] = {"name": "constant-0.50", **data.get("controller", {})}
+        omega_ref_deg_s = math.degrees(2.33)
+        data["reference"] = {"initial_velocity_deg_s": omega_ref_deg_s, "final_velocity_deg_s": omega_ref_deg_s,
+                             **data.get("reference", {})}
+        data["simulation"] = {"accuracy": 1e-5, **data.get("simulation", {})}
+        return data
+
+    @model_validator(mode="after")
+    def _fits_the_exercise(self) -> "Scenario":
+        exercise = preset_exercise(self.controller.name)
+        if exercise and exercise != self.exercise:
+            raise ValueError(f"controller.name: {self.controller.name!r} is a {exercise} controller, "
+                             f"not for {self.exercise}")
+        if self.exercise == "rowing":
+            if self.subject != SubjectSpec():
+                raise ValueError("subject: other subjects are for cycling only; rowing uses the base model")
+            if self.environment.load.kind != "none":
+                raise ValueError("environment.load.kind: crank loads are for cycling only")
+            if self.simulation.rigid_tendons:
+                raise ValueError("simulation.rigid_tendons: the rowing model's Thelen muscles have no rigid-tendon mode")
+        return self
+
     @model_validator(mode="after")
     def _at_least_one_step(self) -> "Scenario":
         if self.duration_s < self.simulation.control_period_s:
-            raise ValueError("duration_s must be at least one control period")
+            raise ValueError("duration_s: must be at least one control period")
         return self
 
     def to_dict(self) -> dict[str, Any]:
@@ -300,6 +339,9 @@ def _one_line(error: ValidationError) -> str:
     first = error.errors()[0]
     location = ".".join(str(part) for part in first["loc"])
     message = first["msg"].removeprefix("Value error, ")
+    field_named = re.match(r"^([a-z_]+(?:\.[a-z_]+)*): (.*)$", message)
+    if not location and field_named:
+        location, message = field_named.groups()
     got = "" if first["type"] in {"missing", "value_error"} else f" (got {first.get('input')!r})"
     where = f"scenario field '{location}'" if location else "scenario"
     more = f" (and {len(error.errors()) - 1} more)" if len(error.errors()) > 1 else ""

@@ -17,7 +17,9 @@ from typing import Any, Mapping
 
 from fessim.controllers.contract import FiniteStateController, LowLevelController
 from fessim.controllers.fsc import CrankAngleFSC
+from fessim.controllers.laws import build_law
 from fessim.controllers.presets import PRESETS, QH_MANUAL_WINDOWS, Preset
+from fessim.controllers.rowing_presets import ROWING_PRESETS, RowingPreset, build_rowing_controller
 
 
 def is_custom(name: str) -> bool:
@@ -54,34 +56,23 @@ def source_digest(name: str) -> str:
     return hashlib.sha256(inspect.getsource(inspect.getmodule(load_custom_class(name))).encode()).hexdigest()
 
 
-def preset_for(name: str) -> Preset:
-    """The preset of that name, or a preset-like record for a user's class."""
+def preset_for(name: str) -> Preset | RowingPreset:
+    """The cycling or rowing preset of that name, or a preset-like record for a user's class."""
     if is_custom(name):
         return Preset(f"user controller {name}", load_custom_class(name), {}, QH_MANUAL_WINDOWS)
+    if name in ROWING_PRESETS:
+        return ROWING_PRESETS[name]
     if name not in PRESETS:
-        raise ValueError(f"unknown controller {name!r}; known: {', '.join(sorted(PRESETS))} "
-                         "or module:Class")
+        known = sorted(PRESETS) + sorted(ROWING_PRESETS)
+        raise ValueError(f"unknown controller {name!r}; known: {', '.join(known)} or module:Class")
     return PRESETS[name]
 
 
-def law_parameter_names(law: type) -> list[str]:
-    """Parameters a law takes from a scenario: its constructor's keywords but control_period_s."""
-    parameters = inspect.signature(law).parameters
-    return [p for p in parameters if p not in ("self", "control_period_s")
-            and parameters[p].kind in (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)]
-
-
-def build_law(law: type, parameters: Mapping[str, Any], control_period_s: float) -> LowLevelController:
-    """Instantiate a law with its parameters; ValueError names an unknown or bad parameter."""
-    known = law_parameter_names(law)
-    unknown = sorted(set(parameters) - set(known))
-    if unknown:
-        raise ValueError(f"unknown parameter {unknown[0]!r} for {law.__name__}; known: {', '.join(known)}")
-    extra = {"control_period_s": control_period_s} if "control_period_s" in inspect.signature(law).parameters else {}
-    try:
-        return law(**parameters, **extra)
-    except TypeError as error:
-        raise ValueError(str(error)) from None
+def preset_exercise(name: str) -> str | None:
+    """'cycling' or 'rowing' for a preset; None for a user's class (it may serve either)."""
+    if is_custom(name):
+        return None
+    return "rowing" if isinstance(preset_for(name), RowingPreset) else "cycling"
 
 
 def build_controller(
@@ -94,6 +85,8 @@ def build_controller(
 ) -> tuple[LowLevelController, FiniteStateController]:
     """The (low-level controller, FSC) pair, scenario values over the preset's."""
     preset = preset_for(name)
+    if isinstance(preset, RowingPreset):
+        return build_rowing_controller(name, parameters, control_period_s)
     law = build_law(preset.law, {**preset.parameters, **parameters}, control_period_s)
     fsc = CrankAngleFSC(
         windows_deg if windows_deg is not None else preset.windows_deg,

@@ -45,11 +45,12 @@ class RowingFSC:
     """
 
     routing: str = "state"
-    seat_catch_m: float = 0.29
-    seat_handle_pull_m: float = -0.07
+    # The ergometer model's knee stops put the seat here (exercises/rowing.py; thesis 0.29/-0.07).
+    seat_catch_m: float = 0.283
+    seat_handle_pull_m: float = -0.096
     seat_tolerance_m: float = 0.02
     catch_hold_s: float = 0.1
-    handle_pull_stroke_m: float = 0.20
+    handle_pull_stroke_m: float = 0.30
     handle_pull_max_s: float = 1.0
     groups: tuple[str, ...] = field(default=("Q", "H"), init=False)
     state: str = field(default=CATCH, init=False)

@@ -7,7 +7,7 @@ from typing import Any, Mapping
 
 from fessim.controllers.attractor import AttractorController, CoupledAttractorController
 from fessim.controllers.constant import ConstantLevel
-from fessim.controllers.factory import build_law, law_parameter_names
+from fessim.controllers.laws import build_law, law_parameter_names
 from fessim.controllers.rowing_fsc import RowingFSC
 
 ATTRACTORS = {"a": 8.32, "b": 1.34, "q": 2.32, "omega_ref_rad_s": 2.33}  # Table 6.3, 'Attractors'

@@ -40,10 +40,11 @@ CHAIN_TENDON_SLACK_LENGTH_M = 0.30
 CATCH_SEAT_POSITION_M = 0.283
 HANDLE_PULL_SEAT_POSITION_M = -0.096
 
-# Voluntary arm pull defaults for the FSC's Handle Pull state: this force (N) pulls the handle from
-# where the drive leaves it (about -0.16 m) to the finish, hands at the abdomen, in about 0.4 s.
+# Voluntary arm pull defaults for the FSC's Handle Pull state: this force (N) pulls the handle this
+# far back (m) from where the drive leaves it (about -0.14 m, arms straight) to the finish (hands at
+# the abdomen) in about 0.55 s.
 ARM_PULL_FORCE_N = 200.0
-HANDLE_FINISH_POSITION_M = -0.45
+ARM_PULL_STROKE_M = 0.30
 
 KNEE_EXTENSION_LIMIT_DEG = -30.0
 KNEE_FLEXION_LIMIT_DEG = -115.0
@@ -117,10 +118,13 @@ class ErgometerOptions:
     chain_max_isometric_force_n: the chain muscle's maximum isometric force (OpenSim's default;
         the thesis gives none).
     chain_fiber_stretch_at_pose: chain fibre length over its optimal length at the Table 6.1
-        pose; sets where the chain is anchored on the base, ahead of the handle.
+        pose; sets where the chain is anchored on the base, ahead of the handle. 0.6 keeps the
+        fibre within 0.6-1.3 optimal lengths over a stroke: the chain pulls 40-130 N.
     max_arm_pull_force_n: upper bound of the arm pull actuator's control (N).
     knee_limit_stiffness_n_m_per_deg, knee_limit_damping_n_m_s_per_deg, knee_limit_transition_deg:
-        the CoordinateLimitForce beyond -30 deg and -115 deg, in OpenSim's degree-based units.
+        the CoordinateLimitForce beyond -30 deg and -115 deg, in OpenSim's degree-based units
+        (the thesis gives none); the defaults stop a 0.8 m/s seat within about 2 deg of the
+        limit, rebounding about 1 mm off the -30 deg stop and 3 cm off the -115 deg stop.
     arm_damping_n_m_s_per_rad: viscous damping on each free arm coordinate (shoulder flexion and
         adduction, elbow, wrist flexion); 0 leaves the muscle-less arms swinging undamped.
     """
@@ -302,9 +306,10 @@ def build_ergometer(options: ErgometerOptions = ErgometerOptions()) -> osim.Mode
 
 def motion_angle_rad(seat_position_m: float, seat_velocity_m_s: float) -> float:
     """Motion angle of eq 6.1-6.2 in [0, 2 pi): 0 at Catch, pi at Handle Pull, pi/2 mid-drive."""
-    span_m = CATCH_SEAT_POSITION_M - HANDLE_PULL_SEAT_POSITION_M
-    s_n = ((seat_position_m - HANDLE_PULL_SEAT_POSITION_M) - (CATCH_SEAT_POSITION_M - seat_position_m)) / span_m
-    return math.atan2(-seat_velocity_m_s, s_n) % (2 * math.pi)
+    s_c, s_hp = CATCH_SEAT_POSITION_M, HANDLE_PULL_SEAT_POSITION_M
+    s_n = (seat_position_m - s_hp) / (s_c - s_hp) - (s_c - seat_position_m) / (s_c - s_hp)  # eq 6.1
+    angle_rad = math.atan2(-seat_velocity_m_s, s_n) % (2 * math.pi)
+    return 0.0 if angle_rad == 2 * math.pi else angle_rad  # -1e-17 % 2 pi rounds to 2 pi
 
 
 def observe(model: osim.Model, state: osim.State) -> RowingObservation:

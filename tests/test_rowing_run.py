@@ -1,0 +1,76 @@
+"""FES rowing end to end: the loop, the results folder and the CLI on the OpenSim ergometer."""
+
+import json
+
+import opensim as osim
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+import fessim
+from fessim.cli import app
+from fessim.controllers.rowing_fsc import RowingFSC
+from fessim.exercises import rowing
+
+runner = CliRunner()
+
+
+def test_fsc_positions_are_this_ergometers_knee_stops():
+    fsc = RowingFSC()
+    assert fsc.seat_catch_m == rowing.CATCH_SEAT_POSITION_M
+    assert fsc.seat_handle_pull_m == rowing.HANDLE_PULL_SEAT_POSITION_M
+    assert fsc.handle_pull_stroke_m == rowing.ARM_PULL_STROKE_M
+
+
+@pytest.fixture(scope="module")
+def rowing_folder(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("rowing")
+    result = runner.invoke(app, ["run", "rowing", "--duration", "3", "--out", str(folder), "--no-progress"])
+    assert result.exit_code == 0, result.output
+    return folder, result.output
+
+
+def test_rowing_run_strokes_with_the_arm_pull(rowing_folder):
+    folder, output = rowing_folder
+    trace = pd.read_parquet(folder / "trace.parquet")
+    assert len(trace) == 150
+    states = list(dict.fromkeys(trace.fsc_state))
+    assert states[:4] == ["catch", "drive", "handle_pull", "recovery"]
+    pulling = trace.fsc_state == "handle_pull"
+    assert (trace.arm_pull_force_n[pulling] == 200.0).all() and (trace.arm_pull_force_n[~pulling] == 0.0).all()
+    assert trace.seat_position_m.min() < rowing.HANDLE_PULL_SEAT_POSITION_M + 0.02
+    assert (trace.stim_Q[trace.fsc_state == "drive"] == 0.5).all()
+    assert (trace.stim_H[trace.fsc_state == "recovery"] == 0.5).all()
+    assert {"chain_force_n", "knee_limit_moment_r_n_m", "ideal_motion_angle_rad", "metabolic_total_w"} <= set(trace)
+    metrics = json.loads((folder / "metrics.json").read_text())["metrics"]
+    assert metrics["max_seat_velocity_m_s"] > 0.3
+    assert metrics["strokes"] >= 1
+    assert "strokes per minute" in output
+    assert (folder / "figure.png").read_bytes()[:4] == b"\x89PNG"
+    osim.Model(str(folder / "model.osim")).initSystem()
+
+
+def test_attractor_controller_rows_on_the_ergometer():
+    run = fessim.simulate(fessim.build_scenario({"exercise": "rowing", "duration_s": 2.0,
+                                                 "controller": {"name": "att"}}))
+    assert run.status == "completed", run.reason
+    assert {"attractor_x", "neuron_u_h"} <= set(run.trace.columns)
+    assert run.trace.stim_Q.max() > 0 or run.trace.stim_H.max() > 0
+
+
+@pytest.mark.parametrize("args, field", [
+    (["run", "rowing", "--controller", "qh-manual"], "controller.name"),
+    (["run", "rowing", "--height", "1.7"], "subject"),
+    (["run", "rowing", "--load", "viscous"], "environment.load.kind"),
+])
+def test_cycling_only_settings_are_rejected_for_rowing(args, field):
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2 and f"'{field}'" in result.output
+
+
+def test_model_command_writes_the_ergometer(tmp_path):
+    result = runner.invoke(app, ["model", "rowing", "--out", str(tmp_path / "ergometer.osim")])
+    assert result.exit_code == 0, result.output
+    model = osim.Model(str(tmp_path / "ergometer.osim"))
+    model.initSystem()
+    assert model.getMuscles().getSize() == 9  # 8 leg muscles and the chain
