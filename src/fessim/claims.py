@@ -1,4 +1,5 @@
-"""The thesis's claims about its cycling study (section 5.3), checked against a study summary.
+"""The thesis's claims about its cycling (section 5.3) and rowing (6.2) studies, checked against a
+study summary.
 
 Each claim names the thesis figures it comes from, quotes or paraphrases the claim, and computes
 the value measured here and whether the claim holds on this project's model.
@@ -225,10 +226,86 @@ CLAIMS: list[tuple[str, str, Callable]] = [
 ]
 
 
-def check_claims(table: pd.DataFrame) -> list[ClaimResult]:
-    """Every claim of CLAIMS evaluated on a study summary."""
+ROWING = "base"
+CONSTANTS = ("constant-0.25", "constant-0.50", "constant-0.75")
+ATTRACTORS = ("att", "att-amp", "att-osc", "att-osc-amp")
+
+
+def rowing_value(t, controller: str, metric: str) -> float:
+    return value(t, controller, "none", metric, subject=ROWING)
+
+
+def constant_levels_raise(metric: str, unit: str, thesis: str) -> Callable:
+    def check(t):
+        values = {c: rowing_value(t, c, metric) for c in CONSTANTS}
+        return _fmt(values, unit) + f" (thesis {thesis})", _increasing(list(values.values()))
+    return check
+
+
+def att_faster_than_constants(t):
+    att = rowing_value(t, "att", "max_seat_velocity_m_s")
+    constants = {c: rowing_value(t, c, "max_seat_velocity_m_s") for c in ("constant-0.50", "constant-0.75")}
+    return f"ATT {att:.3g}; " + _fmt(constants, "m/s"), att > max(constants.values())
+
+
+def att_fewer_strokes_than_constant_half(t):
+    att, half = (rowing_value(t, c, "strokes_per_minute") for c in ("att", "constant-0.50"))
+    return f"ATT {att:.3g}, constant-0.50 {half:.3g} strokes/min", att < half
+
+
+def att_lower_quadriceps_than_constant_half(t):
+    att, half = (rowing_value(t, c, "stim_nonzero_mean_Q") for c in ("att", "constant-0.50"))
+    return f"nonzero average Q: ATT {att:.3g}, constant-0.50 {half:.3g}", att < half
+
+
+def amp_velocity_like_att(t):
+    att, amp = (rowing_value(t, c, "max_seat_velocity_m_s") for c in ("att", "att-amp"))
+    return f"ATT {att:.3g}, ATT+AMP {amp:.3g} m/s", abs(amp - att) <= 0.1 * att
+
+
+def osc_lowest_stimulation(t):
+    values = {c: (rowing_value(t, c, "stim_nonzero_mean_Q"), rowing_value(t, c, "stim_nonzero_mean_H"))
+              for c in CONSTANTS[1:] + ATTRACTORS}
+    text = "; ".join(f"{c} {q:.2f}/{h:.2f}" for c, (q, h) in values.items())
+    osc = values["att-osc"]
+    return (f"nonzero average Q/H: {text} (thesis ATT+OSC 0.23/0.29)",
+            all(osc[0] <= q and osc[1] <= h for q, h in values.values()))
+
+
+def osc_more_strokes_than_constant_half(t):
+    values = {c: rowing_value(t, c, "strokes_per_minute") for c in ("att-osc", "att-osc-amp", "constant-0.50")}
+    return _fmt(values, "strokes/min"), min(values["att-osc"], values["att-osc-amp"]) > values["constant-0.50"]
+
+
+def att_and_osc_most_efficient(t):
+    values = {c: rowing_value(t, c, "efficiency_percent") for c in ATTRACTORS}
+    best_two = sorted(values, key=values.get, reverse=True)[:2]
+    return _fmt(values, "% (4-9 s)"), set(best_two) == {"att", "att-osc"}
+
+
+ROWING_CLAIMS: list[tuple[str, str, Callable]] = [
+    ("6.5", "Maximum seat velocity rises with the constant level (0.26 m/s at 0.25 to 0.88 m/s at 0.75)",
+     constant_levels_raise("max_seat_velocity_m_s", "m/s", "0.26 to 0.88")),
+    ("6.5", "Strokes per minute rise with the constant level; 0.75 is the highest (23.86/min)",
+     constant_levels_raise("strokes_per_minute", "strokes/min", "0.75: 23.86")),
+    ("6.12", "ATT reaches a higher maximum velocity than constant 0.50 and 0.75", att_faster_than_constants),
+    ("6.12", "ATT rows fewer strokes per minute than constant 0.50", att_fewer_strokes_than_constant_half),
+    ("6.11", "ATT's nonzero average quadriceps stimulation is below constant 0.50's",
+     att_lower_quadriceps_than_constant_half),
+    ("6.12", "ATT+AMP's maximum velocity is similar to ATT's", amp_velocity_like_att),
+    ("6.11", "ATT+OSC has the smallest nonzero average quadriceps and hamstrings stimulation",
+     osc_lowest_stimulation),
+    ("6.12", "ATT+OSC and ATT+OSC+AMP row more strokes per minute than constant 0.50",
+     osc_more_strokes_than_constant_half),
+    ("6.16", "ATT and ATT+OSC have the best energy cost efficiency of the attractor controllers",
+     att_and_osc_most_efficient),
+]
+
+
+def check_claims(table: pd.DataFrame, claims: list[tuple[str, str, Callable]] = CLAIMS) -> list[ClaimResult]:
+    """Every claim of a claim list (the cycling one by default) evaluated on a study summary."""
     results = []
-    for figures, claim, check in CLAIMS:
+    for figures, claim, check in claims:
         try:
             measured, holds = check(table)
         except Missing as missing:

@@ -18,7 +18,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from fessim.claims import check_claims, claims_markdown
+from fessim.claims import CLAIMS, ROWING_CLAIMS, check_claims, claims_markdown
 from fessim.controllers.presets import PRESETS
 from fessim.exercises import EXERCISES
 from fessim.exercises.subjects import SubjectError
@@ -33,7 +33,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
 console = Console()
 
 EXERCISE_NAMES = tuple(EXERCISES)
-THESIS_STUDIES = {"cycling": "cycling_thesis.toml"}
+THESIS_STUDIES = {"cycling": ("cycling_thesis.toml", CLAIMS), "rowing": ("rowing_thesis.toml", ROWING_CLAIMS)}
 EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
 
 
@@ -213,7 +213,7 @@ def tune_command(
 
 @app.command()
 def reproduce(
-    exercise: str = typer.Argument(..., help="'cycling': the thesis's section 5.3 study matrix."),
+    exercise: str = typer.Argument(..., help="'cycling' (section 5.3's matrix) or 'rowing' (6.2)."),
     out: Optional[Path] = typer.Option(None, help="Study folder [default: studies/reproduce-<exercise>]."),
     scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
     workers: Optional[int] = typer.Option(None, help="Local Dask workers [default: one per core]."),
@@ -222,7 +222,8 @@ def reproduce(
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
         raise _bad_input(f"nothing to reproduce for {exercise!r}; use one of {', '.join(THESIS_STUDIES)}")
-    data = tomllib.loads(resources.files("fessim.studies").joinpath(THESIS_STUDIES[exercise]).read_text())
+    study_file, thesis_claims = THESIS_STUDIES[exercise]
+    data = tomllib.loads(resources.files("fessim.studies").joinpath(study_file).read_text())
     if duration is not None:
         data["base"]["duration_s"] = duration
     try:
@@ -232,7 +233,7 @@ def reproduce(
     folder = out or Path("studies") / f"reproduce-{exercise}"
     started = time.perf_counter()
     table = _run_study_with_progress(runs, folder, scheduler, workers)
-    claims = check_claims(table)
+    claims = check_claims(table, thesis_claims)
     page = write_report(folder, table, title=f"fessim reproduces the thesis's {exercise} study", claims=claims)
     (folder / "claims.md").write_text(claims_markdown(claims) + "\n")
     held = sum(c.holds is True for c in claims)
