@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 import opensim as osim
 import pandas as pd
 
-from fessim.energetics import MetabolicsReader, add_metabolics_probe
+from fessim.energetics import MetabolicsReader, add_metabolics_probe, body_mass_kg
 from fessim.environment import Environment
 from fessim.exercises import EXERCISES, Exercise
 from fessim.exercises.subjects import SubjectError
@@ -41,6 +41,7 @@ class Run:
     reason: str | None = None
     wall_time_s: float = 0.0
     folder: Path | None = None
+    masses: dict = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
@@ -117,13 +118,16 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     folder = ResultsFolder(Path(out_dir)) if out_dir is not None else None
     if folder:
         folder.start(scenario, model)
-    plant, misfit = None, None
+    plant, misfit, masses = None, None, {}
     rows: list[dict] = []
     try:
         plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
                       scenario.simulation.accuracy, exercise.constraint_gap_m,
                       extra_actuators=exercise.extra_actuators, check_fits=exercise.check_fits)
         reader = MetabolicsReader(plant.model, driven_muscles) if scenario.simulation.energetics else None
+        if reader:
+            masses = {"muscle_masses_kg": reader.masses_kg,
+                      "body_mass_kg": body_mass_kg(plant.model, exercise.equipment_bodies)}
         environment = scenario.environment.build(scenario.seed)
         rows, status, reason = closed_loop(
             plant, exercise, law, fsc, scenario.reference.build(), environment,
@@ -138,7 +142,7 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     trace = pd.DataFrame(rows)
     trace.attrs = {"status": status, "reason": reason or ""}
     run = Run(scenario, trace, exercise.metrics(trace), status, reason,
-              wall_time_s=time.perf_counter() - started)
+              wall_time_s=time.perf_counter() - started, masses=masses)
     if folder:
         folder.finish(run, plant.states_table() if plant else None, exercise.plot, csv=csv)
         run.folder = folder.path

@@ -53,6 +53,7 @@ class ResultsFolder:
             "simulated_time_s": float(run.trace["time_s"].iloc[-1] + run.scenario.simulation.control_period_s)
             if len(run.trace) else 0.0,
             "metrics": {k: (None if math.isnan(v) else v) for k, v in run.metrics.items()},
+            **({"masses": run.masses} if run.masses else {}),
         })
 
     def mark_failed(self, scenario: "Scenario", reason: str) -> None:

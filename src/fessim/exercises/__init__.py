@@ -21,7 +21,8 @@ class Exercise:
     the true observation; phase_field: the observation's angle the reference frequency drives;
     extra_actuators: machine actuators the plant drives; actuator_controls(truth, fsc,
     environment, scenario): their controls for the next step; record(model, state, controls):
-    machine signals for the trace; check_fits(model, state): raises SubjectError on misfit.
+    machine signals for the trace; check_fits(model, state): raises SubjectError on misfit;
+    equipment_bodies: the machine's bodies, left out of the subject's body mass.
     """
 
     build_model: Callable
@@ -35,6 +36,7 @@ class Exercise:
     check_fits: Callable | None
     metrics: Callable
     plot: Callable
+    equipment_bodies: tuple[str, ...]
 
 
 def _tricycle(scenario):
@@ -86,6 +88,7 @@ EXERCISES = {
         check_fits=cycling.check_feet_reach_pedals,
         metrics=cycling_metrics,
         plot=plot_cycling_run,
+        equipment_bodies=cycling.EQUIPMENT_BODIES,
     ),
     "rowing": Exercise(
         build_model=_ergometer,
@@ -99,5 +102,6 @@ EXERCISES = {
         check_fits=None,
         metrics=rowing_metrics,
         plot=plot_rowing_run,
+        equipment_bodies=rowing.EQUIPMENT_BODIES,
     ),
 }

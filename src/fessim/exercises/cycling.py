@@ -29,6 +29,7 @@ PEDAL_MASS_KG = 0.1
 
 CRANK_COORDINATE = "crankSetToGround"
 LOAD_ACTUATOR = "crank_load"
+EQUIPMENT_BODIES = ("crankset", "pedal_r", "pedal_l", "foot_support_r", "foot_support_l")
 CRANK_BUSHING = "crank_bushing"
 
 # Table 5.1 (1.80 m): initial value (degrees, or metres for translations) and whether it is locked.

@@ -29,6 +29,7 @@ BASE_MODEL_FILE = "FullBodyModel_Hamner2010_v2_0.osim"
 SEAT_COORDINATE = "seatToBase"
 HANDLE_COORDINATE = "cylinderToBase"
 CHAIN_MUSCLE = "chain"
+EQUIPMENT_BODIES = ("ergometer_base", "seat", "handle")
 ARM_PULL_ACTUATOR = "arm_pull"
 CHAIN_EXCITATION = 0.1  # control the loop gives CHAIN_MUSCLE every step: always active (6.1.5)
 CHAIN_OPTIMAL_FIBER_LENGTH_M = 1.01
