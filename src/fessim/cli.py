@@ -19,6 +19,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from fessim.claims import CLAIMS, ROWING_CLAIMS, check_claims, claims_markdown
+from fessim.compare import CompareError, compare_runs
 from fessim.controllers.presets import PRESETS
 from fessim.exercises import EXERCISES
 from fessim.exercises.subjects import SubjectError
@@ -249,6 +250,35 @@ def report(study_dir: Path = typer.Argument(..., help="A study folder written by
         raise _bad_input(f"{study_dir} holds no summary.parquet: run `fessim study` first")
     page = write_report(study_dir, pd.read_parquet(summary), title=f"fessim study {study_dir.name}")
     console.print(f"wrote {page}")
+
+
+@app.command()
+def compare(
+    folders: list[Path] = typer.Argument(..., help="Results folders of cycling and rowing runs."),
+    out: Path = typer.Option(Path("comparison"), help="Folder for comparison.csv and comparison.png."),
+) -> None:
+    """Exercises side by side by muscle energetics (section 7.4): rates per muscle and body mass."""
+    try:
+        table = compare_runs(folders, out)
+    except CompareError as error:
+        raise _bad_input(str(error)) from None
+    view = Table(title="energetics in each exercise's steady window")
+    columns = [("exercise", "exercise"), ("controller", "controller"), ("window (s)", "window_s"),
+               ("avg / nonzero stim", None), ("metabolic W/kg muscle (peak)", "metabolic"),
+               ("work W/kg muscle (peak)", "work"), ("metabolic W/kg body", "metabolic_rate_w_kg_body"),
+               ("work W/kg body", "work_rate_w_kg_body"), ("efficiency %", "efficiency_percent"),
+               ("muscle / body mass (kg)", "masses")]
+    for label, _ in columns:
+        view.add_column(label)
+    for r in table.itertuples():
+        view.add_row(r.exercise, r.controller, r.window_s,
+                     f"{r.average_stimulation:.3f} / {r.nonzero_average_stimulation:.3f}",
+                     f"{r.metabolic_rate_w_kg_muscle:.1f} ({r.metabolic_peak_w_kg_muscle:.0f})",
+                     f"{r.work_rate_w_kg_muscle:.2f} ({r.work_peak_w_kg_muscle:.0f})",
+                     f"{r.metabolic_rate_w_kg_body:.3f}", f"{r.work_rate_w_kg_body:.3f}",
+                     f"{r.efficiency_percent:.2f}", f"{r.driven_muscle_mass_kg:.2f} / {r.body_mass_kg:.2f}")
+    console.print(view)
+    console.print(f"table and chart in {out}")
 
 
 @app.command()

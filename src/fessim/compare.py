@@ -1,0 +1,91 @@
+"""Exercises side by side by their muscle energetics (section 7.4): `fessim compare`.
+
+For each results folder: the exercise's steady window (cycling t1 = 14-19 s, rowing 4-9 s), the
+average and nonzero-average stimulation, the mean and peak metabolic and positive work rates in
+W/kg of the driven muscles and converted to W/kg of body mass with the model's muscle masses,
+and the energy cost efficiency (eq 4.5).
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from fessim.energetics import efficiency_percent  # noqa: E402
+from fessim.metrics import ROWING_ENERGETICS_WINDOW_S, STEADY_STATE_WINDOWS_S  # noqa: E402
+
+WINDOWS_S = {"cycling": STEADY_STATE_WINDOWS_S["t1"], "rowing": ROWING_ENERGETICS_WINDOW_S}
+
+
+class CompareError(ValueError):
+    """A folder is not a finished run with energetics."""
+
+
+def compare_row(folder: Path) -> dict:
+    """The section 7.4 measures of one finished run folder."""
+    folder = Path(folder)
+    try:
+        content = json.loads((folder / "metrics.json").read_text())
+        scenario = tomllib.loads((folder / "scenario.toml").read_text())
+        trace = pd.read_parquet(folder / "trace.parquet")
+    except FileNotFoundError as missing:
+        raise CompareError(f"{folder} is not a results folder ({Path(missing.filename).name} missing)") from None
+    if "metabolic_total_w" not in trace or "masses" not in content:
+        raise CompareError(f"{folder} has no energetics: run it with simulation.energetics = true")
+    exercise = scenario["exercise"]
+    start_s, end_s = WINDOWS_S[exercise]
+    inside = (trace.time_s >= start_s - 1e-9) & (trace.time_s <= end_s + 1e-9)
+    if trace.time_s.iloc[-1] < end_s - 1e-9:
+        raise CompareError(f"{folder} ends at {trace.time_s.iloc[-1]:.1f} s, before its window {start_s}-{end_s} s")
+    window = trace[inside]
+    muscle_mass_kg = sum(content["masses"]["muscle_masses_kg"].values())
+    body_mass_kg = content["masses"]["body_mass_kg"]
+    to_body = muscle_mass_kg / body_mass_kg
+    stim = [c for c in trace.columns if c.startswith("stim_")]
+    both_legs = window[stim].sum(axis=1)
+    row = {
+        "run": folder.name, "exercise": exercise, "controller": scenario["controller"]["name"],
+        "window_s": f"{start_s:g}-{end_s:g}",
+        "average_stimulation": float(both_legs.mean()),
+        "nonzero_average_stimulation": float(both_legs[both_legs > 0].mean()) if (both_legs > 0).any() else 0.0,
+        "metabolic_rate_w_kg_muscle": float(window.metabolic_total_w_kg.mean()),
+        "metabolic_peak_w_kg_muscle": float(window.metabolic_total_w_kg.max()),
+        "work_rate_w_kg_muscle": float(window.work_rate_total_w_kg.mean()),
+        "work_peak_w_kg_muscle": float(window.work_rate_total_w_kg.max()),
+        "efficiency_percent": efficiency_percent(trace, start_s, end_s),
+        "driven_muscle_mass_kg": muscle_mass_kg,
+        "body_mass_kg": body_mass_kg,
+    }
+    row["metabolic_rate_w_kg_body"] = row["metabolic_rate_w_kg_muscle"] * to_body
+    row["work_rate_w_kg_body"] = row["work_rate_w_kg_muscle"] * to_body
+    return row
+
+
+def compare_runs(folders: list[Path], out_dir: Path) -> pd.DataFrame:
+    """The comparison table (comparison.csv) and a bar chart (comparison.png) in out_dir."""
+    table = pd.DataFrame([compare_row(f) for f in folders])
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out_dir / "comparison.csv", index=False)
+    labels = [f"{r.exercise}\n{r.controller}" for r in table.itertuples()]
+    panels = [("metabolic_rate_w_kg_muscle", "metabolic rate (W/kg muscle)"),
+              ("work_rate_w_kg_muscle", "positive work rate (W/kg muscle)"),
+              ("metabolic_rate_w_kg_body", "metabolic rate (W/kg body)"),
+              ("efficiency_percent", "efficiency (%)")]
+    figure, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 4))
+    colours = ["tab:blue" if e == "cycling" else "tab:orange" for e in table.exercise]
+    for axis, (column, title) in zip(axes, panels):
+        axis.bar(range(len(table)), table[column], color=colours)
+        axis.set_xticks(range(len(table)), labels, fontsize="x-small", rotation=60, ha="right")
+        axis.set_title(title, fontsize="medium")
+    figure.tight_layout()
+    figure.savefig(out_dir / "comparison.png", dpi=110)
+    plt.close(figure)
+    return table
