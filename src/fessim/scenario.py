@@ -324,15 +324,19 @@ def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None
         raise ScenarioError(_one_line(error)) from None
 
 
+def read_toml(path: Path, what: str = "scenario") -> dict[str, Any]:
+    """A TOML file's data; ScenarioError with one line when it is missing or not TOML."""
+    try:
+        return tomllib.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise ScenarioError(f"{what} file not found: {path}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(f"{what} file {path} is not valid TOML: {error}") from None
+
+
 def load_scenario(path: Path, overrides: dict[str, Any] | None = None) -> Scenario:
     """Read a TOML scenario file; raise ScenarioError with one line on a bad file or field."""
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise ScenarioError(f"scenario file not found: {path}") from None
-    except tomllib.TOMLDecodeError as error:
-        raise ScenarioError(f"scenario file {path} is not valid TOML: {error}") from None
-    return build_scenario(data, overrides)
+    return build_scenario(read_toml(path), overrides)
 
 
 def _one_line(error: ValidationError) -> str:

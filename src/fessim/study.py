@@ -26,7 +26,6 @@ from __future__ import annotations
 import itertools
 import json
 import os
-import tomllib
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,7 +33,7 @@ from typing import Any, Callable
 
 import pandas as pd
 
-from fessim.scenario import Scenario, ScenarioError, build_scenario
+from fessim.scenario import Scenario, ScenarioError, build_scenario, read_toml
 
 FINAL_STATUSES = {"completed", "failed"}
 LABELS = ("controller", "environment", "subject", "seed")
@@ -91,13 +90,7 @@ def expand_grid(base: dict[str, Any], grid: dict[str, Any]) -> list[StudyRun]:
 
 def load_study(path: Path) -> list[StudyRun]:
     """The runs of a study file, deduplicated by scenario hash, in file order."""
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise ScenarioError(f"study file not found: {path}") from None
-    except tomllib.TOMLDecodeError as error:
-        raise ScenarioError(f"study file {path} is not valid TOML: {error}") from None
-    return study_runs(data)
+    return study_runs(read_toml(path, "study"))
 
 
 def study_runs(data: dict[str, Any]) -> list[StudyRun]:
