@@ -1,6 +1,7 @@
-"""Every controller preset on the default 30 s cycling scenario: the issue's comparison table.
+"""Every controller preset on its exercise's default scenario: the comparison tables.
 
-    python bench/bench_presets.py [--duration 30] [--workers 2] [--out runs/presets] [NAME ...]
+    python bench/bench_presets.py [--exercise cycling|rowing] [--duration S] [--workers 2]
+                                  [--out runs/presets] [NAME ...]
 
 Each run's wall time is measured inside its own process (one core each with --workers 2 on a
 2-core machine). Prints a Markdown table; each run's folder lands under --out.
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import fessim
 from fessim.controllers.presets import PRESETS
+from fessim.controllers.rowing_presets import ROWING_PRESETS
 
 COLUMNS = [
     ("status", "status", None), ("t1 mean (deg/s)", "t1_mean_velocity_deg_s", 1),
@@ -23,12 +25,19 @@ COLUMNS = [
     ("t2 RMSE (deg/s)", "t2_rmse_deg_s", 1), ("rise (s)", "rise_time_s", 3),
     ("overshoot (deg/s)", "overshoot_deg_s", 1),
 ]
-GROUPS = ["Q", "H", "G"]
+ROWING_COLUMNS = [
+    ("status", "status", None), ("max seat velocity (m/s)", "max_seat_velocity_m_s", 3),
+    ("strokes", "strokes", 0), ("strokes/min", "strokes_per_minute", 2),
+    ("peak knee moment (N m)", "peak_knee_limit_moment_r_n_m", 0), ("efficiency 4-9 s (%)", "efficiency_percent", 2),
+]
+GROUPS = {"cycling": ["Q", "H", "G"], "rowing": ["Q", "H"]}
 
 
-def run_one(name: str, duration_s: float, out: Path) -> tuple[str, str, dict, float]:
-    scenario = fessim.build_scenario({"duration_s": duration_s, "controller": {"name": name}})
-    run = fessim.simulate(scenario, out_dir=out / name)
+def run_one(exercise: str, name: str, duration_s: float | None, out: Path) -> tuple[str, str, dict, float]:
+    data = {"exercise": exercise, "controller": {"name": name}}
+    if duration_s is not None:
+        data["duration_s"] = duration_s
+    run = fessim.simulate(fessim.build_scenario(data), out_dir=out / name)
     return name, run.status, run.metrics, run.wall_time_s
 
 
@@ -40,23 +49,27 @@ def cell(value, digits) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    parser.add_argument("names", nargs="*", default=[n for n in PRESETS if not n.endswith("@thesis")]
-                        + ["qhg-fuzzy@thesis"])
-    parser.add_argument("--duration", type=float, default=30.0)
+    parser.add_argument("names", nargs="*")
+    parser.add_argument("--exercise", choices=["cycling", "rowing"], default="cycling")
+    parser.add_argument("--duration", type=float, default=None, help="default: the exercise's (30 s, 10 s)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("runs/presets"))
     args = parser.parse_args()
+    names = args.names or ([n for n in PRESETS if not n.endswith("@thesis")] + ["qhg-fuzzy@thesis"]
+                           if args.exercise == "cycling" else list(ROWING_PRESETS))
+    columns = COLUMNS if args.exercise == "cycling" else ROWING_COLUMNS
+    groups = GROUPS[args.exercise]
     with ProcessPoolExecutor(args.workers) as pool:
-        results = list(pool.map(run_one, args.names, [args.duration] * len(args.names),
-                                [args.out] * len(args.names)))
-    header = ["preset"] + [c[0] for c in COLUMNS] + [
-        f"{kind} avg / nonzero" for kind in GROUPS] + ["wall (s)"]
+        results = list(pool.map(run_one, [args.exercise] * len(names), names, [args.duration] * len(names),
+                                [args.out] * len(names)))
+    header = ["preset"] + [c[0] for c in columns] + [
+        f"{kind} avg / nonzero" for kind in groups] + ["wall (s)"]
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
     for name, status, metrics, wall_s in results:
         values = [name] + [status if key == "status" else cell(metrics.get(key), digits)
-                           for _, key, digits in COLUMNS]
-        for kind in GROUPS:
+                           for _, key, digits in columns]
+        for kind in groups:
             mean, nonzero = metrics.get(f"stim_mean_{kind}"), metrics.get(f"stim_nonzero_mean_{kind}")
             values.append("-" if mean is None else f"{mean:.3f} / {nonzero:.3f}")
         values.append(f"{wall_s:.1f}")
