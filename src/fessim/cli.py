@@ -30,7 +30,7 @@ from fessim.study import load_study, run_study, study_runs
 from fessim.tune import tune, tuning_space
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
-                  help="Simulate FES cycling controllers on OpenSim musculoskeletal models.")
+                  help="Design, tune and test FES cycling and rowing controllers on OpenSim models.")
 console = Console()
 
 EXERCISE_NAMES = tuple(EXERCISES)
@@ -55,7 +55,7 @@ def _scenario_from(target: str, overrides: dict) -> Scenario:
 
 @app.command()
 def run(
-    target: str = typer.Argument(..., help="'cycling' or a scenario TOML file."),
+    target: str = typer.Argument(..., help="'cycling', 'rowing' or a scenario TOML file."),
     controller: Optional[str] = typer.Option(
         None, help="Preset name (see `fessim controllers`) or module:Class / file.py:Class."),
     duration: Optional[float] = typer.Option(None, help="Simulated duration (s)."),
@@ -120,7 +120,7 @@ def run(
 
 @app.command()
 def model(
-    exercise: str = typer.Argument(..., help="'cycling'."),
+    exercise: str = typer.Argument(..., help="'cycling' or 'rowing'."),
     out: Path = typer.Option(..., help="The .osim file to write."),
     rigid_tendons: bool = typer.Option(False, "--rigid-tendons/--elastic-tendons"),
 ) -> None:
