@@ -72,3 +72,15 @@ def test_controllers_command_lists_presets_with_parameters():
                  "qhg-fuzzy@thesis"):
         assert name in result.output
     assert "kp=0.35, ki=0.31, a_c1=1.42" in result.output
+
+
+def test_controllers_import_without_opensim():
+    import subprocess
+    import sys
+
+    modules = ["pid", "fsc", "fuzzy", "oscillators", "presets", "attractor", "rowing_fsc", "constant",
+               "rowing_presets", "factory"]
+    code = ("import sys\n" + "".join(f"import fessim.controllers.{m}\n" for m in modules)
+            + "print('opensim' in sys.modules)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "False"

@@ -1,8 +1,19 @@
-"""fessim: design, tune and test controllers of FES cycling on OpenSim musculoskeletal models."""
+"""fessim: design, tune and test controllers of FES cycling and rowing on OpenSim models.
+
+`simulate`, `build_scenario`, `load_scenario`, `Scenario` and `Run` load OpenSim when first used,
+so the controllers (fessim.controllers) import without it.
+"""
+
+from importlib import import_module
 
 __version__ = "0.1.0"
 
-from fessim.loop import Run, simulate  # noqa: E402
-from fessim.scenario import Scenario, build_scenario, load_scenario  # noqa: E402
+_LAZY = {"simulate": "fessim.loop", "Run": "fessim.loop", "Scenario": "fessim.scenario",
+         "build_scenario": "fessim.scenario", "load_scenario": "fessim.scenario"}
+__all__ = [*_LAZY, "__version__"]
 
-__all__ = ["Run", "Scenario", "build_scenario", "load_scenario", "simulate", "__version__"]
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'fessim' has no attribute {name!r}")
