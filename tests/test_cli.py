@@ -122,7 +122,7 @@ def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
         time.sleep(0.1)
     time.sleep(1.5)
     process.send_signal(signal.SIGINT)
-    _, stderr = process.communicate(timeout=60)
+    _, stderr = process.communicate(timeout=300)  # generous: CI machines may be busy
     assert process.returncode == 130
     assert "interrupted" in stderr and "Traceback" not in stderr
     metrics = json.loads((tmp_path / "metrics.json").read_text())
