@@ -114,15 +114,18 @@ def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
     import signal
     import time
 
+    # a shell's background job ignores SIGINT, and Python then never turns it into Ctrl-C:
+    # give the child the default handler, as a terminal would
     process = subprocess.Popen([sys.executable, "-m", "fessim", "run", "cycling", "--out",
                                 str(tmp_path), "--no-progress"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while not (tmp_path / "model.osim").exists() and time.monotonic() < deadline:
         time.sleep(0.1)
     time.sleep(1.5)
     process.send_signal(signal.SIGINT)
-    _, stderr = process.communicate(timeout=300)  # generous: CI machines may be busy
+    _, stderr = process.communicate(timeout=120)
     assert process.returncode == 130
     assert "interrupted" in stderr and "Traceback" not in stderr
     metrics = json.loads((tmp_path / "metrics.json").read_text())
