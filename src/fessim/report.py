@@ -20,6 +20,12 @@ import pandas as pd  # noqa: E402
 
 from fessim.figures import plot_energetics  # noqa: E402
 
+ROWING_PANELS = [
+    ("max_seat_velocity_m_s", "maximum seat velocity (m/s)"), ("strokes_per_minute", "strokes per minute"),
+    ("peak_knee_limit_moment_r_n_m", "peak knee limit moment (N m)"),
+    ("metabolic_rate_w_kg", "metabolic rate 4-9 s (W/kg muscle)"), ("work_rate_w_kg", "work rate 4-9 s (W/kg muscle)"),
+    ("efficiency_percent", "efficiency 4-9 s (%)"),
+]
 ENERGETICS_PANELS = [
     ("t1_metabolic_rate_w_kg", "metabolic rate t1 (W/kg muscle)"), ("t1_work_rate_w_kg", "work rate t1 (W/kg muscle)"),
     ("t1_efficiency_percent", "efficiency t1 (%)"),
@@ -99,8 +105,8 @@ def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim stud
             f"{html.escape(str(r.status))}, {html.escape(str(r.reason))}</li>" for r in failed.itertuples()) + "</ul>")
     for subject in dict.fromkeys(table.subject):
         part = table[table.subject == subject]
-        for name, panels in (("performance", PERFORMANCE_PANELS), ("stimulation", ACTIVATION_PANELS),
-                             ("energetics", ENERGETICS_PANELS)):
+        for name, panels in (("performance", PERFORMANCE_PANELS), ("rowing", ROWING_PANELS),
+                             ("stimulation", ACTIVATION_PANELS), ("energetics", ENERGETICS_PANELS)):
             path = figures_dir / f"{_slug(subject)}-{name}.png"
             if bar_chart(part, panels, f"{name}, subject {subject}", path):
                 sections.append(f"<h2>{html.escape(name)}: subject {html.escape(str(subject))}</h2>"
