@@ -70,7 +70,8 @@ def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, pa
                       for c in controllers]
             axis.bar(np.arange(len(controllers)) + (e - (len(environments) - 1) / 2) * width, values,
                      width, label=environment, color=colours(e))
-        axis.set_xticks(np.arange(len(controllers)), controllers, fontsize="small")
+        axis.set_xticks(np.arange(len(controllers)), controllers, fontsize="small",
+                        rotation=25 if len(controllers) > 4 else 0, ha="right" if len(controllers) > 4 else "center")
         axis.set_title(label, fontsize="medium")
     for axis in list(axes.flat)[len(panels):]:
         axis.set_visible(False)
