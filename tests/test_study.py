@@ -109,3 +109,8 @@ def test_study_runs_on_a_real_dask_scheduler_and_worker(tmp_path):
             if process:
                 process.terminate()
                 process.wait(timeout=30)
+
+
+def test_a_controller_table_takes_a_label():
+    runs = study_runs({"base": TINY, "grid": [{"controllers": [{"name": "qh-pi1@thesis", "label": "qh-pi1"}]}]})
+    assert runs[0].controller == "qh-pi1" and runs[0].scenario.controller.name == "qh-pi1@thesis"

@@ -24,7 +24,7 @@ def test_declared_space_holds_law_windows_and_opposing_gain():
 
 
 def test_subset_and_bounds_from_the_file_and_unknown_names_rejected():
-    scenario = build_scenario({"controller": {"name": "qh-pi1"}})
+    scenario = build_scenario({"controller": {"name": "qh-pi1@thesis"}})
     space = tuning_space(scenario, TuningSpec(parameters=("kp", "windows_deg.RQ.1"), bounds={"kp": (1.0, 5.0)}))
     assert space.bounds == {"kp": (1.0, 5.0), "windows_deg.RQ.1": (0.0, 360.0)}
     # QH-PI 1's RQ end 367.61 deg is the same arc as 7.61 deg

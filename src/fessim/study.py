@@ -6,7 +6,7 @@ A study file (TOML) holds a `[base]` scenario and one or more `[[grid]]` tables:
     duration_s = 30.0
 
     [[grid]]
-    controllers = ["qh-manual", "qh-pi1"]
+    controllers = ["qh-manual", { name = "qh-pi1@thesis", label = "qh-pi1" }]
     seeds = [0]
     [grid.environments]
     none = {}
@@ -75,7 +75,8 @@ def expand_grid(base: dict[str, Any], grid: dict[str, Any]) -> list[StudyRun]:
     runs = []
     for controller, (environment, env_data), (subject, subject_data), seed in itertools.product(
             controllers, environments.items(), subjects.items(), seeds):
-        controller_data = controller if isinstance(controller, dict) else {"name": controller}
+        controller_data = dict(controller) if isinstance(controller, dict) else {"name": controller}
+        label = controller_data.pop("label", controller_data.get("name"))
         data = _merge(base, {"controller": controller_data, "environment": env_data,
                              "subject": subject_data, "seed": seed})
         try:
@@ -83,8 +84,7 @@ def expand_grid(base: dict[str, Any], grid: dict[str, Any]) -> list[StudyRun]:
         except ScenarioError as error:
             raise ScenarioError(f"study run {controller_data.get('name')} / {environment} / {subject} / "
                                 f"seed {seed}: {error}") from None
-        runs.append(StudyRun(controller_data.get("label", controller_data["name"]), environment,
-                             subject, int(seed), scenario))
+        runs.append(StudyRun(label, environment, subject, int(seed), scenario))
     return runs
 
 

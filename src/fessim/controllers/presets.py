@@ -1,7 +1,7 @@
 """Named controller presets of the thesis (Tables 5.2-5.4): a low-level law and its FSC settings.
 
-Every preset is also registered as NAME@thesis, which keeps the thesis's values when a preset is
-re-tuned for this project's model.
+Every preset is also registered as NAME@thesis with the thesis's values; where the thesis's GA,
+re-run on this project's model, found better values (bench/retune/), NAME holds those.
 """
 
 from __future__ import annotations
@@ -64,8 +64,19 @@ _THESIS_PRESETS: dict[str, Preset] = {
         QHG_PI_WINDOWS, opposing_gain=0.75, opposing_groups=("Q", "G")),
 }
 
+# The thesis's GA (10 x 10, velocity-error cost, step input) re-run on this model: cost 406.65
+# against 533.99 for Table 5.2's values (bench/retune/qh-pi1.toml).
+_RETUNED_PRESETS: dict[str, Preset] = {
+    "qh-pi1": Preset(
+        "PI tuned by the thesis's GA on this model, quadriceps + hamstrings, off while negative "
+        "(QH-PI 1 re-tuned)",
+        PIDController, {"kp": 3.1466711869378665, "ki": 0.2718832229267554},
+        {"RQ": (248.437843, 66.0229), "RH": (192.282133, 223.105242)}),
+}
+
 PRESETS: dict[str, Preset] = {
     **_THESIS_PRESETS,
+    **_RETUNED_PRESETS,
     **{f"{name}@thesis": preset for name, preset in _THESIS_PRESETS.items()},
     "qhg-fuzzy@thesis": Preset(
         "QHG-Fuzzy with Table 5.4 exactly as printed (PB at e=PS/de=Z and e=PB/de=NS)",
