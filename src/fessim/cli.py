@@ -218,7 +218,7 @@ def reproduce(
     out: Optional[Path] = typer.Option(None, help="Study folder [default: studies/reproduce-<exercise>]."),
     scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
     workers: Optional[int] = typer.Option(None, help="Local Dask workers [default: one per core]."),
-    duration: Optional[float] = typer.Option(None, help="Shorter runs for a quick look (s) [default 30]."),
+    duration: Optional[float] = typer.Option(None, help="Shorter runs for a quick look (s) [default: the thesis's]."),
 ) -> None:
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
