@@ -71,7 +71,7 @@ def test_controllers_command_lists_presets_with_parameters():
     for name in ("qh-manual", "qh-pi1", "qh-pi2", "qhg-pi", "qhg-pid", "qhg-fuzzy", "qhg-pi-osc",
                  "qhg-fuzzy@thesis"):
         assert name in result.output
-    assert "kp=0.35, ki=0.31, a_c1=1.42" in result.output
+    assert "kp=0.35, ki=0.31, a_c1=1.42" in result.output  # qhg-pi-osc@thesis, listed as it differs
 
 
 def test_controllers_import_without_opensim():

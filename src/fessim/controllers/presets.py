@@ -64,14 +64,21 @@ _THESIS_PRESETS: dict[str, Preset] = {
         QHG_PI_WINDOWS, opposing_gain=0.75, opposing_groups=("Q", "G")),
 }
 
-# The thesis's GA (10 x 10, velocity-error cost, step input) re-run on this model: cost 406.65
-# against 533.99 for Table 5.2's values (bench/retune/qh-pi1.toml).
+# The thesis's GA (10 x 10, step input, no environment modification) re-run on this model.
+# qh-pi1: velocity-error cost 406.65 against 533.99 for Table 5.2's values (bench/retune/qh-pi1.toml).
 _RETUNED_PRESETS: dict[str, Preset] = {
     "qh-pi1": Preset(
         "PI tuned by the thesis's GA on this model, quadriceps + hamstrings, off while negative "
         "(QH-PI 1 re-tuned)",
         PIDController, {"kp": 3.1466711869378665, "ki": 0.2718832229267554},
         {"RQ": (248.437843, 66.0229), "RH": (192.282133, 223.105242)}),
+    # The thesis's GA on a_c1 and the opposing gain only (balanced cost, QHG-PI's gains and windows
+    # kept): cost 1586.31 against 1640.38 (bench/retune/qhg-pi-osc.toml).
+    "qhg-pi-osc": Preset(
+        "QHG-PI tracking the coupled oscillators (eq 5.8-5.9), a_c1 and opposing gain tuned by the "
+        "thesis's GA on this model",
+        OscillatorPIController, {"kp": 0.35, "ki": 0.31, "a_c1": 0.32388687672399186, "u_min": -1.0},
+        QHG_PI_WINDOWS, opposing_gain=0.6019669399490679, opposing_groups=("Q", "G")),
 }
 
 PRESETS: dict[str, Preset] = {
