@@ -61,6 +61,7 @@ def test_crank_angle_follows_the_thesis_convention():
     assert math.degrees(cycling.crank_angle_rad(math.radians(-30.0))) == pytest.approx(30.0)
     assert math.degrees(cycling.crank_angle_rad(math.radians(7.5113))) == pytest.approx(352.4887)
     assert math.degrees(cycling.crank_angle_rad(math.radians(-390.0))) == pytest.approx(30.0)
+    assert cycling.crank_angle_rad(1e-17) == 0.0  # never 2 pi
 
 
 def test_written_model_loads_and_assembles_in_opensim(tmp_path):

@@ -226,7 +226,8 @@ def crank_angle_rad(coordinate_rad: float) -> float:
     OpenSim's pin turns counter-clockwise about +Z (seen from the right), forward pedalling is
     clockwise, so the thesis angle is minus the coordinate, wrapped.
     """
-    return (-coordinate_rad) % (2 * math.pi)
+    angle_rad = (-coordinate_rad) % (2 * math.pi)
+    return 0.0 if angle_rad == 2 * math.pi else angle_rad  # 1e-17 % 2 pi rounds to 2 pi
 
 
 def observe(model: osim.Model, state: osim.State) -> Observation:
