@@ -114,3 +114,10 @@ def test_study_runs_on_a_real_dask_scheduler_and_worker(tmp_path):
 def test_a_controller_table_takes_a_label():
     runs = study_runs({"base": TINY, "grid": [{"controllers": [{"name": "qh-pi1@thesis", "label": "qh-pi1"}]}]})
     assert runs[0].controller == "qh-pi1" and runs[0].scenario.controller.name == "qh-pi1@thesis"
+
+
+def test_the_example_study_file_is_valid():
+    from pathlib import Path
+
+    runs = load_study(Path(__file__).resolve().parent.parent / "examples" / "study.toml")
+    assert len(runs) == 2 * 3 * 2
