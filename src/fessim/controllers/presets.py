@@ -72,8 +72,16 @@ _RETUNED_PRESETS: dict[str, Preset] = {
         "(QH-PI 1 re-tuned)",
         PIDController, {"kp": 3.1466711869378665, "ki": 0.2718832229267554},
         {"RQ": (248.437843, 66.0229), "RH": (192.282133, 223.105242)}),
-    # The thesis's GA on a_c1 and the opposing gain only (balanced cost, QHG-PI's gains and windows
-    # kept): cost 1586.31 against 1640.38 (bench/retune/qhg-pi-osc.toml).
+    # qhg-pi: balanced cost 1308.28 against 1579.11 (bench/retune/qhg-pi.toml).
+    "qhg-pi": Preset(
+        "PI tuned by the thesis's GA on this model, quadriceps + hamstrings + gluteus, opposing Q and G "
+        "brake (QHG-PI re-tuned)",
+        PIDController, {"kp": 2.8236107978571465, "ki": 5.065944502096793, "u_min": -1.0},
+        {"RQ": (271.656028, 54.710162), "RH": (50.192842, 253.993828),
+         "RG": (90.952307, 219.252744)},
+        opposing_gain=0.24171197243269288, opposing_groups=("Q", "G")),
+    # qhg-pi-osc: the GA on a_c1 and the opposing gain only, Table 5.3's QHG-PI gains and windows
+    # kept as the thesis did (balanced cost 1586.31 against 1640.38, bench/retune/qhg-pi-osc.toml).
     "qhg-pi-osc": Preset(
         "QHG-PI tracking the coupled oscillators (eq 5.8-5.9), a_c1 and opposing gain tuned by the "
         "thesis's GA on this model",
