@@ -290,7 +290,8 @@ def controllers() -> None:
     for name, preset in PRESETS.items():
         if name.endswith("@thesis") and PRESETS.get(name.removesuffix("@thesis")) is preset:
             continue  # an alias that still equals its preset
-        parameters = ", ".join(f"{k}={v}" for k, v in preset.parameters.items())
+        parameters = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                               for k, v in preset.parameters.items())
         windows = ", ".join(f"{g} [{a:g}, {b:g}]" for g, (a, b) in preset.windows_deg.items())
         opposing = (f"{preset.opposing_gain:g} x {'+'.join(preset.opposing_groups)}"
                     if preset.opposing_gain else "-")
