@@ -34,7 +34,7 @@ def test_subset_and_bounds_from_the_file_and_unknown_names_rejected():
 
 
 def test_tuned_values_land_in_the_controller():
-    scenario = build_scenario({"controller": {"name": "qh-pi2"}, "tuning": {"population": 4}})
+    scenario = build_scenario({"controller": {"name": "qh-pi2@thesis"}, "tuning": {"population": 4}})
     tuned = with_parameters(scenario, {"kp": 3.0, "windows_deg.RQ.0": 200.0, "opposing_gain": 0.5})
     assert tuned.controller.parameters["kp"] == 3.0
     assert tuned.controller.windows_deg["RQ"] == (200.0, 42.02)
