@@ -72,6 +72,9 @@ def test_controllers_command_lists_presets_with_parameters():
                  "qhg-fuzzy@thesis"):
         assert name in result.output
     assert "kp=0.35, ki=0.31, a_c1=1.42" in result.output  # qhg-pi-osc@thesis, listed as it differs
+    for name in ("constant-0.50", "att", "att-amp", "att-osc", "att-osc-amp"):
+        assert name in result.output
+    assert "a=8.32, b=1.34, q=2.32, omega_ref_rad_s=2.33" in result.output  # Table 6.3, ATT
 
 
 def test_controllers_import_without_opensim():

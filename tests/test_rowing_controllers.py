@@ -114,9 +114,12 @@ def test_constant_level_is_checked():
         ConstantLevel(1.5)
 
 
-def test_the_seven_presets_exist():
-    assert set(ROWING_PRESETS) == {"constant-0.25", "constant-0.50", "constant-0.75", "att", "att-amp",
-                                   "att-osc", "att-osc-amp"}
+def test_the_seven_presets_exist_each_also_with_the_thesis_values():
+    names = {"constant-0.25", "constant-0.50", "constant-0.75", "att", "att-amp", "att-osc", "att-osc-amp"}
+    assert set(ROWING_PRESETS) == names | {f"{name}@thesis" for name in names}
+    assert ROWING_PRESETS["att@thesis"].parameters == {"a": 8.32, "b": 1.34, "q": 2.32, "omega_ref_rad_s": 2.33}
+    assert ROWING_PRESETS["att-osc@thesis"].parameters == {"a": 8.32, "b": 1.34, "a_c1": 3.50,
+                                                           "omega_ref_rad_s": 2.30}
 
 
 def motion_angle_rad(seat_m, velocity_m_s):

@@ -16,6 +16,17 @@ from fessim.study import final_status, load_study, run_folder, run_study, study_
 TINY = {"duration_s": 0.3}
 
 
+@pytest.mark.parametrize("file_name, run_count", [("cycling_thesis.toml", 66), ("rowing_thesis.toml", 7)])
+def test_the_reproductions_run_the_thesis_values_under_the_preset_names(file_name, run_count):
+    import tomllib
+    from importlib import resources
+
+    runs = study_runs(tomllib.loads(resources.files("fessim.studies").joinpath(file_name).read_text()))
+    assert len(runs) == run_count
+    for run in runs:
+        assert run.scenario.controller.name == f"{run.controller}@thesis"
+
+
 def test_grid_expands_controllers_environments_subjects_and_seeds():
     runs = study_runs({"base": TINY, "grid": [{
         "controllers": ["qh-manual", "qhg-pi"], "seeds": [0, 1],

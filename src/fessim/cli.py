@@ -21,6 +21,7 @@ from rich.table import Table
 from fessim.claims import CLAIMS, ROWING_CLAIMS, check_claims, claims_markdown
 from fessim.compare import CompareError, compare_runs
 from fessim.controllers.presets import PRESETS
+from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.exercises import EXERCISES
 from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
@@ -290,15 +291,27 @@ def controllers() -> None:
     for name, preset in PRESETS.items():
         if name.endswith("@thesis") and PRESETS.get(name.removesuffix("@thesis")) is preset:
             continue  # an alias that still equals its preset
-        parameters = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
-                               for k, v in preset.parameters.items())
+        parameters = _parameter_text(preset.parameters)
         windows = ", ".join(f"{g} [{a:g}, {b:g}]" for g, (a, b) in preset.windows_deg.items())
         opposing = (f"{preset.opposing_gain:g} x {'+'.join(preset.opposing_groups)}"
                     if preset.opposing_gain else "-")
         table.add_row(name, preset.law.__name__, parameters, windows, opposing, preset.description)
     console.print(table)
+    rowing = Table(title="rowing controller presets (exercise = \"rowing\")")
+    for column in ("name", "law", "parameters", "FSC", "description"):
+        rowing.add_column(column, overflow="fold")
+    for name, preset in ROWING_PRESETS.items():
+        if name.endswith("@thesis") and ROWING_PRESETS.get(name.removesuffix("@thesis")) is preset:
+            continue
+        rowing.add_row(name, preset.law.__name__, _parameter_text(preset.parameters),
+                       f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
+    console.print(rowing)
     console.print("Every NAME also answers as NAME@thesis, which keeps the thesis's values; "
                   "a user's law runs as --controller module:Class or path/file.py:Class.")
+
+
+def _parameter_text(parameters) -> str:
+    return ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in parameters.items())
 
 
 def _completed_metrics(folder: Path, scenario: Scenario) -> dict | None:

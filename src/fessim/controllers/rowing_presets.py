@@ -1,4 +1,8 @@
-"""Named FES rowing controllers of section 6.2 (Table 6.3): a law, the rowing FSC and their settings."""
+"""Named FES rowing controllers of section 6.2 (Table 6.3): a law, the rowing FSC and their settings.
+
+Every preset is also registered as NAME@thesis with the thesis's values; where the thesis's GA,
+re-run on this project's model, found better values (bench/retune/), NAME holds those.
+"""
 
 from __future__ import annotations
 
@@ -34,7 +38,7 @@ def _constant(level: float) -> RowingPreset:
                         ConstantLevel, {"level": level}, RowingFSC, {"routing": "state"})
 
 
-ROWING_PRESETS: dict[str, RowingPreset] = {
+_THESIS_ROWING_PRESETS: dict[str, RowingPreset] = {
     "constant-0.25": _constant(0.25),
     "constant-0.50": _constant(0.50),
     "constant-0.75": _constant(0.75),
@@ -51,6 +55,11 @@ ROWING_PRESETS: dict[str, RowingPreset] = {
         "ATT+OSC with the amplitude control of eq 6.10-6.12 (ATT+OSC+AMP, section 6.2.4)",
         CoupledAttractorController, {**ATTRACTORS_OSCILLATORS, "amplitude_control": True},
         RowingFSC, {"routing": "sign"}),
+}
+
+ROWING_PRESETS: dict[str, RowingPreset] = {
+    **_THESIS_ROWING_PRESETS,
+    **{f"{name}@thesis": preset for name, preset in _THESIS_ROWING_PRESETS.items()},
 }
 
 
