@@ -54,8 +54,10 @@ def test_states_and_model_open_in_opensim(run_folder):
     model = osim.Model(str(folder / "model.osim"))
     model.initSystem()
     states = osim.TimeSeriesTable(str(folder / "states.sto"))
-    assert states.getNumRows() > 10
-    assert states.getIndependentColumn()[-1] == pytest.approx(1.0)
+    # the start and the 50 control instants of 0.02 s, not every integrator step
+    assert list(states.getIndependentColumn()) == pytest.approx([k * 0.02 for k in range(51)])
+    assert "nRows=51\n" in (folder / "states.sto").read_text()
+    assert osim.Storage(str(folder / "states.sto")).getSize() == 51
     assert "/jointset/crankSetToGround/crankSetToGround/value" in list(states.getColumnLabels())
     trajectory = osim.StatesTrajectory.createFromStatesTable(model, states, True)
     assert trajectory.getSize() == states.getNumRows()

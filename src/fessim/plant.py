@@ -75,6 +75,7 @@ class Plant:
         self.manager = osim.Manager(model)
         self.manager.setIntegratorAccuracy(accuracy)
         self.manager.initialize(state)
+        self._control_instants_s: set[float] = set()
         self.constraint_gap_m = constraint_gap_m(model, state)
 
     @property
@@ -93,6 +94,7 @@ class Plant:
 
     def advance(self, t_end_s: float) -> osim.State:
         """Integrate to t_end_s; raise PlantFailure when OpenSim fails or the state is unusable."""
+        self._control_instants_s.add(t_end_s)
         try:
             state = self.manager.integrate(t_end_s)
         except RuntimeError as error:
@@ -114,8 +116,26 @@ class Plant:
         return {name: muscle.getActivation(self.state) for name, muscle in self._muscles.items()}
 
     def states_table(self) -> osim.TimeSeriesTable:
-        """Every integrated state so far, for a .sto file."""
-        return self.manager.getStatesTable()
+        """The states at the start and at every control instant so far, for a .sto file.
+
+        The Manager records every integrator step (about six per control step on the cycling
+        model); the control instants are enough to replay the run and keep the file small.
+        """
+        every_step = self.manager.getStatesTable()
+        times_s = every_step.getIndependentColumn()
+        instants = []  # row indices: the first row, then the first row at each control instant
+        for index, time_s in enumerate(times_s):
+            if not instants or (time_s in self._control_instants_s and time_s > times_s[instants[-1]]):
+                instants.append(index)
+        table = osim.TimeSeriesTable()
+        table.setColumnLabels(every_step.getColumnLabels())
+        for index in instants:
+            table.appendRow(times_s[index], every_step.getRowAtIndex(index))
+        for key in set(every_step.getTableMetaDataKeys()) - {"nRows", "nColumns"}:
+            table.addTableMetaDataString(key, every_step.getTableMetaDataAsString(key))
+        table.addTableMetaDataString("nRows", str(table.getNumRows()))
+        table.addTableMetaDataString("nColumns", str(table.getNumColumns() + 1))  # time included
+        return table
 
 
 def _first_line(error: BaseException) -> str:

@@ -3,7 +3,7 @@
     scenario.toml   the scenario as run, defaults included
     model.osim      the built OpenSim model
     trace.parquet   every signal at every control step (trace.csv on request)
-    states.sto      the OpenSim states, for replay in the OpenSim GUI with model.osim
+    states.sto      the OpenSim states at every control instant, for replay in the OpenSim GUI
     metrics.json    status, failure reason, wall time and every metric
     figure.png      the run laid out like the thesis's Figure 5.7 (cycling) or 6.3 (rowing)
 """
