@@ -57,3 +57,15 @@ def test_report_command_writes_charts_and_links_every_run(tmp_path):
 def test_report_of_a_folder_without_a_study_is_bad_input(tmp_path):
     result = CliRunner().invoke(app, ["report", str(tmp_path)])
     assert result.exit_code == 2 and "no summary.parquet" in result.output
+
+
+def test_angle_plots_break_at_each_wrap_instead_of_drawing_across():
+    import math
+
+    import numpy as np
+
+    from fessim.figures import wrapped_degrees
+
+    degrees = wrapped_degrees(pd.Series([math.radians(d) for d in (350.0, 355.0, 2.0, 7.0, 12.0)]))
+    assert np.isnan(degrees[2])
+    assert degrees[[0, 1, 3, 4]] == pytest.approx([350.0, 355.0, 7.0, 12.0])

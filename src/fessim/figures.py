@@ -9,10 +9,19 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 GROUP_NAMES = {"Q": "quadriceps", "H": "hamstrings", "G": "gluteus"}
 SIDE_COLOURS = {"R": "tab:blue", "L": "tab:red"}
+
+
+def wrapped_degrees(angle_rad: pd.Series) -> np.ndarray:
+    """An angle in degrees with NaN at the sample after each 360-degree wrap, so no line is drawn
+    across it."""
+    degrees = np.degrees(angle_rad.to_numpy(dtype=float))
+    jumps = np.abs(np.diff(degrees, prepend=degrees[:1])) > 180.0
+    return np.where(jumps, np.nan, degrees)
 
 
 def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
@@ -30,12 +39,12 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
         axis.set_ylim(-0.05, 1.05)
     axes[0].legend(loc="upper right", fontsize="small")
     angle_axis, velocity_axis = axes[-2], axes[-1]
-    angle_axis.plot(time_s, trace["crank_angle_rad"] * 180 / math.pi, color="tab:blue", lw=0.6,
+    angle_axis.plot(time_s, wrapped_degrees(trace["crank_angle_rad"]), color="tab:blue", lw=0.6,
                     label="crank (OpenSim)")
-    angle_axis.plot(time_s, trace["ideal_crank_angle_rad"] * 180 / math.pi, color="tab:red",
+    angle_axis.plot(time_s, wrapped_degrees(trace["ideal_crank_angle_rad"]), color="tab:red",
                     lw=0.6, label="ideal (at the reference velocity)")
     if "oscillator_angle_rad" in trace:
-        angle_axis.plot(time_s, trace["oscillator_angle_rad"] * 180 / math.pi, color="tab:green",
+        angle_axis.plot(time_s, wrapped_degrees(trace["oscillator_angle_rad"]), color="tab:green",
                         lw=0.6, label="controller oscillator c1")
     angle_axis.set_ylabel("crank angle (deg)")
     angle_axis.legend(loc="upper right", fontsize="small")
@@ -94,9 +103,9 @@ def plot_rowing_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
         axis.plot(time_s, trace[f"stim_{group}"], lw=0.8, color="tab:blue")
         axis.set_ylabel(f"{name}\nstimulation (0-1)")
         axis.set_ylim(-0.05, 1.05)
-    seat_axes[2].plot(time_s, trace["motion_angle_rad"] * 180 / math.pi, lw=0.8, label="motion angle")
+    seat_axes[2].plot(time_s, wrapped_degrees(trace["motion_angle_rad"]), lw=0.8, label="motion angle")
     if "oscillator_angle_rad" in trace:
-        seat_axes[2].plot(time_s, trace["oscillator_angle_rad"] * 180 / math.pi, lw=0.8, color="tab:green",
+        seat_axes[2].plot(time_s, wrapped_degrees(trace["oscillator_angle_rad"]), lw=0.8, color="tab:green",
                           label="controller oscillator")
     seat_axes[2].set_ylabel("angle (deg)")
     seat_axes[2].legend(fontsize="small", loc="upper right")
