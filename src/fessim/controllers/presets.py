@@ -65,6 +65,9 @@ _THESIS_PRESETS: dict[str, Preset] = {
 }
 
 # The thesis's GA (10 x 10, step input, no environment modification) re-run on this model.
+# Its result ships where it lowers the GA's cost without a larger velocity error; qh-pi2 keeps
+# Table 5.2, as its re-tune lowered the balanced cost (1011.8 against 1113.3) only by stimulating
+# more, with a velocity error of 218.4 rad/s against 145.3 (bench/retune/qh-pi2.toml).
 # qh-pi1: velocity-error cost 406.65 against 533.99 for Table 5.2's values (bench/retune/qh-pi1.toml).
 _RETUNED_PRESETS: dict[str, Preset] = {
     "qh-pi1": Preset(
