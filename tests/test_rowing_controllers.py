@@ -169,7 +169,7 @@ def test_every_preset_builds_and_stimulates_within_0_1(name):
     assert all(math.isfinite(v) for v in getattr(law, "signals", dict)().values())
 
 
-@pytest.mark.parametrize("name", ["constant-0.25", "constant-0.50", "constant-0.75", "att", "att-amp"])
+@pytest.mark.parametrize("name", ["constant-0.25", "constant-0.50", "constant-0.75", "att", "att@thesis", "att-amp"])
 def test_presets_row_full_strokes_on_the_toy_ergometer(name):
     # checks the sign conventions end to end: quadriceps drive the seat back, hamstrings forward
     states = [state for state, _ in row_toy_ergometer(*build_rowing_controller(name, {}, DT_S))]

@@ -57,8 +57,28 @@ _THESIS_ROWING_PRESETS: dict[str, RowingPreset] = {
         RowingFSC, {"routing": "sign"}),
 }
 
+# The thesis's GA (10 x 10, rowing-speed cost, 10 s) re-run on this model; its result ships where
+# it raises the rowing speed without fewer complete strokes.
+# att: rowing-speed 1649.7 against 918.8 for Table 6.3's values, 3 strokes in 10 s either way
+# (bench/retune/att.toml). att-amp reuses them, as the thesis reused ATT's: 1781.4 against 1041.8,
+# 5 strokes against 3.
+RETUNED_ATTRACTORS = {"a": 11.892332641282236, "b": 4.385810702157331, "q": 1.871485147512593,
+                      "omega_ref_rad_s": 5.520889318865147}
+_RETUNED_ROWING_PRESETS: dict[str, RowingPreset] = {
+    "att": RowingPreset(
+        "attractor dynamics, Hopf frequency from the seat error (eq 6.9), ATT of section 6.2.2 with "
+        "a, b, q and omega_ref tuned by the thesis's GA on this model",
+        AttractorController, RETUNED_ATTRACTORS, RowingFSC, {"routing": "sign"}),
+    "att-amp": RowingPreset(
+        "ATT with the Hopf amplitude control of eq 6.10-6.12 (ATT+AMP, section 6.2.3), ATT's "
+        "re-tuned values",
+        AttractorController, {**RETUNED_ATTRACTORS, "amplitude_control": True}, RowingFSC,
+        {"routing": "sign"}),
+}
+
 ROWING_PRESETS: dict[str, RowingPreset] = {
     **_THESIS_ROWING_PRESETS,
+    **_RETUNED_ROWING_PRESETS,
     **{f"{name}@thesis": preset for name, preset in _THESIS_ROWING_PRESETS.items()},
 }
 
