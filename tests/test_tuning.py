@@ -274,6 +274,21 @@ def test_rowing_speed_is_the_negated_speed_with_the_angle_unwrapped():
     assert fitness_function("rowing-speed", stimulation_weight=1.0)(trace) == pytest.approx(expected + 2.0)
 
 
+def test_rowing_strokes_counts_complete_strokes_only():
+    states = ["catch", "drive", "drive", "recovery", "drive", "drive", "recovery", "drive"]
+    trace = pd.DataFrame({
+        "time_s": [0.02 * k for k in range(8)],
+        "seat_velocity_m_s": [9.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 9.0],
+        "motion_angle_rad": [0.0, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 5.0],
+        "fsc_state": states,
+    })
+    # Drive is entered at samples 1, 4 and 7: samples 1-6 hold the two complete strokes
+    expected = -((0.1 + 0.2 + 0.3 + 0.4 + 0.5 + 0.6) + 5 * 0.1 / 0.02)
+    assert fitness_function("rowing-strokes")(trace) == pytest.approx(expected)
+    one_stroke = trace.assign(fsc_state=["catch"] + ["drive"] * 7)  # a seat swinging inside Drive
+    assert fitness_function("rowing-strokes")(one_stroke) == 0.0
+
+
 def test_user_fitness_function_by_module_name(tmp_path, monkeypatch, cycling_trace):
     (tmp_path / "my_costs.py").write_text(
         "def final_error(trace):\n"

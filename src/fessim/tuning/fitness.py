@@ -15,6 +15,10 @@ Sums run over the trace's samples (0.02 s apart), as the thesis writes them, not
 - `rowing-speed` (section 6.2): -(sum_t |seat velocity| (m/s) + sum |d theta / dt| (rad/s)), theta
   the motion angle unwrapped, its derivative by forward differences over the N - 1 intervals.
   The thesis maximises the sum; the cost is its negative.
+- `rowing-strokes` (fessim's, not the thesis's): `rowing-speed` over complete strokes only, from
+  the first to the last entry of the rowing FSC into Drive; 0 with fewer than two. The thesis's
+  cost also rewards seat oscillations that never reach Handle Pull (so no arm pull, no stroke):
+  the GA found such a short oscillation for ATT+OSC on this model.
 
 `fitness_function(name, stimulation_weight=w)` adds w * sum_t sum_groups stimulation; a name
 'package.module:function' loads a user's function of the trace returning a cost.
@@ -31,7 +35,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from fessim.metrics import stimulation_groups
+from fessim.metrics import stimulation_groups, stroke_start_times_s
 
 CostFunction = Callable[[pd.DataFrame], float]
 
@@ -77,10 +81,20 @@ def rowing_speed(trace: pd.DataFrame) -> float:
     return -float(np.abs(trace["seat_velocity_m_s"]).sum() + np.abs(angle_rate_rad_s).sum())
 
 
+def rowing_strokes(trace: pd.DataFrame) -> float:
+    """rowing_speed of the samples from the first to the last stroke start (0 if fewer than two)."""
+    starts_s = stroke_start_times_s(trace)
+    if len(starts_s) < 2:
+        return 0.0
+    time_s = trace["time_s"]
+    return rowing_speed(trace[(time_s >= starts_s[0]) & (time_s < starts_s[-1])])
+
+
 FITNESS_FUNCTIONS: dict[str, CostFunction] = {
     "velocity-error": velocity_error,
     "balanced": balanced,
     "rowing-speed": rowing_speed,
+    "rowing-strokes": rowing_strokes,
 }
 
 
