@@ -178,7 +178,8 @@ def tune_command(
     population: Optional[int] = typer.Option(None, help="Individuals per generation [10]."),
     generations: Optional[int] = typer.Option(None, help="Generations [10]."),
     seed: Optional[int] = typer.Option(None, help="Seed of the optimiser's draws [0]."),
-    fitness: Optional[str] = typer.Option(None, help="velocity-error, balanced, rowing-speed, rowing-strokes or module:function."),
+    fitness: Optional[str] = typer.Option(
+        None, help="velocity-error, balanced, rowing-speed, rowing-strokes or module:function."),
     out: Optional[Path] = typer.Option(None, help="Tuning folder [default: tunings/<file name>]."),
     scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
     workers: Optional[int] = typer.Option(None, help="Local Dask workers [default: one per core]."),
