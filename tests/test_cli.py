@@ -134,3 +134,12 @@ def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
     assert metrics["status"] == "interrupted"
     trace = pd.read_parquet(tmp_path / "trace.parquet")
     assert 0 < len(trace) < 1500
+
+
+@pytest.mark.parametrize("command, shown", [
+    ("tune", "[tuning] table"), ("tune", "[default: one per core]"), ("run", "[default: the base BMI]"),
+    ("reproduce", "[default: the thesis's]"),
+])
+def test_help_keeps_bracketed_text_rich_would_eat(command, shown):
+    result = runner.invoke(app, [command, "--help"], env={"COLUMNS": "250"})
+    assert result.exit_code == 0 and shown in result.output

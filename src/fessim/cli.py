@@ -74,8 +74,8 @@ def run(
     fatigue_tf: Optional[float] = typer.Option(None, help="Fatigue time constant T_f (s)."),
     fatigue_tr: Optional[float] = typer.Option(None, help="Rest time constant T_r (s)."),
     height: Optional[float] = typer.Option(None, help="Subject height (m), scaled from 1.80 m."),
-    mass: Optional[float] = typer.Option(None, help="Subject mass (kg) [default: the base BMI]."),
-    out: Optional[Path] = typer.Option(None, help="Results folder [default: runs/<exercise>-<hash>]."),
+    mass: Optional[float] = typer.Option(None, help="Subject mass (kg) \\[default: the base BMI]."),
+    out: Optional[Path] = typer.Option(None, help="Results folder \\[default: runs/<exercise>-<hash>]."),
     csv: bool = typer.Option(False, "--csv", help="Also write the trace as CSV."),
     force: bool = typer.Option(False, "--force", help="Recompute even if the folder holds this run."),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
@@ -138,9 +138,9 @@ def model(
 @app.command()
 def study(
     study_file: Path = typer.Argument(..., help="A study TOML file (base scenario + grids)."),
-    out: Optional[Path] = typer.Option(None, help="Study folder [default: studies/<file name>]."),
+    out: Optional[Path] = typer.Option(None, help="Study folder \\[default: studies/<file name>]."),
     scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
-    workers: Optional[int] = typer.Option(None, help="Local Dask workers [default: one per core]."),
+    workers: Optional[int] = typer.Option(None, help="Local Dask workers \\[default: one per core]."),
 ) -> None:
     """Run every scenario of a study grid in parallel on Dask; resume where it stopped."""
     try:
@@ -173,16 +173,16 @@ def _run_study_with_progress(runs, folder: Path, scheduler: str | None, workers:
 
 @app.command("tune")
 def tune_command(
-    scenario_file: Path = typer.Argument(..., help="Scenario TOML; its [tuning] table is optional."),
+    scenario_file: Path = typer.Argument(..., help="Scenario TOML; its \\[tuning] table is optional."),
     optimizer: Optional[str] = typer.Option(None, help="ga (the thesis's, default) or cmaes."),
     population: Optional[int] = typer.Option(None, help="Individuals per generation [10]."),
     generations: Optional[int] = typer.Option(None, help="Generations [10]."),
     seed: Optional[int] = typer.Option(None, help="Seed of the optimiser's draws [0]."),
     fitness: Optional[str] = typer.Option(
         None, help="velocity-error, balanced, rowing-speed, rowing-strokes or module:function."),
-    out: Optional[Path] = typer.Option(None, help="Tuning folder [default: tunings/<file name>]."),
+    out: Optional[Path] = typer.Option(None, help="Tuning folder \\[default: tunings/<file name>]."),
     scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
-    workers: Optional[int] = typer.Option(None, help="Local Dask workers [default: one per core]."),
+    workers: Optional[int] = typer.Option(None, help="Local Dask workers \\[default: one per core]."),
 ) -> None:
     """Tune the scenario's controller parameters; resumes from the folder's checkpoint."""
     overrides = {"tuning.optimizer": optimizer, "tuning.population": population,
@@ -217,10 +217,10 @@ def tune_command(
 @app.command()
 def reproduce(
     exercise: str = typer.Argument(..., help="'cycling' (section 5.3's matrix) or 'rowing' (6.2)."),
-    out: Optional[Path] = typer.Option(None, help="Study folder [default: studies/reproduce-<exercise>]."),
+    out: Optional[Path] = typer.Option(None, help="Study folder \\[default: studies/reproduce-<exercise>]."),
     scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
-    workers: Optional[int] = typer.Option(None, help="Local Dask workers [default: one per core]."),
-    duration: Optional[float] = typer.Option(None, help="Shorter runs for a quick look (s) [default: the thesis's]."),
+    workers: Optional[int] = typer.Option(None, help="Local Dask workers \\[default: one per core]."),
+    duration: Optional[float] = typer.Option(None, help="Shorter runs for a quick look (s) \\[default: the thesis's]."),
 ) -> None:
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
