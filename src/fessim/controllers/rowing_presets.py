@@ -58,7 +58,7 @@ _THESIS_ROWING_PRESETS: dict[str, RowingPreset] = {
 }
 
 # The thesis's GA (10 x 10, rowing-speed cost, 10 s) re-run on this model; its result ships where
-# it raises the rowing speed without fewer complete strokes.
+# it raises the rowing speed without fewer strokes in 10 s.
 # att: rowing-speed 1649.7 against 918.8 for Table 6.3's values, 3 strokes in 10 s either way
 # (bench/retune/att.toml). att-amp reuses them, as the thesis reused ATT's: 1781.4 against 1041.8,
 # 5 strokes against 3.
