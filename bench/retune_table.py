@@ -3,9 +3,10 @@
     python bench/retune_table.py runs/retune/qh-pi2 runs/retune/att ...
 
 The first individual of a GA tuning is the scenario's own values (for a preset, the thesis's),
-so both rows come from the tuning's own run folders. Besides the metrics, each row splits the
-cost into its parts: for cycling the velocity error (rad/s summed over samples) and the three
-balance terms; for rowing the seat-speed sum (m/s) and the motion-angle-speed sum (rad/s).
+so both rows come from the tuning's own run folders. Besides the tuning's cost and the metrics,
+each row gives the parts of the exercise's thesis cost over the whole run: for cycling the
+velocity error (rad/s summed over samples) and the three balance terms; for rowing the rowing
+speed, its seat-speed sum (m/s) and its motion-angle-speed sum (rad/s).
 """
 
 from __future__ import annotations
@@ -17,14 +18,15 @@ import numpy as np
 import pandas as pd
 from bench_presets import COLUMNS, ROWING_COLUMNS, cell
 
-from fessim.tuning.fitness import balance_terms, velocity_error
+from fessim.tuning.fitness import balance_terms, rowing_speed, velocity_error
 
 
-def cost_parts(trace: pd.DataFrame, cost: float) -> dict[str, float]:
-    """The parts of the cost, named with their units."""
+def cost_parts(trace: pd.DataFrame) -> dict[str, float]:
+    """The parts of the exercise's thesis cost over the whole run, named with their units."""
     if "seat_velocity_m_s" in trace:
         seat_sum = float(np.abs(trace["seat_velocity_m_s"]).sum())
-        return {"seat speed sum (m/s)": seat_sum, "angle speed sum (rad/s)": -cost - seat_sum}
+        return {"rowing speed": -rowing_speed(trace), "seat speed sum (m/s)": seat_sum,
+                "angle speed sum (rad/s)": -rowing_speed(trace) - seat_sum}
     terms = balance_terms(trace)
     return {"velocity error (rad/s)": velocity_error(trace), "same leg": terms["same_leg"],
             "between legs": terms["between_legs"], "unstimulated samples": terms["unstimulated_samples"]}
@@ -37,7 +39,7 @@ def main() -> None:
     for folder in args.tunings:
         table = pd.read_parquet(folder / "evaluations.parquet")
         rows = {"own values": table.iloc[0], "tuned": table.loc[table["cost"].idxmin()]}
-        parts = {label: cost_parts(pd.read_parquet(Path(row["run_folder"]) / "trace.parquet"), row["cost"])
+        parts = {label: cost_parts(pd.read_parquet(Path(row["run_folder"]) / "trace.parquet"))
                  for label, row in rows.items()}
         columns = ROWING_COLUMNS if "strokes" in table else COLUMNS
         columns = [c for c in columns if c[1] != "status"]
