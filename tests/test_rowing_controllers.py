@@ -169,7 +169,8 @@ def test_every_preset_builds_and_stimulates_within_0_1(name):
     assert all(math.isfinite(v) for v in getattr(law, "signals", dict)().values())
 
 
-@pytest.mark.parametrize("name", ["constant-0.25", "constant-0.50", "constant-0.75", "att", "att@thesis", "att-amp"])
+@pytest.mark.parametrize("name", ["constant-0.25", "constant-0.50", "constant-0.75", "att", "att@thesis", "att-amp",
+                                  "att-osc"])
 def test_presets_row_full_strokes_on_the_toy_ergometer(name):
     # checks the sign conventions end to end: quadriceps drive the seat back, hamstrings forward
     states = [state for state, _ in row_toy_ergometer(*build_rowing_controller(name, {}, DT_S))]
@@ -188,7 +189,7 @@ def test_strokes_per_minute_rise_with_the_constant_level_on_the_toy_ergometer():
 def test_overrides_go_to_the_law_or_the_fsc():
     law, fsc = build_rowing_controller("constant-0.25", {"level": 0.6, "catch_hold_s": 0.3}, DT_S)
     assert law.level == 0.6 and fsc.catch_hold_s == 0.3
-    law, fsc = build_rowing_controller("att-osc", {"a_c1": 2.0}, 0.01)
+    law, fsc = build_rowing_controller("att-osc@thesis", {"a_c1": 2.0}, 0.01)
     assert (law.a_c1, law.omega_ref_rad_s, law.control_period_s, law.fsc) == (2.0, 2.30, 0.01, fsc)
 
 

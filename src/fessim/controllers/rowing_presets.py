@@ -57,13 +57,19 @@ _THESIS_ROWING_PRESETS: dict[str, RowingPreset] = {
         RowingFSC, {"routing": "sign"}),
 }
 
-# The thesis's GA (10 x 10, rowing-speed cost, 10 s) re-run on this model; its result ships where
-# it raises the rowing speed without fewer strokes in 10 s.
+# The thesis's GA (10 x 10, 10 s of rowing) re-run on this model; its result ships where it raises
+# the rowing speed (the thesis's cost) without fewer strokes in 10 s.
 # att: rowing-speed 1649.7 against 918.8 for Table 6.3's values, 3 strokes in 10 s either way
 # (bench/retune/att.toml). att-amp reuses them, as the thesis reused ATT's: 1781.4 against 1041.8,
 # 5 strokes against 3.
 RETUNED_ATTRACTORS = {"a": 11.892332641282236, "b": 4.385810702157331, "q": 1.871485147512593,
                       "omega_ref_rad_s": 5.520889318865147}
+# att-osc: the thesis's rowing-speed cost led the GA to a seat oscillation that never reaches
+# Handle Pull (2600 against 1286, but 1 stroke against 2; bench/retune/att-osc.toml). These values
+# come from the rowing-strokes cost (bench/retune/att-osc-strokes.toml): rowing speed 1827 against
+# 1286, 4 strokes against 2. att-osc-amp reuses them: 1641 against 1314, 4 strokes against 2.
+RETUNED_ATTRACTORS_OSCILLATORS = {"a": 2.701930100448224, "b": 3.6067696936637264,
+                                  "a_c1": 3.7907961831416337, "omega_ref_rad_s": 2.4783325252818766}
 _RETUNED_ROWING_PRESETS: dict[str, RowingPreset] = {
     "att": RowingPreset(
         "attractor dynamics, Hopf frequency from the seat error (eq 6.9), ATT of section 6.2.2 with "
@@ -74,6 +80,15 @@ _RETUNED_ROWING_PRESETS: dict[str, RowingPreset] = {
         "re-tuned values",
         AttractorController, {**RETUNED_ATTRACTORS, "amplitude_control": True}, RowingFSC,
         {"routing": "sign"}),
+    "att-osc": RowingPreset(
+        "attractor dynamics, Hopf frequency from coupled oscillators (eq 6.13-6.18), ATT+OSC of 6.2.4 "
+        "with a, b, a_c1 and omega_ref tuned by the GA on this model",
+        CoupledAttractorController, RETUNED_ATTRACTORS_OSCILLATORS, RowingFSC, {"routing": "sign"}),
+    "att-osc-amp": RowingPreset(
+        "ATT+OSC with the amplitude control of eq 6.10-6.12 (ATT+OSC+AMP, section 6.2.4), ATT+OSC's "
+        "re-tuned values",
+        CoupledAttractorController, {**RETUNED_ATTRACTORS_OSCILLATORS, "amplitude_control": True},
+        RowingFSC, {"routing": "sign"}),
 }
 
 ROWING_PRESETS: dict[str, RowingPreset] = {
