@@ -55,8 +55,9 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("runs/presets"))
     args = parser.parse_args()
-    distinct = [n for n in PRESETS if not n.endswith("@thesis") or PRESETS[n] is not PRESETS[n.removesuffix("@thesis")]]
-    names = args.names or (distinct if args.exercise == "cycling" else list(ROWING_PRESETS))
+    presets = PRESETS if args.exercise == "cycling" else ROWING_PRESETS
+    names = args.names or [n for n in presets if not n.endswith("@thesis")
+                           or presets[n] is not presets[n.removesuffix("@thesis")]]
     columns = COLUMNS if args.exercise == "cycling" else ROWING_COLUMNS
     groups = GROUPS[args.exercise]
     with ProcessPoolExecutor(args.workers) as pool:
