@@ -82,7 +82,7 @@ _RETUNED_ROWING_PRESETS: dict[str, RowingPreset] = {
         {"routing": "sign"}),
     "att-osc": RowingPreset(
         "attractor dynamics, Hopf frequency from coupled oscillators (eq 6.13-6.18), ATT+OSC of 6.2.4 "
-        "with a, b, a_c1 and omega_ref tuned by the GA on this model",
+        "with a, b, a_c1 and omega_ref tuned by the thesis's GA on this model, rowing-strokes cost",
         CoupledAttractorController, RETUNED_ATTRACTORS_OSCILLATORS, RowingFSC, {"routing": "sign"}),
     "att-osc-amp": RowingPreset(
         "ATT+OSC with the amplitude control of eq 6.10-6.12 (ATT+OSC+AMP, section 6.2.4), ATT+OSC's "
