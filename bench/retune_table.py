@@ -50,7 +50,7 @@ def main() -> None:
             values = [label, f"{row['cost']:.1f}"] + [f"{v:.1f}" for v in parts[label].values()]
             values += [cell(row.get(key), digits) for _, key, digits in columns]
             print("| " + " | ".join(values) + " |")
-        tuned_names = [c for c in table.columns[2:list(table.columns).index("cost")]]
+        tuned_names = list(table.columns[2:list(table.columns).index("cost")])
         print("tuned values: " + ", ".join(f"{n} {rows['tuned'][n]:.4g}" for n in tuned_names) + "\n")
 
 
