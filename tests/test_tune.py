@@ -103,3 +103,13 @@ def test_a_user_law_tunes_everything_it_declares_from_its_defaults():
     space = declared_space(scenario)
     assert {"on_level", "band_rad_s"} <= set(space.bounds)
     assert initial_parameters(scenario, space.subset(["on_level"])) == {"on_level": 0.3}
+
+
+def test_fitness_options_reach_the_cost_and_a_wrong_one_is_bad_input(tmp_path):
+    scenario = build_scenario({"tuning": {"fitness": "balanced", "fitness_options": {"unstimulated_weight": 0.1}}})
+    assert scenario.tuning.fitness_options == {"unstimulated_weight": 0.1}
+    scenario_file = tmp_path / "wrong.toml"
+    scenario_file.write_text(TINY + '[tuning]\nfitness = "balanced"\nfitness_options = { weight = 0.1 }\n')
+    result = runner.invoke(app, ["tune", str(scenario_file), "--out", str(tmp_path / "tuning")])
+    assert result.exit_code == 2 and "takes no option 'weight'" in result.output
+    assert not (tmp_path / "tuning" / "evaluations.parquet").exists()

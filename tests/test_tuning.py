@@ -245,6 +245,8 @@ def test_balanced_adds_the_three_terms_of_section_5_3_2_1(cycling_trace):
     assert balanced(cycling_trace) == pytest.approx(2.0 + same_leg + between_legs + unstimulated)  # 6.3
     weighted = fitness_function("balanced", unstimulated_weight=0.0)(cycling_trace)
     assert weighted == pytest.approx(2.0 + same_leg + between_legs)
+    with pytest.raises(ValueError, match="'balanced' takes no option 'unstimulated'; it takes: same_leg_weight"):
+        fitness_function("balanced", unstimulated=0.0)
 
 
 def test_balanced_compares_every_pair_of_groups_of_a_leg(cycling_trace):

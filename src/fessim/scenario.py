@@ -218,7 +218,8 @@ class TuningSpec(BaseModel):
     """How `fessim tune` tunes this scenario's controller; ignored by `fessim run`.
 
     parameters: the subset to tune (default: every tunable one the controller declares);
-    bounds: overrides of declared bounds; fitness: a named cost or 'module:function' of the trace.
+    bounds: overrides of declared bounds; fitness: a named cost or 'module:function' of the trace;
+    fitness_options: keyword arguments of that cost (e.g. balanced's unstimulated_weight).
     """
 
     model_config = STRICT
@@ -229,6 +230,7 @@ class TuningSpec(BaseModel):
     parameters: tuple[str, ...] | None = None
     bounds: dict[str, tuple[float, float]] = Field(default_factory=dict)
     fitness: str = "velocity-error"
+    fitness_options: dict[str, float] = Field(default_factory=dict)
     stimulation_weight: float = Field(0.0, ge=0.0)
 
 

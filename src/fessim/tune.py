@@ -109,7 +109,8 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
     """Run the tuning the scenario's [tuning] section describes; write the tuning folder."""
     tuning = scenario.tuning or TuningSpec()
     space = tuning_space(scenario, tuning)
-    cost_of = fitness_function(tuning.fitness, stimulation_weight=tuning.stimulation_weight)
+    cost_of = fitness_function(tuning.fitness, stimulation_weight=tuning.stimulation_weight,
+                               **tuning.fitness_options)
     optimizer = OPTIMIZERS[tuning.optimizer](space, seed=tuning.seed, population_size=tuning.population,
                                              initial_params=initial_parameters(scenario, space))
     tuning_dir = Path(tuning_dir)

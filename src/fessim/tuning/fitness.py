@@ -20,13 +20,15 @@ Sums run over the trace's samples (0.02 s apart), as the thesis writes them, not
   cost also rewards seat oscillations that never reach Handle Pull (so no arm pull, no stroke):
   the GA found such a short oscillation for ATT+OSC on this model.
 
-`fitness_function(name, stimulation_weight=w)` adds w * sum_t sum_groups stimulation; a name
+`fitness_function(name, stimulation_weight=w, **options)` passes the options (the scenario's
+`tuning.fitness_options`) to the cost and adds w * sum_t sum_groups stimulation; a name
 'package.module:function' loads a user's function of the trace returning a cost.
 """
 
 from __future__ import annotations
 
 import importlib
+import inspect
 import itertools
 import sys
 from functools import partial
@@ -132,6 +134,11 @@ def fitness_function(name: str, stimulation_weight: float = 0.0, **options: floa
         raise ValueError(f"unknown fitness function {name!r}; known: {', '.join(FITNESS_FUNCTIONS)} "
                          "or module:function")
     if options:
+        accepted = list(inspect.signature(cost).parameters)[1:]  # the names after the trace
+        unknown = sorted(set(options) - set(accepted))
+        if unknown:
+            raise ValueError(f"fitness {name!r} takes no option {unknown[0]!r}; "
+                             f"it takes: {', '.join(accepted) or 'none'}")
         cost = partial(cost, **options)
     if stimulation_weight:
         return partial(with_stimulation_cost, cost, float(stimulation_weight))
