@@ -15,6 +15,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import fessim
+from fessim.controllers.aliases import distinct_presets
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
 
@@ -56,8 +57,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("runs/presets"))
     args = parser.parse_args()
     presets = PRESETS if args.exercise == "cycling" else ROWING_PRESETS
-    names = args.names or [n for n in presets if not n.endswith("@thesis")
-                           or presets[n] is not presets[n.removesuffix("@thesis")]]
+    names = args.names or list(distinct_presets(presets))
     columns = COLUMNS if args.exercise == "cycling" else ROWING_COLUMNS
     groups = GROUPS[args.exercise]
     with ProcessPoolExecutor(args.workers) as pool:

@@ -24,9 +24,8 @@ from fessim.tuning.fitness import balance_terms, rowing_speed, velocity_error
 def cost_parts(trace: pd.DataFrame) -> dict[str, float]:
     """The parts of the exercise's thesis cost over the whole run, named with their units."""
     if "seat_velocity_m_s" in trace:
-        seat_sum = float(np.abs(trace["seat_velocity_m_s"]).sum())
-        return {"rowing speed": -rowing_speed(trace), "seat speed sum (m/s)": seat_sum,
-                "angle speed sum (rad/s)": -rowing_speed(trace) - seat_sum}
+        speed, seat_sum = -rowing_speed(trace), float(np.abs(trace["seat_velocity_m_s"]).sum())
+        return {"rowing speed": speed, "seat speed sum (m/s)": seat_sum, "angle speed sum (rad/s)": speed - seat_sum}
     terms = balance_terms(trace)
     return {"velocity error (rad/s)": velocity_error(trace), "same leg": terms["same_leg"],
             "between legs": terms["between_legs"], "unstimulated samples": terms["unstimulated_samples"]}

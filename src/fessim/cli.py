@@ -20,6 +20,7 @@ from rich.table import Table
 
 from fessim.claims import CLAIMS, ROWING_CLAIMS, check_claims, claims_markdown
 from fessim.compare import CompareError, compare_runs
+from fessim.controllers.aliases import distinct_presets
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.exercises import EXERCISES
@@ -289,9 +290,7 @@ def controllers() -> None:
     table = Table(title="controller presets (use with --controller NAME)")
     for column in ("name", "law", "parameters", "right-leg windows (deg)", "opposing", "description"):
         table.add_column(column, overflow="fold")
-    for name, preset in PRESETS.items():
-        if name.endswith("@thesis") and PRESETS.get(name.removesuffix("@thesis")) is preset:
-            continue  # an alias that still equals its preset
+    for name, preset in distinct_presets(PRESETS).items():
         parameters = _parameter_text(preset.parameters)
         windows = ", ".join(f"{g} [{a:g}, {b:g}]" for g, (a, b) in preset.windows_deg.items())
         opposing = (f"{preset.opposing_gain:g} x {'+'.join(preset.opposing_groups)}"
@@ -301,9 +300,7 @@ def controllers() -> None:
     rowing = Table(title="rowing controller presets (exercise = \"rowing\")")
     for column in ("name", "law", "parameters", "FSC", "description"):
         rowing.add_column(column, overflow="fold")
-    for name, preset in ROWING_PRESETS.items():
-        if name.endswith("@thesis") and ROWING_PRESETS.get(name.removesuffix("@thesis")) is preset:
-            continue
+    for name, preset in distinct_presets(ROWING_PRESETS).items():
         rowing.add_row(name, preset.law.__name__, _parameter_text(preset.parameters),
                        f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
     console.print(rowing)

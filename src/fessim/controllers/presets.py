@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from fessim.controllers.aliases import with_thesis_aliases
 from fessim.controllers.fuzzy import FuzzyController
 from fessim.controllers.oscillators import OscillatorPIController
 from fessim.controllers.pid import PIDController
@@ -93,9 +94,7 @@ _RETUNED_PRESETS: dict[str, Preset] = {
 }
 
 PRESETS: dict[str, Preset] = {
-    **_THESIS_PRESETS,
-    **_RETUNED_PRESETS,
-    **{f"{name}@thesis": preset for name, preset in _THESIS_PRESETS.items()},
+    **with_thesis_aliases(_THESIS_PRESETS, _RETUNED_PRESETS),
     "qhg-fuzzy@thesis": Preset(
         "QHG-Fuzzy with Table 5.4 exactly as printed (PB at e=PS/de=Z and e=PB/de=NS)",
         FuzzyController, {"g_e": 1.3, "g_de": 0.022, "rule_table": "printed"}, QHG_PI_WINDOWS),

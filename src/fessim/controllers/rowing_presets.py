@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+from fessim.controllers.aliases import with_thesis_aliases
 from fessim.controllers.attractor import AttractorController, CoupledAttractorController
 from fessim.controllers.constant import ConstantLevel
 from fessim.controllers.laws import build_law, law_parameter_names
@@ -91,11 +92,7 @@ _RETUNED_ROWING_PRESETS: dict[str, RowingPreset] = {
         RowingFSC, {"routing": "sign"}),
 }
 
-ROWING_PRESETS: dict[str, RowingPreset] = {
-    **_THESIS_ROWING_PRESETS,
-    **_RETUNED_ROWING_PRESETS,
-    **{f"{name}@thesis": preset for name, preset in _THESIS_ROWING_PRESETS.items()},
-}
+ROWING_PRESETS: dict[str, RowingPreset] = with_thesis_aliases(_THESIS_ROWING_PRESETS, _RETUNED_ROWING_PRESETS)
 
 
 def build_rowing_controller(name: str, parameters_override: Mapping[str, Any] | None = None,
