@@ -10,7 +10,7 @@ import time
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Optional
+from typing import Annotated, Optional
 
 import pandas as pd
 import typer
@@ -38,6 +38,9 @@ console = Console()
 EXERCISE_NAMES = tuple(EXERCISES)
 THESIS_STUDIES = {"cycling": ("cycling_thesis.toml", CLAIMS), "rowing": ("rowing_thesis.toml", ROWING_CLAIMS)}
 EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
+# Options of the commands that run on Dask.
+SchedulerAddress = Annotated[Optional[str], typer.Option(help="Address of a running Dask scheduler.")]
+LocalWorkers = Annotated[Optional[int], typer.Option(help="Local Dask workers \\[default: one per core].")]
 
 
 def _bad_input(message: str) -> typer.Exit:
@@ -140,8 +143,8 @@ def model(
 def study(
     study_file: Path = typer.Argument(..., help="A study TOML file (base scenario + grids)."),
     out: Optional[Path] = typer.Option(None, help="Study folder \\[default: studies/<file name>]."),
-    scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
-    workers: Optional[int] = typer.Option(None, help="Local Dask workers \\[default: one per core]."),
+    scheduler: SchedulerAddress = None,
+    workers: LocalWorkers = None,
 ) -> None:
     """Run every scenario of a study grid in parallel on Dask; resume where it stopped."""
     try:
@@ -182,8 +185,8 @@ def tune_command(
     fitness: Optional[str] = typer.Option(
         None, help="velocity-error, balanced, rowing-speed, rowing-strokes or module:function."),
     out: Optional[Path] = typer.Option(None, help="Tuning folder \\[default: tunings/<file name>]."),
-    scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
-    workers: Optional[int] = typer.Option(None, help="Local Dask workers \\[default: one per core]."),
+    scheduler: SchedulerAddress = None,
+    workers: LocalWorkers = None,
 ) -> None:
     """Tune the scenario's controller parameters; resumes from the folder's checkpoint."""
     overrides = {"tuning.optimizer": optimizer, "tuning.population": population,
@@ -219,8 +222,8 @@ def tune_command(
 def reproduce(
     exercise: str = typer.Argument(..., help="'cycling' (section 5.3's matrix) or 'rowing' (6.2)."),
     out: Optional[Path] = typer.Option(None, help="Study folder \\[default: studies/reproduce-<exercise>]."),
-    scheduler: Optional[str] = typer.Option(None, help="Address of a running Dask scheduler."),
-    workers: Optional[int] = typer.Option(None, help="Local Dask workers \\[default: one per core]."),
+    scheduler: SchedulerAddress = None,
+    workers: LocalWorkers = None,
     duration: Optional[float] = typer.Option(None, help="Shorter runs for a quick look (s) \\[default: the thesis's]."),
 ) -> None:
     """Run the thesis's study matrix and report each claim beside the value measured here."""
