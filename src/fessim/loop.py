@@ -23,6 +23,8 @@ from fessim.exercises.subjects import SubjectError
 from fessim.plant import Plant, PlantFailure
 from fessim.results import ResultsFolder
 from fessim.scenario import Scenario
+from fessim.states_file import StatesFile
+from fessim.trace import TraceRecorder
 
 osim.Logger.setLevelString("error")
 
@@ -50,9 +52,10 @@ class Run:
 
 def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environment: Environment,
                 actuator_controls: Callable, duration_s: float, control_period_s: float,
-                on_step: Callable[[float], None], energetics: MetabolicsReader | None = None,
-                ) -> tuple[list[dict], str, str | None]:
-    """Run Figure 4.2 step by step; return the trace rows, the status and the failure reason.
+                on_step: Callable[[float], None], recorder: TraceRecorder,
+                states: StatesFile | None = None, energetics: MetabolicsReader | None = None,
+                ) -> tuple[str, str | None]:
+    """Run Figure 4.2 step by step into `recorder` (and `states`); return the status and the failure reason.
 
     actuator_controls(truth, fsc): the machine's actuators for the next step (crank load,
     ergometer chain and arm pull).
@@ -63,7 +66,8 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
     fsc.reset(observation)
     ideal_phase_rad = getattr(truth, exercise.phase_field)
     signals = getattr(law, "signals", dict)  # optional: a law's internal signals for the trace
-    rows: list[dict] = []
+    if states:
+        states.append(plant.state.getTime(), plant.state_values())
     try:
         for k in range(round(duration_s / control_period_s)):
             t_s = k * control_period_s
@@ -75,7 +79,7 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
             energy = energetics.read(plant.state) if energetics else {}  # before apply: state's inputs
             machine = exercise.record(plant.model, plant.state, controls)
             plant.apply(applied, controls)
-            rows.append({
+            recorder.append({
                 "time_s": t_s,
                 "reference_velocity_rad_s": reference_rad_s,
                 **{name: value for name, value in vars(truth).items() if name != "time_s"},
@@ -94,15 +98,17 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
                 **energy,
             })
             plant.advance((k + 1) * control_period_s)
+            if states:
+                states.append(plant.state.getTime(), plant.state_values())
             truth = exercise.observe(plant.model, plant.state)
             observation = environment.noise.measure(truth) if environment.noise else truth
             ideal_phase_rad += reference_rad_s * control_period_s
             on_step(plant.state.getTime())
     except PlantFailure as failure:
-        return rows, "failed", str(failure)
+        return "failed", str(failure)
     except KeyboardInterrupt:
-        return rows, "interrupted", f"stopped by the user at t={plant.state.getTime():.2f} s"
-    return rows, "completed", None
+        return "interrupted", f"stopped by the user at t={plant.state.getTime():.2f} s"
+    return "completed", None
 
 
 def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = False,
@@ -118,33 +124,38 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     folder = ResultsFolder(Path(out_dir)) if out_dir is not None else None
     if folder:
         folder.start(scenario, model)
-    plant, misfit, masses = None, None, {}
-    rows: list[dict] = []
+    recorder = TraceRecorder(folder.trace_path if folder else None)
+    plant, states, misfit, masses = None, None, None, {}
+    status, reason = "failed", "stopped by an error outside OpenSim"  # until the loop says otherwise
     try:
         plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
                       scenario.simulation.accuracy, exercise.constraint_gap_m,
                       extra_actuators=exercise.extra_actuators, check_fits=exercise.check_fits)
+        if folder:
+            states = StatesFile(folder.states_path, plant.model.getName(), plant.state_labels)
         reader = MetabolicsReader(plant.model, driven_muscles) if scenario.simulation.energetics else None
         if reader:
             masses = {"muscle_masses_kg": reader.masses_kg,
                       "body_mass_kg": body_mass_kg(plant.model, exercise.equipment_bodies)}
         environment = scenario.environment.build(scenario.seed)
-        rows, status, reason = closed_loop(
+        status, reason = closed_loop(
             plant, exercise, law, fsc, scenario.reference.build(), environment,
             lambda truth, fsc: exercise.actuator_controls(truth, fsc, environment, scenario),
-            scenario.duration_s, scenario.simulation.control_period_s, on_step, reader)
+            scenario.duration_s, scenario.simulation.control_period_s, on_step, recorder, states, reader)
     except SubjectError as error:
         status, reason, misfit = "failed", str(error), error
     except PlantFailure as failure:
         status, reason = "failed", str(failure)
     except KeyboardInterrupt:
         status, reason = "interrupted", "stopped by the user before the first step"
-    trace = pd.DataFrame(rows)
-    trace.attrs = {"status": status, "reason": reason or ""}
+    finally:  # what was recorded is written, however the loop ended
+        trace = recorder.close({"status": status, "reason": reason or ""})
+        if states:
+            states.close()
     run = Run(scenario, trace, exercise.metrics(trace), status, reason,
               wall_time_s=time.perf_counter() - started, masses=masses)
     if folder:
-        folder.finish(run, plant.states_table() if plant else None, exercise.plot, csv=csv)
+        folder.finish(run, exercise.plot, csv=csv)
         run.folder = folder.path
     if misfit:
         raise misfit  # bad input: the folder says why, the caller reports it

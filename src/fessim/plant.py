@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from typing import Callable, Mapping
 
+import numpy as np
 import opensim as osim
 
 
@@ -74,8 +75,14 @@ class Plant:
         self._muscles = {name: model.getMuscles().get(name) for name in muscle_names}
         self.manager = osim.Manager(model)
         self.manager.setIntegratorAccuracy(accuracy)
+        # The Manager's own recording keeps every integrator step and slows each step as it grows
+        # (a 120 s run: 20 s of simulation took 5.7 s of wall time at the start, 7.5 s at the
+        # end); the loop records the control instants itself (fessim.states_file).
+        self.manager.setWriteToStorage(False)
+        self.manager.setRecordStatesTrajectory(False)
         self.manager.initialize(state)
-        self._control_instants_s: set[float] = set()
+        names = model.getStateVariableNames()
+        self.state_labels = [names.get(i) for i in range(names.getSize())]
         self.constraint_gap_m = constraint_gap_m(model, state)
 
     @property
@@ -94,7 +101,6 @@ class Plant:
 
     def advance(self, t_end_s: float) -> osim.State:
         """Integrate to t_end_s; raise PlantFailure when OpenSim fails or the state is unusable."""
-        self._control_instants_s.add(t_end_s)
         try:
             state = self.manager.integrate(t_end_s)
         except RuntimeError as error:
@@ -115,27 +121,9 @@ class Plant:
         """Activation of every driven muscle in the current state."""
         return {name: muscle.getActivation(self.state) for name, muscle in self._muscles.items()}
 
-    def states_table(self) -> osim.TimeSeriesTable:
-        """The states at the start and at every control instant so far, for a .sto file.
-
-        The Manager records every integrator step (about six per control step on the cycling
-        model); the control instants are enough to replay the run and keep the file small.
-        """
-        every_step = self.manager.getStatesTable()
-        times_s = every_step.getIndependentColumn()
-        instants = []  # row indices: the first row, then the first row at each control instant
-        for index, time_s in enumerate(times_s):
-            if not instants or (time_s in self._control_instants_s and time_s > times_s[instants[-1]]):
-                instants.append(index)
-        table = osim.TimeSeriesTable()
-        table.setColumnLabels(every_step.getColumnLabels())
-        for index in instants:
-            table.appendRow(times_s[index], every_step.getRowAtIndex(index))
-        for key in set(every_step.getTableMetaDataKeys()) - {"nRows", "nColumns"}:
-            table.addTableMetaDataString(key, every_step.getTableMetaDataAsString(key))
-        table.addTableMetaDataString("nRows", str(table.getNumRows()))
-        table.addTableMetaDataString("nColumns", str(table.getNumColumns() + 1))  # time included
-        return table
+    def state_values(self) -> np.ndarray:
+        """The current state's variables, in the order of `state_labels` (SI units, radians)."""
+        return self.model.getStateVariableValues(self.state).to_numpy()
 
 
 def _first_line(error: BaseException) -> str:

@@ -28,6 +28,8 @@ class ResultsFolder:
 
     def __init__(self, path: Path):
         self.path = Path(path)
+        self.trace_path = self.path / "trace.parquet"  # streamed by the loop (fessim.trace)
+        self.states_path = self.path / "states.sto"  # streamed by the loop (fessim.states_file)
 
     def start(self, scenario: "Scenario", model: osim.Model) -> None:
         self.path.mkdir(parents=True, exist_ok=True)
@@ -35,14 +37,12 @@ class ResultsFolder:
         model.printToXML(str(self.path / "model.osim"))
         self._write_json({"status": "running", "scenario_hash": scenario.digest()})
 
-    def finish(self, run: "Run", states: osim.TimeSeriesTable | None, plot: Callable,
-               csv: bool = False) -> None:
-        """Write the trace, states, figure (drawn by `plot`) and, last, metrics.json."""
-        run.trace.to_parquet(self.path / "trace.parquet")
+    def finish(self, run: "Run", plot: Callable, csv: bool = False) -> None:
+        """Write the figure (drawn by `plot`), the CSV trace on request and, last, metrics.json.
+
+        The trace and the states are already there: the loop streams them."""
         if csv:
             run.trace.to_csv(self.path / "trace.csv", index=False)
-        if states is not None and states.getNumRows() > 0:
-            osim.STOFileAdapter.write(states, str(self.path / "states.sto"))
         if len(run.trace):
             plot(run.trace, self.path / "figure.png", title=f"{run.scenario.controller.name} ({run.status})")
         self._write_json({

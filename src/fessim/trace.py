@@ -1,0 +1,116 @@
+"""The trace of one run, recorded column by column in chunks so memory stays flat however long the run.
+
+Each control step appends one row (a mapping of column name to a number or a string). Rows fill
+preallocated numpy columns; a full chunk becomes one Parquet row group, appended to the trace file
+when there is one, or kept as an Arrow table in memory otherwise. `close()` returns the whole trace.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+# Where pandas keeps a DataFrame's attrs in a Parquet file, so pd.read_parquet restores them.
+PANDAS_ATTRS_KEY = "PANDAS_ATTRS"
+# 1000 control steps (20 s at 50 Hz) per chunk: about 0.7 MB of buffers for a cycling trace.
+CHUNK_ROWS = 1000
+
+
+class TraceRecorder:
+    """Collects a run's trace rows; with `path`, streams them to that Parquet file.
+
+    The first row fixes the columns and their kinds (text or float64). A later row may leave a
+    column out (it is recorded as NaN or empty text) but may not bring a new one.
+    The file is written beside `path` and moved onto it by close(), so a half-written chunk is
+    never taken for a trace.
+    """
+
+    def __init__(self, path: Path | None = None, chunk_rows: int = CHUNK_ROWS):
+        self.path = Path(path) if path is not None else None
+        self.chunk_rows = chunk_rows
+        self.rows = 0
+        self._columns: list[str] | None = None
+        self._known: frozenset[str] = frozenset()
+        self._text_columns: set[str] = set()
+        self._numbers: dict[str, np.ndarray] = {}
+        self._texts: dict[str, list[str]] = {}
+        self._filled = 0
+        self._tables: list[pa.Table] = []
+        self._writer: pq.ParquetWriter | None = None
+        self._partial = self.path.with_name(f".{self.path.name}.partial") if self.path else None
+
+    def append(self, row: Mapping[str, float | str]) -> None:
+        """Record one control step's signals."""
+        if self._columns is None:
+            self._start(row)
+        elif not self._known.issuperset(row):
+            unknown = sorted(set(row) - self._known)
+            raise ValueError(f"trace column(s) {', '.join(unknown)} appeared after the first step")
+        i = self._filled
+        for name, values in self._numbers.items():
+            values[i] = row.get(name, math.nan)
+        for name, texts in self._texts.items():
+            texts.append(str(row.get(name, "")))
+        self._filled += 1
+        self.rows += 1
+        if self._filled == self.chunk_rows:
+            self._flush()
+
+    def close(self, attrs: Mapping[str, str] | None = None) -> pd.DataFrame:
+        """Write what is left, close the file and return the trace (empty with no rows).
+
+        attrs: stored with the file and returned as the DataFrame's attrs (e.g. the run's status).
+        """
+        attrs = dict(attrs or {})
+        if self._columns is None:
+            trace = pd.DataFrame()
+            trace.attrs = attrs
+            if self.path is not None:
+                trace.to_parquet(self.path)
+            return trace
+        self._flush()
+        if self._writer is None:
+            trace = pa.concat_tables(self._tables).to_pandas()
+        else:
+            self._writer.add_key_value_metadata({PANDAS_ATTRS_KEY: json.dumps(attrs)})
+            self._writer.close()
+            os.replace(self._partial, self.path)
+            trace = pq.read_table(self.path).to_pandas()
+        trace.attrs = attrs
+        return trace
+
+    def _start(self, row: Mapping[str, float | str]) -> None:
+        self._columns = list(row)
+        self._known = frozenset(self._columns)
+        self._text_columns = {name for name, value in row.items() if isinstance(value, str)}
+        self._numbers = {name: np.full(self.chunk_rows, math.nan) for name in self._columns
+                         if name not in self._text_columns}
+        self._texts = {name: [] for name in self._columns if name in self._text_columns}
+
+    def _flush(self) -> None:
+        if self._filled == 0:
+            return
+        n = self._filled
+        table = pa.table({name: (pa.array(self._texts[name], pa.string()) if name in self._text_columns
+                                 else pa.array(self._numbers[name][:n].copy(), pa.float64()))
+                          for name in self._columns})
+        if self.path is None:
+            self._tables.append(table)
+        else:
+            if self._writer is None:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                # No stored Arrow schema: readers then take the file's key-value metadata, where
+                # close() puts the attrs, as the schema's (float64 and text need nothing more).
+                self._writer = pq.ParquetWriter(self._partial, table.schema, store_schema=False)
+            self._writer.write_table(table)
+        for texts in self._texts.values():
+            texts.clear()
+        self._filled = 0
