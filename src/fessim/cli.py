@@ -28,11 +28,13 @@ from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.report import write_report
 from fessim.scenario import Scenario, ScenarioError, TuningSpec, build_scenario, load_scenario
+from fessim.stimulation.cli import stimulation_app
 from fessim.study import load_study, run_study, study_runs
 from fessim.tune import tune, tuning_space
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Design, tune and test FES cycling and rowing controllers on OpenSim models.")
+app.add_typer(stimulation_app, name="stimulation", help="Stimulator channels and muscle response models.")
 console = Console()
 
 EXERCISE_NAMES = tuple(EXERCISES)

@@ -16,8 +16,23 @@ MODULATED = ("pulse_width", "current", "frequency")
 _UNIT = {"pulse_width": "µs", "current": "mA", "frequency": "Hz"}
 
 
+class StimulationError(ValueError):
+    """Bad stimulation input; field names the offending field or argument, detail says what is wrong."""
+
+    def __init__(self, field: str, detail: str):
+        super().__init__(f"{field}: {detail}")
+        self.field, self.detail = field, detail
+
+
 def _number(value: float) -> str:
     return f"{value:g}"
+
+
+def check_pulse(frequency_hz: float, pulse_width_us: float, current_ma: float) -> None:
+    """Raise StimulationError naming the argument for a pulse train outside the device's limits."""
+    _within("frequency_hz", frequency_hz, FREQUENCY_LIMITS_HZ, "Hz")
+    _within("pulse_width_us", pulse_width_us, PULSE_WIDTH_LIMITS_US, "µs")
+    _within("current_ma", current_ma, CURRENT_LIMITS_MA, "mA")
 
 
 @dataclass(frozen=True)
@@ -47,9 +62,10 @@ class Channel:
         self.check()
 
     def check(self) -> None:
-        """Raise ValueError, one line naming the field, for a value outside the device or inconsistent."""
+        """Raise StimulationError (a ValueError), one line naming the field, for a value outside the device's
+        limits or inconsistent."""
         if self.modulated not in MODULATED:
-            raise ValueError(f"modulated: {self.modulated!r} is not one of {', '.join(MODULATED)}")
+            raise StimulationError("modulated", f"{self.modulated!r} is not one of {', '.join(MODULATED)}")
         _within("frequency_hz", self.frequency_hz, FREQUENCY_LIMITS_HZ, "Hz")
         for field, (low, high), limits, unit in (
                 ("current_range_ma", self.current_range_ma, CURRENT_LIMITS_MA, "mA"),
@@ -57,17 +73,17 @@ class Channel:
             _within(field, low, limits, unit)
             _within(field, high, limits, unit)
             if low > high:
-                raise ValueError(f"{field}: min {_number(low)} {unit} is above max {_number(high)} {unit}")
+                raise StimulationError(field, f"min {_number(low)} {unit} is above max {_number(high)} {unit}")
         low, high = self.modulated_range
         unit = _UNIT[self.modulated]
         for field in ("threshold", "saturation"):
             value = getattr(self, field)
             if not low <= value <= high:
-                raise ValueError(f"{field}: {_number(value)} {unit} is outside the {self.modulated} range "
-                                 f"{_number(low)}-{_number(high)} {unit}")
+                raise StimulationError(field, f"{_number(value)} {unit} is outside the {self.modulated} range "
+                                              f"{_number(low)}-{_number(high)} {unit}")
         if self.threshold >= self.saturation:
-            raise ValueError(f"threshold: {_number(self.threshold)} {unit} is not below the saturation "
-                             f"{_number(self.saturation)} {unit}")
+            raise StimulationError("threshold", f"{_number(self.threshold)} {unit} is not below the saturation "
+                                                f"{_number(self.saturation)} {unit}")
 
     @property
     def modulated_range(self) -> tuple[float, float]:
@@ -81,7 +97,7 @@ class Channel:
     def parameters(self, u: float) -> tuple[float, float, float] | None:
         """(pulse_width_us, current_ma, frequency_hz) for the command u, or None when u <= 0 (no pulse)."""
         if math.isnan(u):
-            raise ValueError("u: NaN is not a command")
+            raise StimulationError("u", "NaN is not a command")
         if u <= 0.0:
             return None
         low, high = self.modulated_range
@@ -94,8 +110,8 @@ class Channel:
 
 def _within(field: str, value: float, limits: tuple[float, float], unit: str) -> None:
     if not limits[0] <= value <= limits[1]:
-        raise ValueError(f"{field}: {_number(value)} {unit} is outside the device's "
-                         f"{_number(limits[0])}-{_number(limits[1])} {unit}")
+        raise StimulationError(field, f"{_number(value)} {unit} is outside the device's "
+                                      f"{_number(limits[0])}-{_number(limits[1])} {unit}")
 
 
 # Pulse width modulated at a fixed 100 mA (the top of clinical quadriceps currents, 25-100 mA), 33 Hz (clinical

@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
-from fessim.stimulation.device import Channel
+from fessim.stimulation.device import Channel, StimulationError
 from fessim.stimulation.model import ResponseModel, steady_force_n
 from fessim.stimulation.stimulator import Pulse
 
@@ -119,7 +119,7 @@ class DingModel(ResponseModel):
                 self.km = p.km_rest + (self.km - p.km_rest) * decay
             self.t_s = t_target_s
             return
-        steps = math.ceil(span_s / self.max_step_s - 1e-9)
+        steps = max(1, math.ceil(span_s / self.max_step_s - 1e-9))
         h = span_s / steps
         if self.fatigue:
             self._rk4_fatigue(steps, h)
@@ -222,5 +222,6 @@ def _reference_force_n(cls: type[DingModel], parameters: DingParameters, channel
     model = cls(channel, fatigue=False, max_step_s=max_step_s, **dataclasses.asdict(parameters))
     force_n = steady_force_n(model)
     if force_n <= 0.0:
-        raise ValueError(f"saturation: {channel.saturation:g} gives no force in {cls.name}")
+        raise StimulationError("saturation", f"{channel.saturation:g} ({channel.modulated}) gives no force "
+                                             f"in {cls.name}")
     return force_n

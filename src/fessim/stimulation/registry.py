@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from fessim.stimulation.device import DEFAULT_CHANNEL_BY_MODEL, Channel
+from fessim.stimulation.device import DEFAULT_CHANNEL_BY_MODEL, Channel, StimulationError
 from fessim.stimulation.ding2003 import Ding2003
 from fessim.stimulation.ding2007 import Ding2007
 from fessim.stimulation.excitation import Excitation
@@ -18,5 +18,5 @@ MODELS: dict[str, type[ResponseModel]] = {
 def make_model(name: str, channel: Channel | None = None, **overrides) -> ResponseModel:
     """The model called name for a channel (default: DEFAULT_CHANNEL_BY_MODEL[name]), parameters overridden."""
     if name not in MODELS:
-        raise ValueError(f"model: unknown stimulation model {name!r}; use one of {', '.join(MODELS)}")
+        raise StimulationError("model", f"unknown stimulation model {name!r}; use one of {', '.join(MODELS)}")
     return MODELS[name](channel or DEFAULT_CHANNEL_BY_MODEL[name], **overrides)

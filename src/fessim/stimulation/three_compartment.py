@@ -72,7 +72,7 @@ class ThreeCompartment(ResponseModel):
                 rr = rest_recovery
             return flow - fatigue * active, fatigue * active - rr * fatigued
 
-        steps = math.ceil(span_s / MAX_STEP_S - 1e-9)
+        steps = max(1, math.ceil(span_s / MAX_STEP_S - 1e-9))
         h = span_s / steps
         ma, mf = self.active, self.fatigued
         for _ in range(steps):

@@ -15,7 +15,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from fessim.stimulation.device import Channel
+from fessim.stimulation.device import Channel, StimulationError
 from fessim.stimulation.model import ResponseModel
 from fessim.stimulation.stimulator import Pulse
 
@@ -55,8 +55,8 @@ class VeltinkRiener(ResponseModel):
         _, current_ma, frequency_hz = channel.parameters(1.0)
         self.reference = self.recruitment(current_ma) * self.frequency_factor(frequency_hz)
         if self.reference <= 0.0:
-            raise ValueError(f"saturation: {current_ma:g} mA recruits nothing in veltink-riener "
-                             f"(threshold {self.parameters.current_threshold_ma:g} mA)")
+            raise StimulationError("saturation", f"{current_ma:g} mA recruits nothing in veltink-riener "
+                                                 f"(threshold {self.parameters.current_threshold_ma:g} mA)")
         self.reset()
 
     def reset(self) -> None:
@@ -77,13 +77,19 @@ class VeltinkRiener(ResponseModel):
         return ratio / (1.0 + ratio)
 
     def advance(self, t_end_s: float, pulses: Sequence[Pulse], command: float) -> None:
+        sent = self.channel.parameters(command)
+        if sent is None:
+            self.advance_input(t_end_s, 0.0, self.frequency_hz)
+        else:
+            self.advance_input(t_end_s, sent[1], sent[2])
+
+    def advance_input(self, t_end_s: float, current_ma: float, frequency_hz: float) -> None:
+        """Advance to t_end_s under a train of current_ma at frequency_hz (current 0: no stimulation)."""
         span_s = t_end_s - self.t_s
         if span_s <= 0.0:
             return
-        sent = self.channel.parameters(command)
-        target = 0.0
-        if sent is not None:
-            target, self.frequency_hz = self.recruitment(sent[1]), sent[2]
+        target = self.recruitment(current_ma)
+        self.frequency_hz = frequency_hz
         p = self.parameters
         a0 = self.activation
         rate = 1.0 / p.activation_time_constant_s
@@ -101,7 +107,7 @@ class VeltinkRiener(ResponseModel):
             drive = (target + (a0 - target) * math.exp(-t_s * rate)) * load
             return (fit_min - fit) * drive * inv_fat + (1.0 - fit) * (1.0 - drive) * inv_rec
 
-        steps = math.ceil(span_s / MAX_STEP_S - 1e-9)
+        steps = max(1, math.ceil(span_s / MAX_STEP_S - 1e-9))
         h = span_s / steps
         fit = self.fitness
         for i in range(steps):
