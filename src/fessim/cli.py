@@ -28,6 +28,7 @@ from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.report import write_report
 from fessim.scenario import Scenario, ScenarioError, TuningSpec, build_scenario, load_scenario
+from fessim.stimulation import MODELS
 from fessim.stimulation.cli import stimulation_app
 from fessim.study import load_study, run_study, study_runs
 from fessim.tune import tune, tuning_space
@@ -81,6 +82,8 @@ def run(
     fatigue_tr: Optional[float] = typer.Option(None, help="Rest time constant T_r (s)."),
     height: Optional[float] = typer.Option(None, help="Subject height (m), scaled from 1.80 m."),
     mass: Optional[float] = typer.Option(None, help="Subject mass (kg) \\[default: the base BMI]."),
+    stimulation: Optional[str] = typer.Option(
+        None, help=f"Muscle response to stimulation: {', '.join(MODELS)} \\[default: excitation]."),
     out: Optional[Path] = typer.Option(None, help="Results folder \\[default: runs/<exercise>-<hash>]."),
     csv: bool = typer.Option(False, "--csv", help="Also write the trace as CSV."),
     force: bool = typer.Option(False, "--force", help="Recompute even if the folder holds this run."),
@@ -95,7 +98,7 @@ def run(
                  "environment.load.torque_n_m": load_torque, "environment.fatigue.enabled": fatigue,
                  "environment.fatigue.fatigue_time_constant_s": fatigue_tf,
                  "environment.fatigue.rest_time_constant_s": fatigue_tr,
-                 "subject.height_m": height, "subject.mass_kg": mass}
+                 "subject.height_m": height, "subject.mass_kg": mass, "stimulation.model": stimulation}
     try:
         scenario = _scenario_from(target, overrides)
     except ScenarioError as error:
@@ -116,6 +119,7 @@ def run(
         except SubjectError as error:
             raise _bad_input(f"scenario field 'subject': {error}") from None
     _print_metrics(result.metrics)
+    console.print(f"stimulation model: {scenario.stimulation_model}")
     console.print(f"results in {folder} ({result.wall_time_s:.1f} s wall time)")
     if result.status == "failed":
         typer.echo(f"simulation failed: {result.reason}", err=True)
@@ -334,13 +338,34 @@ def _cell(metrics: dict, key: str) -> str:
 
 
 def _print_metrics(metrics: dict) -> None:
-    """The exercise's measures as the thesis reports them, then stimulation per muscle group."""
-    def cell(key: str) -> str:
-        return _cell(metrics, key)
-
+    """The exercise's measures as the thesis reports them, then what the stimulator sent."""
     if "strokes_per_minute" in metrics:
         _print_rowing_metrics(metrics)
+    else:
+        _print_cycling_metrics(metrics)
+    _print_stimulator_metrics(metrics)
+
+
+def _print_stimulator_metrics(metrics: dict) -> None:
+    """What an FES model's stimulator sent, per channel (nothing under the excitation model)."""
+    groups = [k.removeprefix("force_capacity_end_") for k in metrics if k.startswith("force_capacity_end_")]
+    if not groups:
         return
+    table = Table(title=f"stimulator (means while firing; {100 * metrics['saturated_fraction']:.1f} % "
+                        "of firing steps at saturation)")
+    for column in ("channel", "pulse width (us)", "current (mA)", "frequency (Hz)", "force capacity at end"):
+        table.add_column(column, justify="left" if column == "channel" else "right")
+    for group in groups:
+        table.add_row(group, f"{metrics[f'pulse_width_mean_{group}_us']:.0f}",
+                      f"{metrics[f'current_mean_{group}_ma']:.1f}", f"{metrics[f'frequency_mean_{group}_hz']:.1f}",
+                      f"{metrics[f'force_capacity_end_{group}']:.3f}")
+    console.print(table)
+
+
+def _print_cycling_metrics(metrics: dict) -> None:
+    """Section 5.3's measures, then stimulation per muscle group."""
+    def cell(key: str) -> str:
+        return _cell(metrics, key)
 
     performance = Table(title="tracking")
     for column in ("measure", "deg/s", "rad/s", "rpm"):

@@ -24,10 +24,29 @@ def wrapped_degrees(angle_rad: pd.Series) -> np.ndarray:
     return np.where(jumps, np.nan, degrees)
 
 
+def capacity_groups(trace: pd.DataFrame) -> list[str]:
+    """Groups whose FES force capacity the trace holds (none under the excitation model)."""
+    return [c.removeprefix("force_capacity_") for c in trace.columns if c.startswith("force_capacity_")]
+
+
+def plot_force_capacity(axis, trace: pd.DataFrame) -> None:
+    """Each group's force capacity (1 rested; A / A_rest for the Ding models) against time."""
+    for group in capacity_groups(trace):
+        axis.plot(trace["time_s"], trace[f"force_capacity_{group}"], lw=0.8, label=group)
+    axis.set_ylabel("force capacity\n(1 = rested)")
+    axis.legend(loc="lower left", fontsize="small", ncols=3)
+
+
 def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
-    """Stimulation per group and leg, crank angle with the ideal angle, velocity with the reference."""
+    """Stimulation per group and leg, crank angle with the ideal angle, velocity with the reference;
+    under an FES model, each group's force capacity too."""
     kinds = [k for k in "QHG" if any(c == f"stim_{s}{k}" for c in trace.columns for s in "RL")]
-    figure, axes = plt.subplots(len(kinds) + 2, 1, sharex=True, figsize=(9, 2.0 * (len(kinds) + 2)))
+    panels = len(kinds) + 2 + (1 if capacity_groups(trace) else 0)
+    figure, axes = plt.subplots(panels, 1, sharex=True, figsize=(9, 2.0 * panels))
+    if capacity_groups(trace):
+        plot_force_capacity(axes[-1], trace)
+        axes[-1].set_xlabel("time (s)")
+        axes = axes[:-1]
     time_s = trace["time_s"]
     for axis, kind in zip(axes, kinds):
         for side, colour in SIDE_COLOURS.items():
@@ -95,8 +114,17 @@ def plot_energetics(traces: dict[str, pd.DataFrame], path: Path, window_s: float
 
 def plot_rowing_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     """Laid out like Figure 6.3: (a) stimulation, motion angle with the oscillator, seat position
-    and velocity; (b) handle force, position and velocity."""
-    figure, axes = plt.subplots(5, 2, sharex=True, figsize=(13, 10))
+    and velocity; (b) handle force, position and velocity; under an FES model, a row below with
+    each group's force capacity."""
+    fes = bool(capacity_groups(trace))
+    figure, axes = plt.subplots(6 if fes else 5, 2, sharex=True, figsize=(13, 12 if fes else 10))
+    if fes:
+        plot_force_capacity(axes[5, 0], trace)
+        for group in capacity_groups(trace):
+            axes[5, 1].plot(trace["time_s"], trace[f"fes_force_{group}"], lw=0.8, label=group)
+        axes[5, 1].set_ylabel("FES force\n(normalised)")
+        axes[5, 1].legend(loc="upper right", fontsize="small")
+        axes = axes[:5]
     time_s = trace["time_s"]
     seat_axes, handle_axes = axes[:, 0], axes[:, 1]
     for axis, group, name in ((seat_axes[0], "Q", "quadriceps"), (seat_axes[1], "H", "hamstrings")):

@@ -20,10 +20,12 @@ from fessim.energetics import MetabolicsReader, add_metabolics_probe, body_mass_
 from fessim.environment import Environment
 from fessim.exercises import EXERCISES, Exercise
 from fessim.exercises.subjects import SubjectError
+from fessim.metrics import stimulator_metrics
 from fessim.plant import Plant, PlantFailure
 from fessim.results import ResultsFolder
 from fessim.scenario import Scenario
 from fessim.states_file import StatesFile
+from fessim.stimulation.layer import StimulationLayer
 from fessim.trace import TraceRecorder
 
 osim.Logger.setLevelString("error")
@@ -54,11 +56,12 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
                 actuator_controls: Callable, duration_s: float, control_period_s: float,
                 on_step: Callable[[float], None], recorder: TraceRecorder,
                 states: StatesFile | None = None, energetics: MetabolicsReader | None = None,
-                ) -> tuple[str, str | None]:
+                fes_layer: StimulationLayer | None = None) -> tuple[str, str | None]:
     """Run Figure 4.2 step by step into `recorder` (and `states`); return the status and the failure reason.
 
     actuator_controls(truth, fsc): the machine's actuators for the next step (crank load,
-    ergometer chain and arm pull).
+    ergometer chain and arm pull). fes_layer: the stimulator and FES muscle models between the
+    FSC and the plant; None drives the muscles' excitation with the FSC's output, as the thesis.
     """
     truth = exercise.observe(plant.model, plant.state)
     observation = environment.noise.measure(truth) if environment.noise else truth
@@ -78,7 +81,8 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
             controls = actuator_controls(truth, fsc)
             energy = energetics.read(plant.state) if energetics else {}  # before apply: state's inputs
             machine = exercise.record(plant.model, plant.state, controls)
-            plant.apply(applied, controls)
+            if fes_layer:
+                fes_layer.command(t_s, applied)
             recorder.append({
                 "time_s": t_s,
                 "reference_velocity_rad_s": reference_rad_s,
@@ -96,8 +100,18 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
                 **machine,
                 "constraint_gap_m": plant.constraint_gap_m,
                 **energy,
+                **(fes_layer.signals() if fes_layer else {}),
             })
-            plant.advance((k + 1) * control_period_s)
+            if fes_layer:  # the drive follows the FES force at each update within the period
+                updates = fes_layer.updates_per_control_period
+                for j in range(1, updates + 1):
+                    plant.apply(fes_layer.drive(), controls)
+                    t_update_s = (k + j / updates) * control_period_s
+                    fes_layer.advance(t_update_s)
+                    plant.advance(t_update_s)
+            else:
+                plant.apply(applied, controls)
+                plant.advance((k + 1) * control_period_s)
             if states:
                 states.append(plant.state.getTime(), plant.state_values())
             truth = exercise.observe(plant.model, plant.state)
@@ -119,6 +133,8 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
     model = exercise.build_model(scenario)
     driven_muscles = [m for group in fsc.groups for m in exercise.group_muscles(group)]
+    fes_layer = (scenario.stimulation.build(fsc.groups, scenario.simulation.control_period_s)
+                 if scenario.stimulation else None)
     if scenario.simulation.energetics:
         add_metabolics_probe(model, driven_muscles)
     folder = ResultsFolder(Path(out_dir)) if out_dir is not None else None
@@ -130,7 +146,8 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     try:
         plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
                       scenario.simulation.accuracy, exercise.constraint_gap_m,
-                      extra_actuators=exercise.extra_actuators, check_fits=exercise.check_fits)
+                      extra_actuators=exercise.extra_actuators, check_fits=exercise.check_fits,
+                      activation_dynamics=fes_layer is None)
         if folder:
             states = StatesFile(folder.states_path, plant.model.getName(), plant.state_labels)
         reader = MetabolicsReader(plant.model, driven_muscles) if scenario.simulation.energetics else None
@@ -141,7 +158,8 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
         status, reason = closed_loop(
             plant, exercise, law, fsc, scenario.reference.build(), environment,
             lambda truth, fsc: exercise.actuator_controls(truth, fsc, environment, scenario),
-            scenario.duration_s, scenario.simulation.control_period_s, on_step, recorder, states, reader)
+            scenario.duration_s, scenario.simulation.control_period_s, on_step, recorder, states, reader,
+            fes_layer)
     except SubjectError as error:
         status, reason, misfit = "failed", str(error), error
     except PlantFailure as failure:
@@ -152,7 +170,7 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
         trace = recorder.close({"status": status, "reason": reason or ""})
         if states:
             states.close()
-    run = Run(scenario, trace, exercise.metrics(trace), status, reason,
+    run = Run(scenario, trace, {**exercise.metrics(trace), **stimulator_metrics(trace)}, status, reason,
               wall_time_s=time.perf_counter() - started, masses=masses)
     if folder:
         folder.finish(run, exercise.plot, csv=csv)

@@ -87,6 +87,34 @@ def energetics_metrics(trace: pd.DataFrame, window: str, start_s: float, end_s: 
     }
 
 
+SENT = (("pulse_width_us", "pulse_width_mean", "us"), ("current_ma", "current_mean", "ma"),
+        ("frequency_hz", "frequency_mean", "hz"))
+
+
+def stimulator_metrics(trace: pd.DataFrame) -> dict[str, float]:
+    """What the stimulator sent and what the muscles kept, from an FES model's trace columns
+    (none under the excitation model): per group and over all groups, the mean pulse width (us),
+    current (mA) and frequency (Hz) over the control steps where the channel fired, the fraction
+    of those steps at saturation (u >= 1), and each group's force capacity at the end (1 rested)."""
+    groups = [c.removeprefix("pulse_width_us_") for c in trace.columns if c.startswith("pulse_width_us_")]
+    if not groups or len(trace) == 0:
+        return {}
+    metrics: dict[str, float] = {}
+    fired = {g: trace[f"frequency_hz_{g}"].to_numpy() > 0 for g in groups}
+    for column, stem, unit in SENT:
+        sent = {g: trace[f"{column}_{g}"].to_numpy()[fired[g]] for g in groups}
+        for group, values in sent.items():
+            metrics[f"{stem}_{group}_{unit}"] = float(values.mean()) if values.size else 0.0
+        every = np.concatenate(list(sent.values()))
+        metrics[f"{stem}_{unit}"] = float(every.mean()) if every.size else 0.0
+    u_column = "applied_{}" if any(c.startswith("applied_") for c in trace.columns) else "stim_{}"
+    commands = np.concatenate([trace[u_column.format(g)].to_numpy()[fired[g]] for g in groups])
+    metrics["saturated_fraction"] = float(np.mean(commands >= 1.0)) if commands.size else 0.0
+    for group in groups:
+        metrics[f"force_capacity_end_{group}"] = float(trace[f"force_capacity_{group}"].iloc[-1])
+    return metrics
+
+
 def cycling_metrics(trace: pd.DataFrame) -> dict[str, float]:
     """Every section 5.3 measure as a flat mapping whose keys carry their units."""
     metrics: dict[str, float] = {}

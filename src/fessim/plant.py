@@ -29,6 +29,8 @@ class Plant:
     max_constraint_gap_m: above this the plant reports a broken constraint.
     extra_actuators: other actuators driven each step through apply(actuator_controls=...).
     check_fits: called on the assembled state; raises when the subject does not fit the equipment.
+    activation_dynamics: False makes each driven muscle's activation its input (OpenSim's
+        ignore_activation_dynamics), for an FES model whose force already holds the muscle's lag.
 
     After construction and each advance, `constraint_gap_m` holds the current state's gap (m).
     """
@@ -42,6 +44,7 @@ class Plant:
         max_constraint_gap_m: float = 1e-3,
         extra_actuators: tuple[str, ...] = (),
         check_fits: Callable[[osim.Model, osim.State], None] | None = None,
+        activation_dynamics: bool = True,
     ):
         self.model = model
         self.group_muscles = dict(group_muscles)
@@ -50,6 +53,9 @@ class Plant:
         self._controller = osim.PrescribedController()
         self._controller.setName("fes_stimulator")
         muscle_names = [m for muscles in self.group_muscles.values() for m in muscles]
+        if not activation_dynamics:
+            for name in muscle_names:
+                _bypass_activation_dynamics(model.updMuscles().get(name))
         actuator_names = muscle_names + list(extra_actuators)
         for name in actuator_names:
             self._controller.addActuator(model.getActuators().get(name))
@@ -124,6 +130,22 @@ class Plant:
     def state_values(self) -> np.ndarray:
         """The current state's variables, in the order of `state_labels` (SI units, radians)."""
         return self.model.getStateVariableValues(self.state).to_numpy()
+
+
+# Thelen2003Muscle has no ignore_activation_dynamics in OpenSim 4.6 (initSystem refuses it), so its
+# activation and deactivation time constants are set to this instead: a 1 ms lag, against the 80-250 ms
+# force rise of an FES model.
+THELEN_BYPASS_TIME_CONSTANT_S = 0.001
+
+
+def _bypass_activation_dynamics(muscle: osim.Muscle) -> None:
+    """Make the muscle's activation follow its input: OpenSim's switch, or Thelen's 1 ms time constants."""
+    thelen = osim.Thelen2003Muscle.safeDownCast(muscle)
+    if thelen is None:
+        muscle.set_ignore_activation_dynamics(True)
+        return
+    thelen.set_activation_time_constant(THELEN_BYPASS_TIME_CONSTANT_S)
+    thelen.set_deactivation_time_constant(THELEN_BYPASS_TIME_CONSTANT_S)
 
 
 def _first_line(error: BaseException) -> str:

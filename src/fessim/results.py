@@ -49,6 +49,7 @@ class ResultsFolder:
             "status": run.status,
             "reason": run.reason,
             "scenario_hash": run.scenario.digest(),
+            "stimulation_model": run.scenario.stimulation_model,
             "wall_time_s": run.wall_time_s,
             "simulated_time_s": float(run.trace["time_s"].iloc[-1] + run.scenario.simulation.control_period_s)
             if len(run.trace) else 0.0,

@@ -6,6 +6,7 @@ error naming it) and hashed: the hash names its results folder.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -23,12 +24,16 @@ from fessim.controllers.factory import build_controller, is_custom, preset_exerc
 from fessim.controllers.laws import build_law
 from fessim.controllers.fsc import CrankAngleFSC
 from fessim.controllers.presets import DEFAULT_CONTROLLER
+from fessim.exercises import cycling, rowing
 from fessim.exercises.cycling import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
 from fessim.exercises.rowing import ARM_PULL_FORCE_N
 from fessim.environment import CrankLoad, Environment, Fatigue, SensorNoise
 from fessim.references import RampReference, StepReference
+from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel
+from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S, StimulationLayer
 
 STRICT = ConfigDict(extra="forbid", frozen=True)
+EXERCISE_GROUPS = {"cycling": cycling.ALL_GROUPS, "rowing": rowing.ALL_GROUPS}
 
 
 class ScenarioError(ValueError):
@@ -214,6 +219,64 @@ class SubjectSpec(BaseModel):
     mass_kg: float | None = Field(None, gt=10.0, lt=300.0)
 
 
+class ChannelSpec(BaseModel):
+    """A stimulator channel's settings; an unset field keeps the model's default channel's value.
+
+    modulated: what the controller's u sets ("pulse_width", "current" or "frequency");
+    threshold, saturation: that parameter at u -> 0+ and at u = 1, in its unit (us, mA or Hz);
+    a parameter u does not set is held at the top of its range.
+    """
+
+    model_config = STRICT
+    modulated: Literal["pulse_width", "current", "frequency"] | None = None
+    frequency_hz: float | None = None
+    current_range_ma: tuple[float, float] | None = None
+    pulse_width_range_us: tuple[float, float] | None = None
+    threshold: float | None = None
+    saturation: float | None = None
+
+    def applied_to(self, channel: Channel) -> Channel:
+        """`channel` with this spec's fields set; ValueError names a field outside the device's limits."""
+        return dataclasses.replace(channel, **self.model_dump(exclude_none=True))
+
+
+class StimulationSpec(BaseModel):
+    """The stimulator and the muscles' response to it (fessim.stimulation); absent = excitation.
+
+    model: "excitation" (u is the OpenSim excitation, as in the thesis) or an FES model;
+    update_period_s: how often the plant's drive follows the FES force within a control period;
+    channel: settings for every channel; channels: per-group settings on top (e.g. RQ, or Q in rowing).
+    """
+
+    model_config = STRICT
+    model: Literal[tuple(MODELS)] = "excitation"  # type: ignore[valid-type]
+    update_period_s: float = Field(DEFAULT_UPDATE_PERIOD_S, gt=0.0)
+    channel: ChannelSpec = Field(default_factory=ChannelSpec)
+    channels: dict[str, ChannelSpec] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _channels_within_the_device(self) -> "StimulationSpec":
+        for group in ("any", *self.channels):
+            try:
+                self.channel_for(group)
+            except ValueError as error:
+                where = "channel" if group == "any" else f"channels.{group}"
+                raise ValueError(f"{where}.{error}") from None
+        return self
+
+    def channel_for(self, group: str) -> Channel:
+        """The channel that stimulates a group."""
+        channel = self.channel.applied_to(DEFAULT_CHANNEL_BY_MODEL[self.model])
+        return self.channels[group].applied_to(channel) if group in self.channels else channel
+
+    def build(self, groups, control_period_s: float) -> StimulationLayer | None:
+        """The stimulation layer for these groups, or None for the excitation model."""
+        if self.model == "excitation":
+            return None
+        return StimulationLayer(self.model, {g: self.channel_for(g) for g in groups}, control_period_s,
+                                self.update_period_s)
+
+
 class TuningSpec(BaseModel):
     """How `fessim tune` tunes this scenario's controller; ignored by `fessim run`.
 
@@ -247,6 +310,7 @@ class Scenario(BaseModel):
     subject: SubjectSpec = Field(default_factory=SubjectSpec)
     equipment: EquipmentSpec = Field(default_factory=EquipmentSpec)
     simulation: SimulationSpec = Field(default_factory=SimulationSpec)
+    stimulation: StimulationSpec | None = None
     tuning: TuningSpec | None = None
 
     @model_validator(mode="before")
@@ -280,10 +344,30 @@ class Scenario(BaseModel):
         return self
 
     @model_validator(mode="after")
+    def _stimulation_fits(self) -> "Scenario":
+        if self.stimulation is None:
+            return self
+        groups = EXERCISE_GROUPS[self.exercise]
+        unknown = sorted(set(self.stimulation.channels) - set(groups))
+        if unknown:
+            raise ValueError(f"stimulation.channels: {unknown[0]!r} is not a {self.exercise} muscle group; "
+                             f"groups: {', '.join(groups)}")
+        substeps = self.simulation.control_period_s / self.stimulation.update_period_s
+        if abs(substeps - round(substeps)) > 1e-9 or round(substeps) < 1:
+            raise ValueError(f"stimulation.update_period_s: {self.stimulation.update_period_s} s does not divide "
+                             f"the control period {self.simulation.control_period_s} s")
+        return self
+
+    @model_validator(mode="after")
     def _at_least_one_step(self) -> "Scenario":
         if self.duration_s < self.simulation.control_period_s:
             raise ValueError("duration_s: must be at least one control period")
         return self
+
+    @property
+    def stimulation_model(self) -> str:
+        """The muscles' response model: 'excitation' (the thesis's) unless [stimulation] names another."""
+        return self.stimulation.model if self.stimulation else "excitation"
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data with every default and preset value filled in."""

@@ -1,0 +1,67 @@
+"""The stimulation layer of the loop: each group's u in, each group's muscle drive out.
+
+    u (FSC) -> Stimulator (pulses on its own clock) -> response model per group -> normalised force
+
+The loop commands it at each control instant and advances it in update periods within the control
+period; between updates the plant holds each group's drive (the normalised force at the start of
+the update period) as the activation of the group's OpenSim muscles.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from fessim.stimulation.device import Channel
+from fessim.stimulation.registry import make_model
+from fessim.stimulation.stimulator import Stimulator
+
+# How often the plant's drive follows the FES force: chosen by measurement (bench/bench_stimulation_update.py).
+DEFAULT_UPDATE_PERIOD_S = 0.005
+
+
+class StimulationLayer:
+    """The stimulator's channels and one response model per stimulated group.
+
+    model_name: a name of fessim.stimulation.MODELS; channels: group -> Channel;
+    control_period_s / update_period_s: how many drive updates a control period holds.
+    """
+
+    def __init__(self, model_name: str, channels: Mapping[str, Channel], control_period_s: float,
+                 update_period_s: float):
+        self.model_name = model_name
+        self.stimulator = Stimulator(channels)
+        self.models = {group: make_model(model_name, channel) for group, channel in channels.items()}
+        for model in self.models.values():
+            model.reset()
+        self.updates_per_control_period = round(control_period_s / update_period_s)
+        self.t_s = 0.0
+        self._command = {group: 0.0 for group in channels}
+
+    def command(self, t_s: float, u_by_group: Mapping[str, float]) -> None:
+        """The controller's u per group at control instant t_s: the stimulator latches its parameters."""
+        self.stimulator.command(t_s, u_by_group)
+        self._command.update(u_by_group)
+
+    def drive(self) -> dict[str, float]:
+        """Each group's muscle drive now: its normalised force, within [0, 1]."""
+        return {group: min(max(model.normalised_force, 0.0), 1.0) for group, model in self.models.items()}
+
+    def advance(self, t_end_s: float) -> None:
+        """Fire the pulses due up to t_end_s and integrate every group's response through them."""
+        pulses = self.stimulator.pulses(self.t_s, t_end_s)
+        for group, model in self.models.items():
+            model.advance(t_end_s, pulses[group], self._command[group])
+        self.t_s = t_end_s
+
+    def signals(self) -> dict[str, float]:
+        """What each channel sends (pulse width in us, current in mA, frequency in Hz), each group's
+        normalised force and force capacity (1 rested), for the trace."""
+        row = {}
+        for group, model in self.models.items():
+            pulse_width_us, current_ma, frequency_hz = self.stimulator.sent(group)
+            row[f"pulse_width_us_{group}"] = pulse_width_us
+            row[f"current_ma_{group}"] = current_ma
+            row[f"frequency_hz_{group}"] = frequency_hz
+            row[f"fes_force_{group}"] = model.normalised_force
+            row[f"force_capacity_{group}"] = model.force_capacity
+        return row
