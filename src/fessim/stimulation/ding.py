@@ -26,8 +26,8 @@ from fessim.stimulation.device import Channel, StimulationError
 from fessim.stimulation.model import ResponseModel, steady_force_n
 from fessim.stimulation.stimulator import Pulse
 
-# 1 ms RK4 steps keep plateau, rise and decay times within 1e-6 relative of a tight solve_ivp (tests); 2.5 ms
-# keeps them within 1e-4.
+# Advanced in 5 ms spans, as in the loop, 1 ms RK4 steps keep the force within 1.5e-5 of its peak of a tight
+# solve_ivp at 20-50 Hz (ding2007, the fastest, worst); 2.5 ms steps leave 3e-4.
 MAX_STEP_S = 1e-3
 # Below these the muscle is at rest: CN, S and F are set to zero and only the fatigue states recover.
 _REST_CN = 1e-10
