@@ -429,9 +429,10 @@ def _one_line(error: ValidationError) -> str:
     first = error.errors()[0]
     location = ".".join(str(part) for part in first["loc"])
     message = first["msg"].removeprefix("Value error, ")
-    field_named = re.match(r"^([a-z_]+(?:\.[a-z_]+)*): (.*)$", message)
-    if not location and field_named:
-        location, message = field_named.groups()
+    field_named = re.match(r"^([a-z_]+(?:\.[A-Za-z_]+)*): (.*)$", message)
+    if field_named:  # a validator naming a field below its location: name it in full
+        location = ".".join(part for part in (location, field_named.group(1)) if part)
+        message = field_named.group(2)
     got = "" if first["type"] in {"missing", "value_error"} else f" (got {first.get('input')!r})"
     where = f"scenario field '{location}'" if location else "scenario"
     more = f" (and {len(error.errors()) - 1} more)" if len(error.errors()) > 1 else ""

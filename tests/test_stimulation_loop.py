@@ -1,0 +1,93 @@
+"""The stimulation layer in the closed loop: scenario fields, the plant's drive, the trace and metrics."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import fessim
+from fessim.exercises import cycling
+from fessim.metrics import stimulator_metrics
+from fessim.plant import Plant
+from fessim.scenario import ScenarioError
+from fessim.stimulation import MODELS
+
+
+@pytest.mark.parametrize("stimulation, named", [
+    ({"model": "ding2007", "channel": {"current_range_ma": [0.0, 140.0]}},
+     "'stimulation.channel.current_range_ma': 140 mA is outside the device's 0-130 mA"),
+    ({"model": "ding2007", "channels": {"RQ": {"frequency_hz": 60.0}}},
+     "'stimulation.channels.RQ.frequency_hz': 60 Hz is outside the device's 1-50 Hz"),
+    ({"model": "ding2007", "channels": {"Q": {}}}, "'Q' is not a cycling muscle group"),
+    ({"model": "ding2007", "update_period_s": 0.003}, "does not divide the control period"),
+    ({"model": "ding2099"}, "stimulation.model"),
+])
+def test_bad_stimulation_settings_are_one_line_naming_the_field(stimulation, named):
+    with pytest.raises(ScenarioError) as error:
+        fessim.build_scenario({"stimulation": stimulation})
+    assert named in str(error.value) and "\n" not in str(error.value)
+
+
+def test_excitation_model_is_the_thesis_loop_bit_for_bit():
+    plain = fessim.simulate(fessim.build_scenario({"duration_s": 0.4}))
+    named = fessim.simulate(fessim.build_scenario({"duration_s": 0.4, "stimulation": {"model": "excitation"}}))
+    pd.testing.assert_frame_equal(plain.trace, named.trace, check_exact=True)
+    assert not any(c.startswith("pulse_width_us_") for c in named.trace.columns)
+
+
+def test_without_activation_dynamics_the_activation_is_the_drive():
+    groups = {g: cycling.group_muscles(g) for g in ("RQ", "RH")}
+    plant = Plant(cycling.build_tricycle(), groups, 1e-4, cycling.pedal_gap_m, activation_dynamics=False)
+    plant.apply({"RQ": 0.37, "RH": 0.0})
+    plant.advance(0.005)
+    activations = plant.activations()
+    assert activations["vasti_r"] == pytest.approx(0.37, abs=1e-12)
+    assert activations["rect_fem_r"] == pytest.approx(0.37, abs=1e-12)
+    assert activations["hamstrings_r"] == pytest.approx(0.01, abs=1e-12)  # Millard's minimum activation
+
+
+def test_ding2007_run_records_the_channels_and_builds_force_slowly(tmp_path):
+    scenario = fessim.build_scenario({"duration_s": 0.5, "stimulation": {"model": "ding2007"}})
+    run = fessim.simulate(scenario, out_dir=tmp_path)
+    trace = run.trace
+    on = trace["stim_RQ"] > 0
+    # u maps from threshold 150 us to saturation 500 us at a fixed 100 mA, 33 Hz (the default channel)
+    expected_us = np.clip(150.0 + trace["stim_RQ"] * 350.0, 20.0, 500.0)
+    assert np.allclose(trace.loc[on, "pulse_width_us_RQ"], expected_us[on])
+    assert (trace.loc[on, "current_ma_RQ"] == 100.0).all() and (trace.loc[on, "frequency_hz_RQ"] == 33.0).all()
+    assert (trace.loc[~on, ["pulse_width_us_RQ", "current_ma_RQ", "frequency_hz_RQ"]] == 0.0).all().all()
+    # full stimulation from t = 0: the FES force, not the excitation, sets the activation, so it
+    # takes tens of ms to build (the excitation model's activation is at 0.5 within 20 ms)
+    assert trace["stim_RQ"].iloc[0] == 1.0
+    assert trace["fes_force_RQ"].iloc[0] == 0.0
+    assert 0.0 < trace["activation_vasti_r"].iloc[2] < 0.5
+    assert json.loads((tmp_path / "metrics.json").read_text())["stimulation_model"] == "ding2007"
+    assert run.metrics["force_capacity_end_RQ"] < 1.0
+
+
+@pytest.mark.parametrize("model", sorted(set(MODELS) - {"excitation"}))
+def test_every_model_drives_cycling_and_rowing(model):
+    for exercise, controller in (("cycling", "qhg-pi-osc"), ("rowing", "att-osc-amp")):
+        run = fessim.simulate(fessim.build_scenario({
+            "exercise": exercise, "duration_s": 0.2, "controller": {"name": controller},
+            "stimulation": {"model": model}}))
+        assert run.status == "completed", (exercise, run.reason)
+        assert run.trace.filter(like="force_capacity_").to_numpy().max() <= 1.0
+
+
+def test_stimulator_metrics_by_hand():
+    trace = pd.DataFrame({
+        "time_s": [0.0, 0.02, 0.04, 0.06],
+        "stim_RQ": [1.0, 0.5, 0.0, 0.2],
+        "pulse_width_us_RQ": [500.0, 325.0, 0.0, 220.0],
+        "current_ma_RQ": [100.0, 100.0, 0.0, 100.0],
+        "frequency_hz_RQ": [33.0, 33.0, 0.0, 33.0],
+        "force_capacity_RQ": [1.0, 0.99, 0.98, 0.97],
+    })
+    metrics = stimulator_metrics(trace)
+    assert metrics["pulse_width_mean_RQ_us"] == pytest.approx((500 + 325 + 220) / 3)
+    assert metrics["current_mean_ma"] == 100.0
+    assert metrics["saturated_fraction"] == pytest.approx(1 / 3)
+    assert metrics["force_capacity_end_RQ"] == 0.97
+    assert stimulator_metrics(trace.drop(columns=[c for c in trace if "_us_" in c])) == {}
