@@ -1,7 +1,8 @@
-"""How often must the plant's drive follow the FES force? And does Thelen's 1 ms bypass add a lag?
+"""How finely must the drive profile sample the FES force? And does Thelen's 1 ms bypass add a lag?
 
 Prints, measured in one run on this machine:
-  - cycling under an FES model with each update period that divides the 20 ms control period: wall
+  - cycling under an FES model with each update period (the drive profile's sample spacing) that
+    divides the 20 ms control period: wall
     time and the crank velocity's RMS difference from the 1 ms run, relative to that run's RMS
     velocity (the issue's criterion: the cheapest setting within 1 %);
   - with --rowing: 10 s of rowing under the same model with Thelen's activation and deactivation

@@ -36,14 +36,16 @@ def test_excitation_model_is_the_thesis_loop_bit_for_bit():
     assert not any(c.startswith("pulse_width_us_") for c in named.trace.columns)
 
 
-def test_without_activation_dynamics_the_activation_is_the_drive():
+def test_a_drive_profile_is_the_activation_linearly_between_its_points():
     groups = {g: cycling.group_muscles(g) for g in ("RQ", "RH")}
-    plant = Plant(cycling.build_tricycle(), groups, 1e-4, cycling.pedal_gap_m, activation_dynamics=False)
-    plant.apply({"RQ": 0.37, "RH": 0.0})
+    plant = Plant(cycling.build_tricycle(), groups, 1e-4, cycling.pedal_gap_m, drive_points=3)
+    plant.apply_profile([0.0, 0.01, 0.02], {"RQ": [0.0, 0.4, 0.4], "RH": [0.0, 0.0, 0.0]})
     plant.advance(0.005)
+    assert plant.activations()["vasti_r"] == pytest.approx(0.2, abs=1e-12)  # halfway up the first segment
+    plant.advance(0.02)
     activations = plant.activations()
-    assert activations["vasti_r"] == pytest.approx(0.37, abs=1e-12)
-    assert activations["rect_fem_r"] == pytest.approx(0.37, abs=1e-12)
+    assert activations["vasti_r"] == pytest.approx(0.4, abs=1e-12)
+    assert activations["rect_fem_r"] == pytest.approx(0.4, abs=1e-12)
     assert activations["hamstrings_r"] == pytest.approx(0.01, abs=1e-12)  # Millard's minimum activation
 
 

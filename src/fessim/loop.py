@@ -102,16 +102,12 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
                 **energy,
                 **(fes_layer.signals() if fes_layer else {}),
             })
-            if fes_layer:  # the drive follows the FES force at each update within the period
-                updates = fes_layer.updates_per_control_period
-                for j in range(1, updates + 1):
-                    plant.apply(fes_layer.drive(), controls)
-                    t_update_s = (k + j / updates) * control_period_s
-                    fes_layer.advance(t_update_s)
-                    plant.advance(t_update_s)
+            if fes_layer:  # the FES force over the coming period drives the muscles
+                times_s, drive = fes_layer.drive_profile((k + 1) * control_period_s)
+                plant.apply_profile(times_s, drive, controls)
             else:
                 plant.apply(applied, controls)
-                plant.advance((k + 1) * control_period_s)
+            plant.advance((k + 1) * control_period_s)
             if states:
                 states.append(plant.state.getTime(), plant.state_values())
             truth = exercise.observe(plant.model, plant.state)
@@ -147,7 +143,7 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
         plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
                       scenario.simulation.accuracy, exercise.constraint_gap_m,
                       extra_actuators=exercise.extra_actuators, check_fits=exercise.check_fits,
-                      activation_dynamics=fes_layer is None)
+                      drive_points=fes_layer.drive_points if fes_layer else None)
         if folder:
             states = StatesFile(folder.states_path, plant.model.getName(), plant.state_labels)
         reader = MetabolicsReader(plant.model, driven_muscles) if scenario.simulation.energetics else None

@@ -29,8 +29,10 @@ class Plant:
     max_constraint_gap_m: above this the plant reports a broken constraint.
     extra_actuators: other actuators driven each step through apply(actuator_controls=...).
     check_fits: called on the assembled state; raises when the subject does not fit the equipment.
-    activation_dynamics: False makes each driven muscle's activation its input (OpenSim's
-        ignore_activation_dynamics), for an FES model whose force already holds the muscle's lag.
+    drive_points: None holds each muscle's input constant over a control period (apply); a number
+        makes it a piecewise-linear function of time through that many points (apply_profile),
+        and each driven muscle's activation its input (OpenSim's ignore_activation_dynamics),
+        for an FES model whose force already holds the muscle's lag.
 
     After construction and each advance, `constraint_gap_m` holds the current state's gap (m).
     """
@@ -44,7 +46,7 @@ class Plant:
         max_constraint_gap_m: float = 1e-3,
         extra_actuators: tuple[str, ...] = (),
         check_fits: Callable[[osim.Model, osim.State], None] | None = None,
-        activation_dynamics: bool = True,
+        drive_points: int | None = None,
     ):
         self.model = model
         self.group_muscles = dict(group_muscles)
@@ -53,13 +55,19 @@ class Plant:
         self._controller = osim.PrescribedController()
         self._controller.setName("fes_stimulator")
         muscle_names = [m for muscles in self.group_muscles.values() for m in muscles]
-        if not activation_dynamics:
+        if drive_points is not None:
             for name in muscle_names:
                 _bypass_activation_dynamics(model.updMuscles().get(name))
         actuator_names = muscle_names + list(extra_actuators)
         for name in actuator_names:
             self._controller.addActuator(model.getActuators().get(name))
-            self._controller.prescribeControlForActuator(name, osim.Constant(0.0))
+            if drive_points is not None and name in muscle_names:
+                profile = osim.PiecewiseLinearFunction()
+                for i in range(drive_points):
+                    profile.addPoint(float(i), 0.0)
+                self._controller.prescribeControlForActuator(name, profile)
+            else:
+                self._controller.prescribeControlForActuator(name, osim.Constant(0.0))
         model.addController(self._controller)
         level = osim.Logger.getLevelString()
         osim.Logger.setLevelString("off")  # a failed assembly is reported once, by check_fits
@@ -76,8 +84,11 @@ class Plant:
         except RuntimeError as error:
             raise PlantFailure(f"OpenSim could not equilibrate the muscles: {_first_line(error)}") from error
         functions = self._controller.get_ControlFunctions()
-        constants = [osim.Constant.safeDownCast(functions.get(i)) for i in range(functions.getSize())]
-        self._excitation = dict(zip(actuator_names, constants))
+        functions = [functions.get(i) for i in range(functions.getSize())]
+        self._excitation = {name: osim.Constant.safeDownCast(f) for name, f in zip(actuator_names, functions)
+                            if osim.Constant.safeDownCast(f) is not None}
+        self._profile = {name: osim.PiecewiseLinearFunction.safeDownCast(f) for name, f in zip(actuator_names, functions)
+                         if osim.PiecewiseLinearFunction.safeDownCast(f) is not None}
         self._muscles = {name: model.getMuscles().get(name) for name in muscle_names}
         self.manager = osim.Manager(model)
         self.manager.setIntegratorAccuracy(accuracy)
@@ -102,6 +113,19 @@ class Plant:
         for group, level in stimulation.items():
             for muscle in self.group_muscles[group]:
                 self._excitation[muscle].setValue(level)
+        for actuator, control in (actuator_controls or {}).items():
+            self._excitation[actuator].setValue(control)
+
+    def apply_profile(self, times_s, levels_by_group: Mapping[str, list[float]],
+                      actuator_controls: Mapping[str, float] | None = None) -> None:
+        """Drive each group's muscles through levels_by_group[group] at times_s (s), linearly in
+        between, and hold each extra actuator's control, until the next step (drive_points mode)."""
+        for group, levels in levels_by_group.items():
+            for muscle in self.group_muscles[group]:
+                profile = self._profile[muscle]
+                for i, (time_s, level) in enumerate(zip(times_s, levels)):
+                    profile.setX(i, time_s)
+                    profile.setY(i, level)
         for actuator, control in (actuator_controls or {}).items():
             self._excitation[actuator].setValue(control)
 

@@ -2,9 +2,11 @@
 
     u (FSC) -> Stimulator (pulses on its own clock) -> response model per group -> normalised force
 
-The loop commands it at each control instant and advances it in update periods within the control
-period; between updates the plant holds each group's drive (the normalised force at the start of
-the update period) as the activation of the group's OpenSim muscles.
+The loop commands it at each control instant, then asks for the drive over the coming control
+period: the layer advances in update periods and returns each group's normalised force at the start
+and after each update. The FES models are isometric (their force does not depend on the plant's
+state), so the whole period's force is known before OpenSim integrates it; the plant follows it
+linearly between the samples, as the activation of the group's OpenSim muscles.
 """
 
 from __future__ import annotations
@@ -45,6 +47,24 @@ class StimulationLayer:
     def drive(self) -> dict[str, float]:
         """Each group's muscle drive now: its normalised force, within [0, 1]."""
         return {group: min(max(model.normalised_force, 0.0), 1.0) for group, model in self.models.items()}
+
+    def drive_profile(self, t_end_s: float) -> tuple[list[float], dict[str, list[float]]]:
+        """Advance to t_end_s in update periods; the times (s) and each group's drive there, from now."""
+        t_start_s = self.t_s
+        times_s = [t_start_s]
+        levels = {group: [level] for group, level in self.drive().items()}
+        for j in range(1, self.updates_per_control_period + 1):
+            t_s = t_start_s + (t_end_s - t_start_s) * j / self.updates_per_control_period
+            self.advance(t_s)
+            times_s.append(t_s)
+            for group, level in self.drive().items():
+                levels[group].append(level)
+        return times_s, levels
+
+    @property
+    def drive_points(self) -> int:
+        """Samples of the drive per control period: its start and each update."""
+        return self.updates_per_control_period + 1
 
     def advance(self, t_end_s: float) -> None:
         """Fire the pulses due up to t_end_s and integrate every group's response through them."""
