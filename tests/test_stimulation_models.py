@@ -54,7 +54,7 @@ def test_riener_frequency_factor_scales_the_force():
 
 def test_three_compartment_recruitment_from_rest_without_fatigue():
     """F = 0, TL = 1: MA' = (0.5 + 1.5 MA)(1 - MA)/0.01 s, so (1 + 3 MA)/(1 - MA) = exp(2t/0.01 s)."""
-    model = make_model("three-compartment", fatigue_per_s=0.0)
+    model = make_model("three-compartment", fatigue=False)
     for t_s in (0.005, 0.01, 0.02):
         advance(model, t_s, 1.0)
         e = math.exp(2 * t_s / 0.01)

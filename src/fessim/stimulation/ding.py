@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from fessim.stimulation.device import Channel, StimulationError
-from fessim.stimulation.model import ResponseModel, steady_force_n
+from fessim.stimulation.model import ResponseModel, steady_force_n, with_overrides
 from fessim.stimulation.stimulator import Pulse
 
 # Advanced in 5 ms spans, as in the loop, 1 ms RK4 steps keep the force within 1.5e-5 of its peak of a tight
@@ -70,7 +70,7 @@ class DingModel(ResponseModel):
 
     def __init__(self, channel: Channel, *, fatigue: bool = True, max_step_s: float = MAX_STEP_S, **overrides):
         super().__init__(channel)
-        self.parameters = dataclasses.replace(self.PARAMETERS, **overrides)
+        self.parameters = with_overrides(self.PARAMETERS, overrides, self.name)
         self.fatigue = fatigue
         self.max_step_s = max_step_s
         self.reset()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from fessim.stimulation.device import Channel, StimulationError
 from fessim.stimulation.model import ResponseModel
 from fessim.stimulation.stimulator import Pulse
 
@@ -14,9 +15,9 @@ class Excitation(ResponseModel):
 
     name = "excitation"
 
-    def __init__(self, channel, **overrides):
+    def __init__(self, channel: Channel, **overrides):
         if overrides:
-            raise ValueError(f"excitation has no parameters; got {', '.join(overrides)}")
+            raise StimulationError(next(iter(overrides)), "not a parameter: excitation has none")
         super().__init__(channel)
         self.reset()
 

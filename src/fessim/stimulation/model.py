@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from typing import ClassVar
 
-from fessim.stimulation.device import Channel
+from fessim.stimulation.device import Channel, StimulationError
 from fessim.stimulation.stimulator import Pulse
 
 # A saturating train this long reaches its periodic steady state in every model here (the slowest force time
@@ -55,6 +56,15 @@ class ResponseModel:
     @property
     def states(self) -> dict[str, float]:
         raise NotImplementedError
+
+
+def with_overrides(defaults, overrides: dict, model_name: str):
+    """The parameters dataclass defaults with some fields replaced; an unknown field is a StimulationError."""
+    fields = [field.name for field in dataclasses.fields(defaults)]
+    for name in overrides:
+        if name not in fields:
+            raise StimulationError(name, f"not a parameter of {model_name}; its parameters: {', '.join(fields)}")
+    return dataclasses.replace(defaults, **overrides)
 
 
 def saturating_train(channel: Channel, duration_s: float) -> list[Pulse]:

@@ -10,13 +10,12 @@ with rR = R while MA < TL and r R otherwise, as MyoSuite's CumulativeFatigue app
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from fessim.stimulation.device import Channel
-from fessim.stimulation.model import ResponseModel
+from fessim.stimulation.model import ResponseModel, with_overrides
 from fessim.stimulation.stimulator import Pulse
 
 # The recruitment rate LD reaches 200 /s; 1 ms RK4 steps resolve it.
@@ -39,13 +38,15 @@ class ThreeCompartmentParameters:
 
 class ThreeCompartment(ResponseModel):
     """normalised_force = MA (at u = 1 the unfatigued MA settles at 1); force_capacity = MA + MR = 1 - MF,
-    the fraction of motor units not fatigued. The target load is the command u clipped to [0, 1]."""
+    the fraction of motor units not fatigued. The target load is the command u clipped to [0, 1].
+    fatigue: False sets F to 0 (no unit ever fatigues)."""
 
     name = "three-compartment"
 
-    def __init__(self, channel: Channel, **overrides):
+    def __init__(self, channel: Channel, *, fatigue: bool = True, **overrides):
         super().__init__(channel)
-        self.parameters = dataclasses.replace(ThreeCompartmentParameters(), **overrides)
+        self.parameters = with_overrides(ThreeCompartmentParameters(), overrides, self.name)
+        self.fatigue = fatigue
         self.reset()
 
     def reset(self) -> None:
@@ -59,7 +60,8 @@ class ThreeCompartment(ResponseModel):
             return
         p = self.parameters
         target = min(max(command, 0.0), 1.0)
-        fatigue, recovery, rest_recovery = p.fatigue_per_s, p.recovery_per_s, p.rest_multiplier * p.recovery_per_s
+        fatigue = p.fatigue_per_s if self.fatigue else 0.0
+        recovery, rest_recovery = p.recovery_per_s, p.rest_multiplier * p.recovery_per_s
         inv_act, inv_deact = 1.0 / p.activation_time_constant_s, 1.0 / p.deactivation_time_constant_s
 
         def slopes(active: float, fatigued: float) -> tuple[float, float]:

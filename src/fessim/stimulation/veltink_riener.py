@@ -10,13 +10,12 @@ lambda(f) = 1 - beta + beta (f/100 Hz)^2.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from fessim.stimulation.device import Channel, StimulationError
-from fessim.stimulation.model import ResponseModel
+from fessim.stimulation.model import ResponseModel, with_overrides
 from fessim.stimulation.stimulator import Pulse
 
 # Riener's fitness changes over tens of seconds; 10 ms RK4 steps are exact to ~1e-12 on it.
@@ -50,7 +49,7 @@ class VeltinkRiener(ResponseModel):
 
     def __init__(self, channel: Channel, *, fatigue: bool = True, **overrides):
         super().__init__(channel)
-        self.parameters = dataclasses.replace(VeltinkRienerParameters(), **overrides)
+        self.parameters = with_overrides(VeltinkRienerParameters(), overrides, self.name)
         self.fatigue = fatigue
         _, current_ma, frequency_hz = channel.parameters(1.0)
         self.reference = self.recruitment(current_ma) * self.frequency_factor(frequency_hz)
