@@ -1,10 +1,12 @@
 """Every controller preset on its exercise's default scenario: the comparison tables.
 
     python bench/bench_presets.py [--exercise cycling|rowing] [--duration S] [--workers 2]
-                                  [--out runs/presets] [NAME ...]
+                                  [--stimulation MODEL ...] [--out runs/presets] [NAME ...]
 
 Each run's wall time is measured inside its own process (one core each with --workers 2 on a
-2-core machine). Prints a Markdown table; each run's folder lands under --out.
+2-core machine). Prints a Markdown table, one row per preset and stimulation model (default:
+excitation only); under an FES model it adds the mean pulse width and current sent and the share
+of firing steps at saturation. Each run's folder lands under --out.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import fessim
 from fessim.controllers.aliases import distinct_presets
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
+from fessim.stimulation import MODELS
 
 COLUMNS = [
     ("status", "status", None), ("t1 mean (deg/s)", "t1_mean_velocity_deg_s", 1),
@@ -34,12 +37,20 @@ ROWING_COLUMNS = [
 GROUPS = {"cycling": ["Q", "H", "G"], "rowing": ["Q", "H"]}
 
 
-def run_one(exercise: str, name: str, duration_s: float | None, out: Path) -> tuple[str, str, dict, float]:
-    data = {"exercise": exercise, "controller": {"name": name}}
+FES_COLUMNS = [("pulse width (us)", "pulse_width_mean_us", 0), ("current (mA)", "current_mean_ma", 1),
+               ("at saturation (%)", "saturated_percent", 1)]
+
+
+def run_one(exercise: str, name: str, stimulation: str, duration_s: float | None,
+            out: Path) -> tuple[str, str, str, dict, float]:
+    data = {"exercise": exercise, "controller": {"name": name}, "stimulation": {"model": stimulation}}
     if duration_s is not None:
         data["duration_s"] = duration_s
-    run = fessim.simulate(fessim.build_scenario(data), out_dir=out / name)
-    return name, run.status, run.metrics, run.wall_time_s
+    run = fessim.simulate(fessim.build_scenario(data), out_dir=out / stimulation / name)
+    metrics = dict(run.metrics)
+    if "saturated_fraction" in metrics:
+        metrics["saturated_percent"] = 100 * metrics["saturated_fraction"]
+    return name, stimulation, run.status, metrics, run.wall_time_s
 
 
 def cell(value, digits) -> str:
@@ -54,22 +65,27 @@ def main() -> None:
     parser.add_argument("--exercise", choices=["cycling", "rowing"], default="cycling")
     parser.add_argument("--duration", type=float, default=None, help="default: the exercise's (30 s, 10 s)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--stimulation", action="append", choices=list(MODELS),
+                        help="stimulation model, repeatable (default: excitation)")
     parser.add_argument("--out", type=Path, default=Path("runs/presets"))
     args = parser.parse_args()
     presets = PRESETS if args.exercise == "cycling" else ROWING_PRESETS
     names = args.names or list(distinct_presets(presets))
-    columns = COLUMNS if args.exercise == "cycling" else ROWING_COLUMNS
+    models = args.stimulation or ["excitation"]
+    columns = (COLUMNS if args.exercise == "cycling" else ROWING_COLUMNS) + (
+        FES_COLUMNS if set(models) != {"excitation"} else [])
     groups = GROUPS[args.exercise]
+    jobs = [(name, model) for name in names for model in models]
     with ProcessPoolExecutor(args.workers) as pool:
-        results = list(pool.map(run_one, [args.exercise] * len(names), names, [args.duration] * len(names),
-                                [args.out] * len(names)))
-    header = ["preset"] + [c[0] for c in columns] + [
+        results = list(pool.map(run_one, [args.exercise] * len(jobs), [n for n, _ in jobs], [m for _, m in jobs],
+                                [args.duration] * len(jobs), [args.out] * len(jobs)))
+    header = ["preset", "stimulation"] + [c[0] for c in columns] + [
         f"{kind} avg / nonzero" for kind in groups] + ["wall (s)"]
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
-    for name, status, metrics, wall_s in results:
-        values = [name] + [status if key == "status" else cell(metrics.get(key), digits)
-                           for _, key, digits in columns]
+    for name, model, status, metrics, wall_s in results:
+        values = [name, model] + [status if key == "status" else cell(metrics.get(key), digits)
+                                  for _, key, digits in columns]
         for kind in groups:
             mean, nonzero = metrics.get(f"stim_mean_{kind}"), metrics.get(f"stim_nonzero_mean_{kind}")
             values.append("-" if mean is None else f"{mean:.3f} / {nonzero:.3f}")
