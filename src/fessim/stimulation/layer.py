@@ -17,8 +17,11 @@ from fessim.stimulation.device import Channel
 from fessim.stimulation.registry import make_model
 from fessim.stimulation.stimulator import Stimulator
 
-# How often the plant's drive follows the FES force: chosen by measurement (bench/bench_stimulation_update.py).
-DEFAULT_UPDATE_PERIOD_S = 0.005
+# The drive profile's sample spacing, chosen by measurement (bench/bench_stimulation_update.py, ding2007,
+# 30 s of cycling): every spacing costs the same within noise (one integrate call per control period;
+# 12-15 s wall); against 1 ms, 4 ms moves the crank velocity 0.016 % RMS in open loop and 0.04 % over
+# the closed loop's first 5 s, 5 ms 0.24 % and 0.04 %, 10 ms 0.24 % and 0.87 %, 20 ms 0.56 % and 2.8 %.
+DEFAULT_UPDATE_PERIOD_S = 0.004
 
 
 class StimulationLayer:
