@@ -143,7 +143,9 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
         plant = Plant(model, {g: exercise.group_muscles(g) for g in fsc.groups},
                       scenario.simulation.accuracy, exercise.constraint_gap_m,
                       extra_actuators=exercise.extra_actuators, check_fits=exercise.check_fits,
-                      drive_points=fes_layer.drive_points if fes_layer else None)
+                      drive_points=fes_layer.drive_points if fes_layer else None,
+                      method=scenario.simulation.integrator, min_step_s=scenario.simulation.min_step_s,
+                      max_step_s=scenario.simulation.max_step_s)
         if folder:
             states = StatesFile(folder.states_path, plant.model.getName(), plant.state_labels)
         reader = MetabolicsReader(plant.model, driven_muscles) if scenario.simulation.energetics else None

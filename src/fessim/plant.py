@@ -15,6 +15,16 @@ import numpy as np
 import opensim as osim
 
 
+# The integrators OpenSim's Manager offers, by the name a scenario gives them.
+INTEGRATORS = {
+    "runge-kutta-merson": osim.Manager.IntegratorMethod_RungeKuttaMerson,  # OpenSim's default
+    "runge-kutta-3": osim.Manager.IntegratorMethod_RungeKutta3,
+    "runge-kutta-feldberg": osim.Manager.IntegratorMethod_RungeKuttaFeldberg,
+    "semi-explicit-euler-2": osim.Manager.IntegratorMethod_SemiExplicitEuler2,  # SCONE's default
+    "cpodes": osim.Manager.IntegratorMethod_CPodes,
+}
+
+
 class PlantFailure(RuntimeError):
     """OpenSim could not go on: assembly, integrator, NaN state or a broken constraint."""
 
@@ -25,6 +35,8 @@ class Plant:
     model: a built, not yet initialised OpenSim model.
     group_muscles: muscle names per stimulated group, e.g. {'RQ': ('rect_fem_r', 'vasti_r')}.
     accuracy: integrator accuracy (relative error per step).
+    method: the integrator, a key of INTEGRATORS; min_step_s, max_step_s: its step size bounds
+        (None: OpenSim's defaults).
     constraint_gap_m: distance by which the model's closing constraints are violated in a state.
     max_constraint_gap_m: above this the plant reports a broken constraint.
     extra_actuators: other actuators driven each step through apply(actuator_controls=...).
@@ -47,6 +59,9 @@ class Plant:
         extra_actuators: tuple[str, ...] = (),
         check_fits: Callable[[osim.Model, osim.State], None] | None = None,
         drive_points: int | None = None,
+        method: str = "runge-kutta-merson",
+        min_step_s: float | None = None,
+        max_step_s: float | None = None,
     ):
         self.model = model
         self.group_muscles = dict(group_muscles)
@@ -91,7 +106,12 @@ class Plant:
                          if osim.PiecewiseLinearFunction.safeDownCast(f) is not None}
         self._muscles = {name: model.getMuscles().get(name) for name in muscle_names}
         self.manager = osim.Manager(model)
+        self.manager.setIntegratorMethod(INTEGRATORS[method])
         self.manager.setIntegratorAccuracy(accuracy)
+        if min_step_s is not None:
+            self.manager.setIntegratorMinimumStepSize(min_step_s)
+        if max_step_s is not None:
+            self.manager.setIntegratorMaximumStepSize(max_step_s)
         # The Manager's own recording keeps every integrator step and slows each step as it grows
         # (a 120 s run: 20 s of simulation took 5.7 s of wall time at the start, 7.5 s at the
         # end); the loop records the control instants itself (fessim.states_file).

@@ -28,6 +28,7 @@ from fessim.exercises import cycling, rowing
 from fessim.exercises.cycling import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
 from fessim.exercises.rowing import ARM_PULL_FORCE_N
 from fessim.environment import CrankLoad, Environment, Fatigue, SensorNoise
+from fessim.plant import INTEGRATORS
 from fessim.references import RampReference, StepReference
 from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel
 from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S, StimulationLayer
@@ -127,12 +128,15 @@ class ControllerSpec(BaseModel):
 
 
 class SimulationSpec(BaseModel):
-    """Numerical settings: control period, integrator accuracy, tendon model, and whether to
-    record the muscles' metabolic and work rates (Umberger probe, about 4 % slower)."""
+    """Numerical settings: control period, integrator (method, accuracy, step size bounds in s),
+    tendon model, and whether to record the muscles' metabolic and work rates (Umberger probe)."""
 
     model_config = STRICT
     control_period_s: float = Field(0.02, gt=0.0, le=1.0)
     accuracy: float = Field(1e-4, gt=0.0, le=1e-1)
+    integrator: Literal[tuple(INTEGRATORS)] = "runge-kutta-merson"  # type: ignore[valid-type]
+    min_step_s: float | None = Field(None, gt=0.0)
+    max_step_s: float | None = Field(None, gt=0.0)
     rigid_tendons: bool = False
     energetics: bool = True
 
