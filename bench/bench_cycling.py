@@ -2,6 +2,7 @@
 
 Prints, measured in one run on this machine:
   - closed loop: the default scenario through fessim.simulate (simulated s per wall s);
+  - the same under an FES model (--stimulation, default ding2007): what the stimulation layer costs;
   - plain OpenSim: the same model under constant excitations, one Manager.integrate call;
   - with --settings: other accuracy / tendon settings, and how far each one's crank velocity is
     from a tight-tolerance reference run (RMS difference in deg/s).
@@ -23,9 +24,10 @@ from fessim.exercises import cycling
 from fessim.plant import Plant
 
 
-def closed_loop(duration_s: float, accuracy: float, rigid_tendons: bool):
+def closed_loop(duration_s: float, accuracy: float, rigid_tendons: bool, stimulation: str | None = None):
     scenario = fessim.build_scenario({"duration_s": duration_s, "simulation": {
-        "accuracy": accuracy, "rigid_tendons": rigid_tendons}})
+        "accuracy": accuracy, "rigid_tendons": rigid_tendons},
+        **({"stimulation": {"model": stimulation}} if stimulation else {})})
     started = time.perf_counter()
     run = fessim.simulate(scenario)
     return run, time.perf_counter() - started
@@ -52,15 +54,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     parser.add_argument("--duration", type=float, default=30.0, help="simulated seconds")
     parser.add_argument("--settings", action="store_true", help="also compare integrator settings")
+    parser.add_argument("--stimulation", default="ding2007", help="FES model whose cost to measure")
     args = parser.parse_args()
     osim.Logger.setLevelString("error")
 
     run, loop_wall_s = closed_loop(args.duration, 1e-4, False)
+    fes_run, fes_wall_s = closed_loop(args.duration, 1e-4, False, args.stimulation)
     plain_wall_s = plain_opensim(args.duration, 1e-4)
     stepped_wall_s = plain_opensim(args.duration, 1e-4, period_s=0.02)
     print(f"default scenario, {args.duration:.0f} s simulated, elastic tendons, accuracy 1e-4")
     print(f"  closed loop (fessim.simulate): {loop_wall_s:7.2f} s wall  "
           f"{args.duration / loop_wall_s:5.2f} simulated s per wall s  ({run.status})")
+    print(f"  closed loop under {args.stimulation}: {fes_wall_s:7.2f} s wall ({fes_run.status}), "
+          f"x{fes_wall_s / loop_wall_s:.2f} the excitation run's wall time")
     print(f"  plain OpenSim, constant input: {plain_wall_s:7.2f} s wall  "
           f"{args.duration / plain_wall_s:5.2f} simulated s per wall s")
     print(f"  plain OpenSim, constant input, integrate() every 0.02 s: {stepped_wall_s:7.2f} s wall")

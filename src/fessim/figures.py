@@ -43,9 +43,9 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     kinds = [k for k in "QHG" if any(c == f"stim_{s}{k}" for c in trace.columns for s in "RL")]
     panels = len(kinds) + 2 + (1 if capacity_groups(trace) else 0)
     figure, axes = plt.subplots(panels, 1, sharex=True, figsize=(9, 2.0 * panels))
+    axes[-1].set_xlabel("time (s)")
     if capacity_groups(trace):
         plot_force_capacity(axes[-1], trace)
-        axes[-1].set_xlabel("time (s)")
         axes = axes[:-1]
     time_s = trace["time_s"]
     for axis, kind in zip(axes, kinds):
@@ -75,7 +75,6 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
         velocity_axis.plot(time_s, trace["oscillator_velocity_rad_s"] * 180 / math.pi,
                            color="tab:green", lw=0.8, label="coupled oscillators output")
     velocity_axis.set_ylabel("crank velocity (deg/s)")
-    velocity_axis.set_xlabel("time (s)")
     velocity_axis.legend(loc="lower right", fontsize="small")
     if title:
         axes[0].set_title(title)
