@@ -93,3 +93,14 @@ def test_stimulator_metrics_by_hand():
     assert metrics["saturated_fraction"] == pytest.approx(1 / 3)
     assert metrics["force_capacity_end_RQ"] == 0.97
     assert stimulator_metrics(trace.drop(columns=[c for c in trace if "_us_" in c])) == {}
+
+
+def test_the_written_scenario_holds_every_channel_value_and_the_same_hash(tmp_path):
+    scenario = fessim.build_scenario({"stimulation": {"model": "hmed2018", "channels": {"RQ": {"threshold": 25.0}}}})
+    scenario.write_toml(tmp_path / "scenario.toml")
+    written = fessim.load_scenario(tmp_path / "scenario.toml")
+    channel = written.to_dict()["stimulation"]["channel"]
+    assert channel == {"modulated": "current", "frequency_hz": 33.0, "current_range_ma": [0.0, 130.0],
+                       "pulse_width_range_us": [300.0, 300.0], "threshold": 20.0, "saturation": 100.0}
+    assert written.stimulation.channel_for("RQ").threshold == 25.0
+    assert written.digest() == scenario.digest()

@@ -268,6 +268,14 @@ class StimulationSpec(BaseModel):
                 raise ValueError(f"{where}.{error}") from None
         return self
 
+    def resolved(self) -> "StimulationSpec":
+        """The same settings with every channel field written out (the model's defaults filled in)."""
+        def full(channel: Channel) -> ChannelSpec:
+            return ChannelSpec(**dataclasses.asdict(channel))
+        return StimulationSpec(model=self.model, update_period_s=self.update_period_s,
+                               channel=full(self.channel_for("any")),
+                               channels={group: full(self.channel_for(group)) for group in self.channels})
+
     def channel_for(self, group: str) -> Channel:
         """The channel that stimulates a group."""
         channel = self.channel.applied_to(DEFAULT_CHANNEL_BY_MODEL[self.model])
@@ -375,7 +383,9 @@ class Scenario(BaseModel):
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data with every default and preset value filled in."""
-        resolved = self.model_copy(update={"controller": self.controller.resolved()})
+        resolved = self.model_copy(update={
+            "controller": self.controller.resolved(),
+            "stimulation": self.stimulation.resolved() if self.stimulation else None})
         return resolved.model_dump(mode="json", exclude_none=True)
 
     def digest(self) -> str:
