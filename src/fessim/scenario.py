@@ -138,7 +138,17 @@ class SimulationSpec(BaseModel):
     min_step_s: float | None = Field(None, gt=0.0)
     max_step_s: float | None = Field(None, gt=0.0)
     rigid_tendons: bool = False
+    rigid_tendon_muscles: tuple[str, ...] = ()
     energetics: bool = True
+
+    @field_validator("rigid_tendon_muscles")
+    @classmethod
+    def _known_muscles(cls, names: tuple[str, ...]) -> tuple[str, ...]:
+        unknown = sorted(set(names) - set(cycling.MUSCLE_NAMES))
+        if unknown:
+            raise ValueError(f"{unknown[0]!r} is not a muscle of the cycling model; muscles: "
+                             f"{', '.join(cycling.MUSCLE_NAMES)}")
+        return names
 
 
 class EquipmentSpec(BaseModel):
@@ -351,7 +361,7 @@ class Scenario(BaseModel):
                 raise ValueError("subject: other subjects are for cycling only; rowing uses the base model")
             if self.environment.load.kind != "none":
                 raise ValueError("environment.load.kind: crank loads are for cycling only")
-            if self.simulation.rigid_tendons:
+            if self.simulation.rigid_tendons or self.simulation.rigid_tendon_muscles:
                 raise ValueError("simulation.rigid_tendons: the rowing model's Thelen muscles have no rigid-tendon mode")
         return self
 

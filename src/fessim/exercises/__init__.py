@@ -42,6 +42,7 @@ class Exercise:
 def _tricycle(scenario):
     return cycling.build_tricycle(cycling.TricycleOptions(
         rigid_tendons=scenario.simulation.rigid_tendons,
+        rigid_tendon_muscles=scenario.simulation.rigid_tendon_muscles,
         drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2,
         height_m=scenario.subject.height_m, mass_kg=scenario.subject.mass_kg,
         bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad))

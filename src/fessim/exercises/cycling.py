@@ -68,6 +68,8 @@ GROUP_MUSCLES: dict[str, tuple[str, ...]] = {
     "G": ("glut_max",),
 }
 SIDES = {"R": "r", "L": "l"}
+# Every muscle of gait10dof18musc by base name (both sides): those of GROUP_MUSCLES and the passive ones.
+MUSCLE_NAMES = ("rect_fem", "vasti", "hamstrings", "bifemsh", "glut_max", "iliopsoas", "gastroc", "soleus", "tib_ant")
 
 
 def group_muscles(group: str) -> tuple[str, ...]:
@@ -90,12 +92,15 @@ class TricycleOptions:
     """How to build the tricycle model.
 
     rigid_tendons: Millard muscles with inextensible tendons (much faster, less faithful).
+    rigid_tendon_muscles: base names (e.g. 'glut_max') of the muscles given rigid tendons on both
+        sides, the others keeping elastic ones.
     drivetrain_inertia_kg_m2: inertia about the crank axle of the crankset and what it drives.
     height_m, mass_kg: the subject, scaled from the 1.80 m base model (mass None: same BMI).
     bushing_damping_n_m_s_rad: a damping BushingForce on the crank (0 = none), section 5.3.5.
     """
 
     rigid_tendons: bool = False
+    rigid_tendon_muscles: tuple[str, ...] = ()
     drivetrain_inertia_kg_m2: float = DEFAULT_DRIVETRAIN_INERTIA_KG_M2
     height_m: float = BASE_HEIGHT_M
     mass_kg: float | None = None
@@ -211,9 +216,9 @@ def build_tricycle(options: TricycleOptions = TricycleOptions()) -> osim.Model:
             CRANK_BUSHING, model.getGround(), crank, zero, zero, zero,
             osim.Vec3(0, 0, options.bushing_damping_n_m_s_rad)))
 
-    if options.rigid_tendons:
-        muscles = model.updMuscles()
-        for i in range(muscles.getSize()):
+    muscles = model.updMuscles()
+    for i in range(muscles.getSize()):
+        if options.rigid_tendons or muscles.get(i).getName()[:-2] in options.rigid_tendon_muscles:
             muscles.get(i).set_ignore_tendon_compliance(True)
 
     model.finalizeConnections()
