@@ -75,3 +75,20 @@ def test_the_same_scenario_gives_a_bit_identical_trace_twice(tmp_path):
     assert digest[0] == digest[1]
     states = [(tmp_path / run / "states.sto").read_text() for run in "ab"]
     assert states[0] == states[1] and states[0].count("\n") == 8 + 1 + 31  # header, labels, 31 instants
+
+
+def test_a_run_with_a_folder_measures_from_the_summary_and_reads_the_rest_when_asked(tmp_path):
+    run = fessim.simulate(fessim.build_scenario({"duration_s": 0.2}), out_dir=tmp_path)
+    assert "crank_velocity_rad_s" in run.summary and "metabolic_total_w_kg" in run.summary
+    assert not any(c.startswith("activation_") or c == "metabolic_vasti_r_w_kg" for c in run.summary)
+    assert "activation_vasti_r" in run.trace and "heat_sl_vasti_r_w_kg" in run.trace  # from trace.parquet
+    assert run.trace.attrs["status"] == "completed"
+    pd.testing.assert_frame_equal(run.trace[list(run.summary.columns)], run.summary)
+
+
+def test_summary_columns_leave_out_per_muscle_signals_only():
+    from fessim.trace import summary_columns
+    columns = ["time_s", "activation_vasti_r", "metabolic_vasti_r_w_kg", "metabolic_total_w_kg",
+               "work_rate_total_w_kg", "heat_am_glut_max_l_w_kg", "work_rate_positive_w", "stim_RQ"]
+    assert summary_columns(columns) == ["time_s", "metabolic_total_w_kg", "work_rate_total_w_kg",
+                                        "work_rate_positive_w", "stim_RQ"]

@@ -26,7 +26,7 @@ from fessim.results import ResultsFolder
 from fessim.scenario import Scenario
 from fessim.states_file import StatesFile
 from fessim.stimulation.layer import StimulationLayer
-from fessim.trace import TraceRecorder
+from fessim.trace import TraceRecorder, read_trace
 
 osim.Logger.setLevelString("error")
 
@@ -36,20 +36,29 @@ class Run:
     """The outcome of one simulation: its trace, metrics and how it ended.
 
     status: 'completed', 'failed' (OpenSim could not go on) or 'interrupted' (Ctrl-C).
+    trace: every signal at every control step; for a run with a results folder it is read from
+    the folder's trace.parquet when first asked for (summary: the columns the measures read).
     """
 
     scenario: Scenario
-    trace: pd.DataFrame
+    summary: pd.DataFrame
     metrics: dict[str, float]
     status: str
     reason: str | None = None
     wall_time_s: float = 0.0
     folder: Path | None = None
     masses: dict = field(default_factory=dict)
+    _trace: pd.DataFrame | None = field(default=None, repr=False)
 
     @property
     def ok(self) -> bool:
         return self.status == "completed"
+
+    @property
+    def trace(self) -> pd.DataFrame:
+        if self._trace is None:
+            self._trace = read_trace(self.folder / "trace.parquet") if self.folder else self.summary
+        return self._trace
 
 
 def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environment: Environment,
@@ -165,14 +174,14 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
     except KeyboardInterrupt:
         status, reason = "interrupted", "stopped by the user before the first step"
     finally:  # what was recorded is written, however the loop ended
-        trace = recorder.close({"status": status, "reason": reason or ""})
+        summary = recorder.close({"status": status, "reason": reason or ""})  # all of it without a folder
         if states:
             states.close()
-    run = Run(scenario, trace, {**exercise.metrics(trace), **stimulator_metrics(trace)}, status, reason,
-              wall_time_s=time.perf_counter() - started, masses=masses)
+    run = Run(scenario, summary, {**exercise.metrics(summary), **stimulator_metrics(summary)}, status, reason,
+              wall_time_s=time.perf_counter() - started, folder=folder.path if folder else None, masses=masses,
+              _trace=None if folder else summary)
     if folder:
         folder.finish(run, exercise.plot, csv=csv)
-        run.folder = folder.path
     if misfit:
         raise misfit  # bad input: the folder says why, the caller reports it
     return run

@@ -43,16 +43,16 @@ class ResultsFolder:
         The trace and the states are already there: the loop streams them."""
         if csv:
             run.trace.to_csv(self.path / "trace.csv", index=False)
-        if len(run.trace):
-            plot(run.trace, self.path / "figure.png", title=f"{run.scenario.controller.name} ({run.status})")
+        if len(run.summary):
+            plot(run.summary, self.path / "figure.png", title=f"{run.scenario.controller.name} ({run.status})")
         self._write_json({
             "status": run.status,
             "reason": run.reason,
             "scenario_hash": run.scenario.digest(),
             "stimulation_model": run.scenario.stimulation_model,
             "wall_time_s": run.wall_time_s,
-            "simulated_time_s": float(run.trace["time_s"].iloc[-1] + run.scenario.simulation.control_period_s)
-            if len(run.trace) else 0.0,
+            "simulated_time_s": float(run.summary["time_s"].iloc[-1] + run.scenario.simulation.control_period_s)
+            if len(run.summary) else 0.0,
             "metrics": {k: (None if math.isnan(v) else v) for k, v in run.metrics.items()},
             **({"masses": run.masses} if run.masses else {}),
         })

@@ -2,7 +2,9 @@
 
 Each control step appends one row (a mapping of column name to a number or a string). Rows fill
 preallocated numpy columns; a full chunk becomes one Parquet row group, appended to the trace file
-when there is one, or kept as an Arrow table in memory otherwise. `close()` returns the whole trace.
+when there is one, or kept as an Arrow table in memory otherwise. `close()` returns the trace:
+all of it in memory, or from a file its measures' columns only (`summary_columns`): an hour's
+per-muscle columns would more than double the memory a run needs at its end.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from pathlib import Path
 from typing import Mapping
 
@@ -22,6 +25,27 @@ import pyarrow.parquet as pq
 PANDAS_ATTRS_KEY = "PANDAS_ATTRS"
 # 1000 control steps (20 s at 50 Hz) per chunk: about 0.7 MB of buffers for a cycling trace.
 CHUNK_ROWS = 1000
+
+
+# Per-muscle signals: in the file, left out of the summary that metrics and figures read.
+PER_MUSCLE = re.compile(r"^(activation_.+|(metabolic|heat_am|heat_sl|work_rate)_(?!total_).+_w_kg)$")
+
+
+def summary_columns(columns) -> list[str]:
+    """The trace columns that metrics and figures read: all but the per-muscle ones."""
+    return [name for name in columns if not PER_MUSCLE.match(name)]
+
+
+def read_trace(path: Path, summary: bool = False) -> pd.DataFrame:
+    """A trace file as a DataFrame with its attrs; summary: its summary columns only."""
+    columns = summary_columns(pq.read_schema(path).names) if summary else None
+    table = pq.read_table(path, columns=columns)
+    attrs = json.loads((table.schema.metadata or {}).get(PANDAS_ATTRS_KEY.encode(), b"{}"))
+    trace = table.to_pandas(split_blocks=True, self_destruct=True)
+    del table
+    pa.default_memory_pool().release_unused()
+    trace.attrs = attrs
+    return trace
 
 
 class TraceRecorder:
@@ -65,7 +89,8 @@ class TraceRecorder:
             self._flush()
 
     def close(self, attrs: Mapping[str, str] | None = None) -> pd.DataFrame:
-        """Write what is left, close the file and return the trace (empty with no rows).
+        """Write what is left, close the file and return the trace (empty with no rows): in
+        memory all of it, from a file its summary columns.
 
         attrs: stored with the file and returned as the DataFrame's attrs (e.g. the run's status).
         """
@@ -83,7 +108,7 @@ class TraceRecorder:
             self._writer.add_key_value_metadata({PANDAS_ATTRS_KEY: json.dumps(attrs)})
             self._writer.close()
             os.replace(self._partial, self.path)
-            trace = pq.read_table(self.path).to_pandas()
+            return read_trace(self.path, summary=True)
         trace.attrs = attrs
         return trace
 
