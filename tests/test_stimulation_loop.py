@@ -104,3 +104,22 @@ def test_the_written_scenario_holds_every_channel_value_and_the_same_hash(tmp_pa
                        "pulse_width_range_us": [300.0, 300.0], "threshold": 20.0, "saturation": 100.0}
     assert written.stimulation.channel_for("RQ").threshold == 25.0
     assert written.digest() == scenario.digest()
+
+
+def test_a_long_run_is_drawn_as_a_session(tmp_path, monkeypatch):
+    import fessim.figures as figures
+    drawn = []
+    monkeypatch.setattr(figures, "plot_cycling_session", lambda trace, path, title="": drawn.append(len(trace)))
+    n = 7000  # 140 s at 50 Hz: past SESSION_FIGURE_AFTER_S
+    time_s = np.arange(n) * 0.02
+    trace = pd.DataFrame({"time_s": time_s, "crank_velocity_rad_s": np.full(n, 5.0),
+                          "reference_velocity_rad_s": np.full(n, 5.2), "stim_RQ": np.zeros(n)})
+    figures.plot_cycling_run(trace, tmp_path / "figure.png")
+    assert drawn == [n]
+    monkeypatch.undo()
+    trace["pulse_width_us_RQ"] = np.where(np.arange(n) % 3, 300.0, 0.0)
+    trace["current_ma_RQ"] = 100.0
+    trace["frequency_hz_RQ"] = np.where(np.arange(n) % 3, 33.0, 0.0)
+    trace["force_capacity_RQ"] = np.linspace(1.0, 0.5, n)
+    figures.plot_cycling_run(trace, tmp_path / "figure.png")
+    assert (tmp_path / "figure.png").stat().st_size > 10_000

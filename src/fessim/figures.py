@@ -37,9 +37,61 @@ def plot_force_capacity(axis, trace: pd.DataFrame) -> None:
     axis.legend(loc="lower left", fontsize="small", ncols=3)
 
 
+# Above this simulated time the cycling figure shows the session (window means) instead of each cycle.
+SESSION_FIGURE_AFTER_S = 120.0
+SESSION_WINDOW_S = 5.0
+
+
+def plot_cycling_session(trace: pd.DataFrame, path: Path, title: str = "") -> None:
+    """A long run at a glance: cadence (5 s means, with the window's range) against the reference,
+    each group's mean stimulation, and under an FES model the pulse width or current sent while
+    firing and each group's force capacity."""
+    period_s = float(trace["time_s"].iloc[1] - trace["time_s"].iloc[0])
+    samples = max(1, round(SESSION_WINDOW_S / period_s))
+    every = max(1, samples // 10)  # a point every half window is enough to draw
+
+    def windowed(column: pd.Series, how: str = "mean") -> np.ndarray:
+        return getattr(column.rolling(samples, min_periods=1), how)().to_numpy()[::every]
+
+    time_s = trace["time_s"].to_numpy()[::every]
+    fes = capacity_groups(trace)
+    panels = 2 + (2 if fes else 0)
+    figure, axes = plt.subplots(panels, 1, sharex=True, figsize=(9, 2.3 * panels))
+    velocity_deg_s = trace["crank_velocity_rad_s"] * 180 / math.pi
+    axes[0].fill_between(time_s, windowed(velocity_deg_s, "min"), windowed(velocity_deg_s, "max"),
+                         color="tab:blue", alpha=0.2, lw=0, label="range in the window")
+    axes[0].plot(time_s, windowed(velocity_deg_s), color="tab:blue", lw=1.0, label=f"crank, {SESSION_WINDOW_S:g} s mean")
+    axes[0].plot(time_s, trace["reference_velocity_rad_s"].to_numpy()[::every] * 180 / math.pi, color="tab:red",
+                 lw=0.8, label="reference")
+    axes[0].set_ylabel("crank velocity (deg/s)")
+    axes[0].legend(loc="lower right", fontsize="small")
+    for group in [c.removeprefix("stim_") for c in trace.columns if c.startswith("stim_")]:
+        axes[1].plot(time_s, windowed(trace[f"stim_{group}"]), lw=0.8, label=group)
+    axes[1].set_ylabel(f"stimulation u\n({SESSION_WINDOW_S:g} s mean)")
+    axes[1].legend(loc="upper right", fontsize="small", ncols=3)
+    if fes:
+        modulated = "pulse_width_us" if trace[[f"pulse_width_us_{g}" for g in fes]].to_numpy().std() > 0 else "current_ma"
+        for group in fes:
+            sent = trace[f"{modulated}_{group}"].where(trace[f"frequency_hz_{group}"] > 0)
+            axes[2].plot(time_s, sent.rolling(samples, min_periods=1).mean().to_numpy()[::every], lw=0.8, label=group)
+        axes[2].set_ylabel({"pulse_width_us": "pulse width (us)", "current_ma": "current (mA)"}[modulated]
+                           + "\nwhile firing")
+        plot_force_capacity(axes[3], trace.iloc[::every])
+    axes[-1].set_xlabel("time (s)")
+    if title:
+        axes[0].set_title(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
 def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     """Stimulation per group and leg, crank angle with the ideal angle, velocity with the reference;
-    under an FES model, each group's force capacity too."""
+    under an FES model, each group's force capacity too. A run longer than SESSION_FIGURE_AFTER_S
+    is drawn as a session (plot_cycling_session)."""
+    if trace["time_s"].iloc[-1] > SESSION_FIGURE_AFTER_S:
+        plot_cycling_session(trace, path, title)
+        return
     kinds = [k for k in "QHG" if any(c == f"stim_{s}{k}" for c in trace.columns for s in "RL")]
     panels = len(kinds) + 2 + (1 if capacity_groups(trace) else 0)
     figure, axes = plt.subplots(panels, 1, sharex=True, figsize=(9, 2.0 * panels))
