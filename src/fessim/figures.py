@@ -70,7 +70,9 @@ def plot_cycling_session(trace: pd.DataFrame, path: Path, title: str = "") -> No
     axes[1].set_ylabel(f"stimulation u\n({SESSION_WINDOW_S:g} s mean)")
     axes[1].legend(loc="upper right", fontsize="small", ncols=3)
     if fes:
-        modulated = "pulse_width_us" if trace[[f"pulse_width_us_{g}" for g in fes]].to_numpy().std() > 0 else "current_ma"
+        fired = trace[[f"frequency_hz_{g}" for g in fes]].to_numpy() > 0
+        currents = trace[[f"current_ma_{g}" for g in fes]].to_numpy()[fired]
+        modulated = "current_ma" if currents.size and currents.std() > 0 else "pulse_width_us"
         for group in fes:
             sent = trace[f"{modulated}_{group}"].where(trace[f"frequency_hz_{group}"] > 0)
             axes[2].plot(time_s, sent.rolling(samples, min_periods=1).mean().to_numpy()[::every], lw=0.8, label=group)
