@@ -1,8 +1,11 @@
 """simulate(scenario): the closed loop of Figure 4.2, recorded into one trace table.
 
-    reference -> low-level controller -> finite-state controller -> OpenSim plant -> sensors -> ...
+    reference -> low-level controller -> finite-state controller -> [fatigue (P)]
+        -> [stimulator -> FES muscle model] -> OpenSim plant -> sensors (+ noise, P) -> ...
 
-Metrics, figures and results folders all read the trace this produces.
+The bracketed blocks are optional: without an FES model the FSC's output is the muscles' excitation,
+as in the thesis. Metrics, figures and results folders all read the trace this produces; it and
+the OpenSim states stream to the results folder as the run goes.
 """
 
 from __future__ import annotations
