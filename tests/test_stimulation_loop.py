@@ -29,6 +29,12 @@ def test_bad_stimulation_settings_are_one_line_naming_the_field(stimulation, nam
     assert named in str(error.value) and "\n" not in str(error.value)
 
 
+def test_the_thesis_fatigue_and_an_fes_model_are_not_stacked():
+    with pytest.raises(ScenarioError, match="'environment.fatigue'.*has its own fatigue"):
+        fessim.build_scenario({"stimulation": {"model": "ding2007"}, "environment": {"fatigue": {"enabled": True}}})
+    fessim.build_scenario({"stimulation": {"model": "excitation"}, "environment": {"fatigue": {"enabled": True}}})
+
+
 def test_excitation_model_is_the_thesis_loop_bit_for_bit():
     plain = fessim.simulate(fessim.build_scenario({"duration_s": 0.4}))
     named = fessim.simulate(fessim.build_scenario({"duration_s": 0.4, "stimulation": {"model": "excitation"}}))

@@ -107,8 +107,7 @@ def stimulator_metrics(trace: pd.DataFrame) -> dict[str, float]:
             metrics[f"{stem}_{group}_{unit}"] = float(values.mean()) if values.size else 0.0
         every = np.concatenate(list(sent.values()))
         metrics[f"{stem}_{unit}"] = float(every.mean()) if every.size else 0.0
-    u_column = "applied_{}" if any(c.startswith("applied_") for c in trace.columns) else "stim_{}"
-    commands = np.concatenate([trace[u_column.format(g)].to_numpy()[fired[g]] for g in groups])
+    commands = np.concatenate([trace[f"stim_{g}"].to_numpy()[fired[g]] for g in groups])
     metrics["saturated_fraction"] = float(np.mean(commands >= 1.0)) if commands.size else 0.0
     for group in groups:
         metrics[f"force_capacity_end_{group}"] = float(trace[f"force_capacity_{group}"].iloc[-1])

@@ -369,6 +369,9 @@ class Scenario(BaseModel):
     def _stimulation_fits(self) -> "Scenario":
         if self.stimulation is None:
             return self
+        if self.stimulation.model != "excitation" and self.environment.fatigue.enabled:
+            raise ValueError(f"environment.fatigue: the thesis's fatigue (eq 4.2) scales the excitation; the "
+                             f"{self.stimulation.model} model has its own fatigue, so use one or the other")
         groups = EXERCISE_GROUPS[self.exercise]
         unknown = sorted(set(self.stimulation.channels) - set(groups))
         if unknown:
