@@ -129,3 +129,17 @@ def test_a_long_run_is_drawn_as_a_session(tmp_path, monkeypatch):
     trace["force_capacity_RQ"] = np.linspace(1.0, 0.5, n)
     figures.plot_cycling_run(trace, tmp_path / "figure.png")
     assert (tmp_path / "figure.png").stat().st_size > 10_000
+
+
+def test_fessim_run_takes_the_stimulation_model_and_names_it(tmp_path):
+    from typer.testing import CliRunner
+
+    from fessim.cli import app
+    runner = CliRunner()
+    result = runner.invoke(app, ["run", "cycling", "--duration", "0.1", "--stimulation", "hmed2018",
+                                 "--out", str(tmp_path / "run"), "--no-progress"])
+    assert result.exit_code == 0, result.output
+    assert "stimulation model: hmed2018" in result.output and "current (mA)" in result.output
+    assert json.loads((tmp_path / "run" / "metrics.json").read_text())["stimulation_model"] == "hmed2018"
+    bad = runner.invoke(app, ["run", "cycling", "--stimulation", "ding2099", "--out", str(tmp_path / "bad")])
+    assert bad.exit_code == 2 and "stimulation.model" in bad.output
