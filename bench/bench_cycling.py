@@ -3,6 +3,8 @@
 Prints, measured in one run on this machine:
   - closed loop: the default scenario through fessim.simulate (simulated s per wall s);
   - the same under an FES model (--stimulation, default ding2007): what the stimulation layer costs;
+  - plain OpenSim fed the closed loop's own excitations, one integrate() per control period: the
+    closed loop's overhead, with energetics on and off;
   - plain OpenSim: the same model under constant excitations, one Manager.integrate call;
   - with --settings: other accuracy / tendon settings, and how far each one's crank velocity is
     from a tight-tolerance reference run (RMS difference in deg/s).
@@ -20,13 +22,15 @@ import numpy as np
 import opensim as osim
 
 import fessim
+from fessim.energetics import add_metabolics_probe
 from fessim.exercises import cycling
 from fessim.plant import Plant
 
 
-def closed_loop(duration_s: float, accuracy: float, rigid_tendons: bool, stimulation: str | None = None):
+def closed_loop(duration_s: float, accuracy: float, rigid_tendons: bool, stimulation: str | None = None,
+                energetics: bool = True):
     scenario = fessim.build_scenario({"duration_s": duration_s, "simulation": {
-        "accuracy": accuracy, "rigid_tendons": rigid_tendons},
+        "accuracy": accuracy, "rigid_tendons": rigid_tendons, "energetics": energetics},
         **({"stimulation": {"model": stimulation}} if stimulation else {})})
     started = time.perf_counter()
     run = fessim.simulate(scenario)
@@ -50,6 +54,25 @@ def plain_opensim(duration_s: float, accuracy: float, period_s: float | None = N
     return time.perf_counter() - started
 
 
+def replayed_opensim(run, accuracy: float) -> float:
+    """Wall time of plain OpenSim fed the closed-loop run's own inputs: the same model (energetics
+    probes included when the run had them), the same excitations and crank load each 0.02 s, one
+    integrate() per control period, nothing read back. The closed loop's overhead is its wall time
+    over this one's."""
+    started = time.perf_counter()
+    model = cycling.build_tricycle()
+    groups = [c.removeprefix("stim_") for c in run.trace.columns if c.startswith("stim_")]
+    if run.scenario.simulation.energetics:
+        add_metabolics_probe(model, [m for g in groups for m in cycling.group_muscles(g)])
+    plant = Plant(model, {g: cycling.group_muscles(g) for g in groups}, accuracy, cycling.pedal_gap_m,
+                  extra_actuators=(cycling.LOAD_ACTUATOR,))
+    levels = run.trace[[f"stim_{g}" for g in groups]].to_numpy()
+    for k, row in enumerate(levels):
+        plant.apply(dict(zip(groups, row)), {cycling.LOAD_ACTUATOR: 0.0})
+        plant.manager.integrate((k + 1) * run.scenario.simulation.control_period_s)
+    return time.perf_counter() - started
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     parser.add_argument("--duration", type=float, default=30.0, help="simulated seconds")
@@ -59,12 +82,19 @@ def main() -> None:
     osim.Logger.setLevelString("error")
 
     run, loop_wall_s = closed_loop(args.duration, 1e-4, False)
+    replay_wall_s = replayed_opensim(run, 1e-4)
+    quiet_run, quiet_wall_s = closed_loop(args.duration, 1e-4, False, energetics=False)
+    quiet_replay_wall_s = replayed_opensim(quiet_run, 1e-4)
     fes_run, fes_wall_s = closed_loop(args.duration, 1e-4, False, args.stimulation)
     plain_wall_s = plain_opensim(args.duration, 1e-4)
     stepped_wall_s = plain_opensim(args.duration, 1e-4, period_s=0.02)
     print(f"default scenario, {args.duration:.0f} s simulated, elastic tendons, accuracy 1e-4")
     print(f"  closed loop (fessim.simulate): {loop_wall_s:7.2f} s wall  "
           f"{args.duration / loop_wall_s:5.2f} simulated s per wall s  ({run.status})")
+    print(f"  plain OpenSim replaying its inputs: {replay_wall_s:7.2f} s wall: closed-loop overhead "
+          f"x{loop_wall_s / replay_wall_s:.2f} with energetics")
+    print(f"  without energetics: closed loop {quiet_wall_s:7.2f} s, replay {quiet_replay_wall_s:7.2f} s: "
+          f"overhead x{quiet_wall_s / quiet_replay_wall_s:.2f}")
     print(f"  closed loop under {args.stimulation}: {fes_wall_s:7.2f} s wall ({fes_run.status}), "
           f"x{fes_wall_s / loop_wall_s:.2f} the excitation run's wall time")
     print(f"  plain OpenSim, constant input: {plain_wall_s:7.2f} s wall  "
