@@ -29,6 +29,7 @@ from fessim.loop import simulate
 from fessim.report import write_report
 from fessim.scenario import Scenario, ScenarioError, TuningSpec, build_scenario, load_scenario
 from fessim.stimulation import MODELS
+from fessim.stopping import stop_signals_interrupt
 from fessim.stimulation.cli import stimulation_app
 from fessim.study import load_study, run_study, study_runs
 from fessim.tune import tune, tuning_space
@@ -113,11 +114,15 @@ def run(
                   TextColumn("{task.completed:.2f} / {task.total:.2f} s simulated"),
                   TimeElapsedColumn(), console=console, disable=not progress) as bar:
         task = bar.add_task("run", total=scenario.duration_s)
-        try:
-            result = simulate(scenario, out_dir=folder, csv=csv,
-                              on_step=lambda t_s: bar.update(task, completed=t_s))
-        except SubjectError as error:
-            raise _bad_input(f"scenario field 'subject': {error}") from None
+        with stop_signals_interrupt() as signals:  # SIGTERM, SIGHUP: as Ctrl-C
+            try:
+                result = simulate(scenario, out_dir=folder, csv=csv,
+                                  on_step=lambda t_s: bar.update(task, completed=t_s))
+            except SubjectError as error:
+                raise _bad_input(f"scenario field 'subject': {error}") from None
+            except KeyboardInterrupt:  # a second stop while the results were being written
+                typer.echo("interrupted while writing the results", err=True)
+                raise typer.Exit(signals.exit_code) from None
     _print_metrics(result.metrics)
     console.print(f"stimulation model: {scenario.stimulation_model}")
     console.print(f"results in {folder} ({result.wall_time_s:.1f} s wall time)")
@@ -126,7 +131,7 @@ def run(
         raise typer.Exit(EXIT_FAILED)
     if result.status == "interrupted":
         typer.echo(f"interrupted: {result.reason}; the trace so far is kept", err=True)
-        raise typer.Exit(EXIT_INTERRUPTED)
+        raise typer.Exit(signals.exit_code)
 
 
 @app.command()

@@ -21,6 +21,7 @@ import pandas as pd
 
 from fessim.energetics import MetabolicsReader, add_metabolics_probe, body_mass_kg
 from fessim.environment import Environment
+from fessim.controllers.guard import ControllerFailure, controller_errors, finite_command
 from fessim.exercises import EXERCISES, Exercise
 from fessim.exercises.subjects import SubjectError
 from fessim.metrics import stimulator_metrics
@@ -29,6 +30,7 @@ from fessim.results import ResultsFolder
 from fessim.scenario import Scenario
 from fessim.states_file import StatesFile
 from fessim.stimulation.layer import StimulationLayer
+from fessim.stopping import stop_name
 from fessim.trace import TraceRecorder, read_trace
 
 osim.Logger.setLevelString("error")
@@ -77,18 +79,21 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
     """
     truth = exercise.observe(plant.model, plant.state)
     observation = environment.noise.measure(truth) if environment.noise else truth
-    law.reset(observation)
-    fsc.reset(observation)
-    ideal_phase_rad = getattr(truth, exercise.phase_field)
     signals = getattr(law, "signals", dict)  # optional: a law's internal signals for the trace
     if states:
         states.append(plant.state.getTime(), plant.state_values())
     try:
+        with controller_errors(0.0):
+            law.reset(observation)
+            fsc.reset(observation)
+        ideal_phase_rad = getattr(truth, exercise.phase_field)
         for k in range(round(duration_s / control_period_s)):
             t_s = k * control_period_s
             reference_rad_s = reference(t_s)
-            command = law.step(t_s, observation, reference_rad_s)
-            stimulation = fsc.step(observation, command)
+            with controller_errors(t_s):
+                command = finite_command(law.step(t_s, observation, reference_rad_s), t_s)
+                stimulation = fsc.step(observation, command)
+                law_signals = signals()
             applied = environment.fatigue.step(stimulation, control_period_s) if environment.fatigue else stimulation
             controls = actuator_controls(truth, fsc)
             energy = energetics.read(plant.state) if energetics else {}  # before apply: state's inputs
@@ -103,7 +108,7 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
                 **({f"measured_{name}": value for name, value in vars(observation).items() if name != "time_s"}
                    if environment.noise else {}),
                 "command": command,
-                **signals(),
+                **law_signals,
                 **{f"stim_{group}": level for group, level in stimulation.items()},
                 **({f"applied_{group}": level for group, level in applied.items()} if environment.fatigue else {}),
                 **({f"fatigue_{group}": f for group, f in environment.fatigue.factors.items()} if environment.fatigue else {}),
@@ -126,10 +131,10 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
             observation = environment.noise.measure(truth) if environment.noise else truth
             ideal_phase_rad += reference_rad_s * control_period_s
             on_step(plant.state.getTime())
-    except PlantFailure as failure:
+    except (PlantFailure, ControllerFailure) as failure:
         return "failed", str(failure)
-    except KeyboardInterrupt:
-        return "interrupted", f"stopped by the user at t={plant.state.getTime():.2f} s"
+    except KeyboardInterrupt as stop:
+        return "interrupted", f"stopped by {stop_name(stop)} at t={plant.state.getTime():.2f} s"
     return "completed", None
 
 
@@ -174,8 +179,8 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
         status, reason, misfit = "failed", str(error), error
     except PlantFailure as failure:
         status, reason = "failed", str(failure)
-    except KeyboardInterrupt:
-        status, reason = "interrupted", "stopped by the user before the first step"
+    except KeyboardInterrupt as stop:
+        status, reason = "interrupted", f"stopped by {stop_name(stop)} before the first step"
     finally:  # what was recorded is written, however the loop ended
         summary = recorder.close({"status": status, "reason": reason or ""})  # all of it without a folder
         if states:

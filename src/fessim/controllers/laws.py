@@ -24,5 +24,7 @@ def build_law(law: type, parameters: Mapping[str, Any], control_period_s: float)
     extra = {"control_period_s": control_period_s} if "control_period_s" in inspect.signature(law).parameters else {}
     try:
         return law(**parameters, **extra)
-    except TypeError as error:
+    except (TypeError, ValueError) as error:
         raise ValueError(str(error)) from None
+    except Exception as error:  # a user's constructor may fail in any way: one line, no traceback
+        raise ValueError(f"{law.__name__}() raised {type(error).__name__}: {error}") from None

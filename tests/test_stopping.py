@@ -1,0 +1,105 @@
+"""A run stopped from outside or by its controller keeps its trace and says why in one line."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+import fessim
+from fessim.scenario import ScenarioError
+from fessim.stopping import StopSignals
+
+CONTROLLERS = '''
+import sys
+
+class DividesByZero:
+    def reset(self, observation):
+        pass
+    def step(self, t_s, observation, reference_rad_s):
+        return 1 / 0 if t_s >= 0.5 else 0.3
+
+class ReturnsNan:
+    def reset(self, observation):
+        pass
+    def step(self, t_s, observation, reference_rad_s):
+        return float("nan") if t_s >= 0.1 else 0.2
+
+class ReturnsText:
+    def reset(self, observation):
+        pass
+    def step(self, t_s, observation, reference_rad_s):
+        return "full"
+
+class Exits:
+    def reset(self, observation):
+        sys.exit(3)
+    def step(self, t_s, observation, reference_rad_s):
+        return 0.0
+
+class BrokenConstructor:
+    def __init__(self):
+        raise RuntimeError("no calibration file")
+    def reset(self, observation):
+        pass
+    def step(self, t_s, observation, reference_rad_s):
+        return 0.0
+'''
+
+
+@pytest.fixture
+def controllers(tmp_path):
+    path = tmp_path / "bad_controllers.py"
+    path.write_text(CONTROLLERS)
+    return path
+
+
+@pytest.mark.parametrize("name, reason, steps", [
+    ("DividesByZero", "controller raised ZeroDivisionError at t=0.50 s: division by zero", 25),
+    ("ReturnsNan", "controller returned nan at t=0.10 s", 5),
+    ("ReturnsText", "controller returned 'full' at t=0.00 s, not a number", 0),
+    ("Exits", "controller called sys.exit(3) at t=0.00 s", 0),
+])
+def test_a_failing_controller_fails_the_run_and_keeps_the_trace(tmp_path, controllers, name, reason, steps):
+    scenario = fessim.build_scenario({"duration_s": 1.0, "controller": {"name": f"{controllers}:{name}"}})
+    run = fessim.simulate(scenario, out_dir=tmp_path / name)
+    assert (run.status, run.reason) == ("failed", reason)
+    assert len(run.trace) == steps
+    metrics = json.loads((tmp_path / name / "metrics.json").read_text())
+    assert (metrics["status"], metrics["reason"]) == ("failed", reason)
+
+
+def test_a_failing_constructor_is_one_line_of_bad_input(controllers):
+    with pytest.raises(ScenarioError, match=r"BrokenConstructor\(\) raised RuntimeError: no calibration file"):
+        fessim.build_scenario({"controller": {"name": f"{controllers}:BrokenConstructor"}})
+
+
+def test_stop_signals_ask_for_the_shell_exit_codes():
+    signals = StopSignals()
+    assert signals.exit_code == 130
+    signals.received.append(signal.SIGHUP)
+    assert signals.exit_code == 129  # 128 + 1
+    signals.received.append(signal.SIGTERM)
+    assert signals.exit_code == 143  # 128 + 15
+
+
+def test_sigterm_stops_fessim_run_like_ctrl_c(tmp_path):
+    folder = tmp_path / "run"
+    fessim_command = Path(sys.executable).with_name("fessim")
+    process = subprocess.Popen([str(fessim_command), "run", "cycling", "--duration", "60", "--out", str(folder),
+                                "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not (folder / ".trace.parquet.partial").exists() and time.monotonic() < deadline:
+        time.sleep(0.2)  # the first 1000-step chunk is on disk: the loop is running
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 143
+    assert "stopped by SIGTERM" in stderr and "Traceback" not in stderr
+    metrics = json.loads((folder / "metrics.json").read_text())
+    assert metrics["status"] == "interrupted" and "SIGTERM" in metrics["reason"]
+    trace = pd.read_parquet(folder / "trace.parquet")
+    assert len(trace) >= 1000 and trace.attrs["status"] == "interrupted"
