@@ -41,7 +41,7 @@ console = Console()
 
 EXERCISE_NAMES = tuple(EXERCISES)
 THESIS_STUDIES = {"cycling": ("cycling_thesis.toml", CLAIMS), "rowing": ("rowing_thesis.toml", ROWING_CLAIMS)}
-EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
+EXIT_FAILED, EXIT_BAD_INPUT = 1, 2  # a stop's exit code comes from fessim.stopping
 # Options of the commands that run on Dask.
 SchedulerAddress = Annotated[Optional[str], typer.Option(help="Address of a running Dask scheduler.")]
 LocalWorkers = Annotated[Optional[int], typer.Option(help="Local Dask workers \\[default: one per core].")]
@@ -167,16 +167,18 @@ def study(
 
 
 def _run_study_with_progress(runs, folder: Path, scheduler: str | None, workers: int | None):
-    """Run a study with a progress bar counting runs; exit 130 on Ctrl-C."""
+    """Run a study with a progress bar counting runs; exit 130 on Ctrl-C, 143 on SIGTERM, 129 on SIGHUP."""
     with Progress(TextColumn("[bold]study"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
                   TimeElapsedColumn(), console=console) as bar:
         task = bar.add_task("runs", total=len(runs))
-        try:
-            table, computed = run_study(runs, folder, scheduler=scheduler, workers=workers,
-                                        on_progress=lambda done, total: bar.update(task, completed=done))
-        except KeyboardInterrupt:
-            typer.echo(f"interrupted: finished runs are kept in {folder}; run again to resume", err=True)
-            raise typer.Exit(EXIT_INTERRUPTED) from None
+        with stop_signals_interrupt() as signals:  # SIGTERM, SIGHUP: as Ctrl-C
+            try:
+                table, computed = run_study(runs, folder, scheduler=scheduler, workers=workers,
+                                            on_progress=lambda done, total: bar.update(task, completed=done))
+            except KeyboardInterrupt:
+                typer.echo(f"interrupted: finished runs and the summary are kept in {folder}; run again to "
+                           "resume", err=True)
+                raise typer.Exit(signals.exit_code) from None
     failed = table[table.status == "failed"]
     console.print(f"{len(runs)} runs in {folder}: {computed} computed now, {len(runs) - computed} already "
                   f"there, {len(failed)} failed; summary in {folder / 'summary.csv'}")
@@ -215,14 +217,15 @@ def tune_command(
     with Progress(TextColumn("[bold]tuning"), BarColumn(), TextColumn("{task.completed}/{task.total} evaluations"),
                   TimeElapsedColumn(), console=console) as bar:
         task = bar.add_task("evaluations", total=tuning.population * tuning.generations)
-        try:
-            result = tune(scenario, folder, scheduler, workers,
-                          on_evaluation=lambda done, total: bar.update(task, completed=done))
-        except KeyboardInterrupt:
-            typer.echo(f"interrupted: run again to resume from {folder / 'checkpoint.json'}", err=True)
-            raise typer.Exit(EXIT_INTERRUPTED) from None
-        except ValueError as error:
-            raise _bad_input(str(error)) from None
+        with stop_signals_interrupt() as signals:  # SIGTERM, SIGHUP: as Ctrl-C
+            try:
+                result = tune(scenario, folder, scheduler, workers,
+                              on_evaluation=lambda done, total: bar.update(task, completed=done))
+            except KeyboardInterrupt:
+                typer.echo(f"interrupted: run again to resume from {folder / 'checkpoint.json'}", err=True)
+                raise typer.Exit(signals.exit_code) from None
+            except ValueError as error:
+                raise _bad_input(str(error)) from None
     failed = int((result.evaluations.status == "failed").sum())
     best = ", ".join(f"{k}={v:.4g}" for k, v in result.best_params.items())
     console.print(f"best cost {result.best_cost:.6g} with {best}; {failed} failed evaluations; "
