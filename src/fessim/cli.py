@@ -5,7 +5,6 @@ Exit codes: 0 done, 1 the simulation failed, 2 bad input, 130 stopped with Ctrl-
 
 from __future__ import annotations
 
-import json
 import time
 import tomllib
 from importlib import resources
@@ -27,6 +26,7 @@ from fessim.exercises import EXERCISES
 from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.report import write_report
+from fessim.results import finished_run
 from fessim.scenario import Scenario, ScenarioError, TuningSpec, build_scenario, load_scenario
 from fessim.stimulation import MODELS
 from fessim.stopping import stop_signals_interrupt
@@ -330,13 +330,13 @@ def _parameter_text(parameters) -> str:
 
 
 def _completed_metrics(folder: Path, scenario: Scenario) -> dict | None:
-    """Metrics of a finished run of this very scenario in the folder, else None."""
-    try:
-        content = json.loads((folder / "metrics.json").read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
-        return None
-    if content.get("status") == "completed" and content.get("scenario_hash") == scenario.digest():
+    """Metrics of a completed run of this very scenario in the folder, its files as it wrote them;
+    else None, saying in one line why a folder that holds something is computed again."""
+    content, why_not = finished_run(folder, scenario.digest())
+    if content is not None and content["status"] == "completed":
         return content["metrics"]
+    if (folder / "metrics.json").exists():
+        console.print(f"computing again: {why_not or 'the run there failed'}", markup=False)
     return None
 
 

@@ -4,12 +4,16 @@
     model.osim      the built OpenSim model
     trace.parquet   every signal at every control step (trace.csv on request)
     states.sto      the OpenSim states at every control instant, for replay in the OpenSim GUI
-    metrics.json    status, failure reason, wall time and every metric
+    metrics.json    status, failure reason, wall time, every metric, and the size and SHA-256 of
+                    each file above with the trace's row count, so a reuse can check them
     figure.png      the run laid out like the thesis's Figure 5.7 (cycling) or 6.3 (rowing)
+
+metrics.json is written last and atomically: a folder without a final one holds no finished run.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -17,10 +21,57 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
 import opensim as osim
+import pyarrow.parquet as pq
 
 if TYPE_CHECKING:
     from fessim.loop import Run
     from fessim.scenario import Scenario
+
+FINAL_STATUSES = {"completed", "failed"}
+RECORDED_FILES = ("scenario.toml", "model.osim", "trace.parquet", "trace.csv", "states.sto", "figure.png")
+
+
+def file_record(path: Path) -> dict[str, int | str]:
+    """A file's size (bytes) and SHA-256."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        while chunk := stream.read(1 << 20):
+            digest.update(chunk)
+    return {"bytes": path.stat().st_size, "sha256": digest.hexdigest()}
+
+
+def finished_run(folder: Path, scenario_hash: str | None = None) -> tuple[dict | None, str | None]:
+    """(metrics.json's content, None) when the folder holds a finished run (of that scenario hash,
+    when given) whose files are all as metrics.json recorded them; else (None, why not, in one line)."""
+    folder = Path(folder)
+    try:
+        content = json.loads((folder / "metrics.json").read_bytes().decode("utf-8"))
+    except FileNotFoundError:
+        return None, "no metrics.json"
+    except (UnicodeDecodeError, json.JSONDecodeError, OSError) as error:
+        return None, f"metrics.json is unreadable ({type(error).__name__})"
+    if not isinstance(content, dict) or content.get("status") not in FINAL_STATUSES:
+        status = content.get("status") if isinstance(content, dict) else None
+        return None, f"the run did not finish (status {status!r})"
+    if scenario_hash is not None and content.get("scenario_hash") != scenario_hash:
+        return None, "it holds another scenario"
+    files = content.get("files")
+    if not isinstance(files, dict):
+        return None, "metrics.json records no files (an older fessim wrote it)"
+    for name, recorded in files.items():
+        path = folder / name
+        if not path.is_file():
+            return None, f"{name} is missing"
+        if path.stat().st_size != recorded.get("bytes") or file_record(path) != recorded:
+            return None, f"{name} is not the file the run wrote (size or checksum differs)"
+    if "trace.parquet" in files:
+        try:
+            rows = pq.read_metadata(folder / "trace.parquet").num_rows
+        except Exception as error:  # noqa: BLE001 - any unreadable trace means: recompute
+            return None, f"trace.parquet is unreadable ({type(error).__name__})"
+        if rows != content.get("trace_rows"):
+            return None, f"trace.parquet holds {rows} rows, not the {content.get('trace_rows')} recorded"
+    return content, None
 
 
 class ResultsFolder:
@@ -55,13 +106,16 @@ class ResultsFolder:
             if len(run.summary) else 0.0,
             "metrics": {k: (None if math.isnan(v) else v) for k, v in run.metrics.items()},
             **({"masses": run.masses} if run.masses else {}),
+            "trace_rows": len(run.summary),
+            "files": {name: file_record(self.path / name) for name in RECORDED_FILES
+                      if (self.path / name).is_file()},
         })
 
     def mark_failed(self, scenario: "Scenario", reason: str) -> None:
         """Record a run that could not even start or crashed outside OpenSim."""
         self.path.mkdir(parents=True, exist_ok=True)
         self._write_json({"status": "failed", "reason": reason, "scenario_hash": scenario.digest(),
-                          "wall_time_s": 0.0, "simulated_time_s": 0.0, "metrics": {}})
+                          "wall_time_s": 0.0, "simulated_time_s": 0.0, "metrics": {}, "files": {}})
 
     def _write_json(self, content: dict) -> None:
         """Write metrics.json atomically: a killed process never leaves half a file."""

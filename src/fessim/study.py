@@ -24,7 +24,6 @@ at any moment resumes where it was. summary.parquet / summary.csv hold one row p
 from __future__ import annotations
 
 import itertools
-import json
 import os
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -33,9 +32,9 @@ from typing import Any, Callable
 
 import pandas as pd
 
+from fessim.results import finished_run
 from fessim.scenario import Scenario, ScenarioError, build_scenario, read_toml
 
-FINAL_STATUSES = {"completed", "failed"}
 LABELS = ("controller", "environment", "subject", "seed")
 
 
@@ -111,12 +110,10 @@ def run_folder(study_dir: Path, run: StudyRun) -> Path:
 
 
 def final_status(folder: Path) -> str | None:
-    """'completed' or 'failed' when the folder holds a finished run, else None."""
-    try:
-        status = json.loads((folder / "metrics.json").read_text()).get("status")
-    except (FileNotFoundError, json.JSONDecodeError):
-        return None
-    return status if status in FINAL_STATUSES else None
+    """'completed' or 'failed' when the folder holds a finished run whose files are as it wrote
+    them (fessim.results.finished_run), else None: the run is computed again."""
+    content, _ = finished_run(folder)
+    return content["status"] if content else None
 
 
 def execute_run(scenario_data: dict[str, Any], folder: str) -> str:
@@ -141,10 +138,9 @@ def summary_table(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
     rows = []
     for run in runs:
         folder = run_folder(study_dir, run)
-        try:
-            content = json.loads((folder / "metrics.json").read_text())
-        except (FileNotFoundError, json.JSONDecodeError):
-            content = {"status": "pending"}
+        content, why_not = finished_run(folder)
+        if content is None:
+            content = {"status": "pending", "reason": why_not}
         rows.append({"run": run.key, "controller": run.controller, "environment": run.environment,
                      "subject": run.subject, "seed": run.seed, "status": content.get("status"),
                      "reason": content.get("reason"), "wall_time_s": content.get("wall_time_s"),

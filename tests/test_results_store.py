@@ -1,0 +1,63 @@
+"""A results folder counts as a finished run only if its files are the ones the run wrote."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+import fessim
+from fessim.cli import app
+from fessim.results import finished_run
+from fessim.study import final_status
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("run")
+    scenario = fessim.build_scenario({"duration_s": 0.1})
+    fessim.simulate(scenario, out_dir=folder)
+    return folder, scenario
+
+
+def _copy(folder, tmp_path):
+    import shutil
+    return shutil.copytree(folder, tmp_path / "copy")
+
+
+def test_a_finished_run_records_its_files_and_passes(finished):
+    folder, scenario = finished
+    content, why_not = finished_run(folder, scenario.digest())
+    assert why_not is None and content["trace_rows"] == 5
+    assert set(content["files"]) == {"scenario.toml", "model.osim", "trace.parquet", "states.sto", "figure.png"}
+
+
+@pytest.mark.parametrize("damage, why", [
+    (lambda f: (f / "trace.parquet").write_bytes(b""), "trace.parquet is not the file the run wrote"),
+    (lambda f: (f / "states.sto").unlink(), "states.sto is missing"),
+    (lambda f: (f / "metrics.json").write_bytes(b'{"status": "completed"\xff}'), "metrics.json is unreadable"),
+    (lambda f: (f / "metrics.json").write_text("[1, 2]"), "the run did not finish"),
+    (lambda f: (f / "figure.png").write_bytes((f / "figure.png").read_bytes()[:-10]), "figure.png is not the file"),
+])
+def test_a_damaged_folder_is_not_a_finished_run(finished, tmp_path, damage, why):
+    copy = _copy(finished[0], tmp_path)
+    damage(copy)
+    content, why_not = finished_run(copy, finished[1].digest())
+    assert content is None and why_not.startswith(why)
+    assert final_status(copy) is None  # a study computes it again
+
+
+def test_a_folder_of_an_older_fessim_is_computed_again(finished, tmp_path):
+    copy = _copy(finished[0], tmp_path)
+    content = json.loads((copy / "metrics.json").read_text())
+    del content["files"]
+    (copy / "metrics.json").write_text(json.dumps(content))
+    assert finished_run(copy)[1] == "metrics.json records no files (an older fessim wrote it)"
+
+
+def test_fessim_run_says_why_it_computes_a_damaged_run_again(finished, tmp_path):
+    copy = _copy(finished[0], tmp_path)
+    (copy / "trace.parquet").write_bytes(b"")
+    result = CliRunner().invoke(app, ["run", "cycling", "--duration", "0.1", "--out", str(copy), "--no-progress"])
+    assert result.exit_code == 0, result.output
+    assert "computing again: trace.parquet is not the file the run wrote" in result.output
+    assert finished_run(copy, finished[1].digest())[1] is None  # whole again
