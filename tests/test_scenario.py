@@ -1,3 +1,5 @@
+import re
+
 import pytest
 
 from fessim.scenario import ScenarioError, Scenario, build_scenario, load_scenario
@@ -70,3 +72,24 @@ def test_bad_toml_is_a_scenario_error(tmp_path):
 def test_scenario_is_frozen():
     with pytest.raises(Exception):
         Scenario().duration_s = 3.0
+
+
+@pytest.mark.parametrize("data, named", [
+    ({"duration_s": float("inf")}, "'duration_s': Input should be a finite number"),
+    ({"environment": {"noise": {"velocity_amplitude_deg_s": float("nan")}}},
+     "'environment.noise.velocity_amplitude_deg_s': Input should be a finite number"),
+    ({"duration_s": 1e9}, "'duration_s': at most 86400 s (24 h), a limit on a run's size"),
+    ({"simulation": {"control_period_s": 1e-4}}, "'simulation.control_period_s': at least 1 ms"),
+])
+def test_infinite_nan_and_oversized_runs_are_bad_input_naming_the_field(data, named):
+    with pytest.raises(ScenarioError, match=re.escape(named)):
+        build_scenario(data)
+
+
+def test_echoed_input_is_cut_to_about_200_characters():
+    with pytest.raises(ScenarioError) as error:
+        build_scenario({"controller": {"name": "x" * 5000}})
+    assert len(str(error.value)) < 1000 and "x" * 81 not in str(error.value)
+    with pytest.raises(ScenarioError) as error:
+        build_scenario({"seed": "y" * 5000})
+    assert "y" * 200 not in str(error.value) and "y" * 150 in str(error.value)

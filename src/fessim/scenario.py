@@ -33,7 +33,11 @@ from fessim.references import RampReference, StepReference
 from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel
 from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S, StimulationLayer
 
-STRICT = ConfigDict(extra="forbid", frozen=True)
+STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)  # inf and NaN are never a setting
+# A run's size limits: a typo must not start a run that fills the disk or never ends. An hour of
+# cycling writes about 70 MB of trace and 200 MB of states; raise these here for longer runs.
+MAX_DURATION_S = 24 * 3600.0
+MIN_CONTROL_PERIOD_S = 0.001
 EXERCISE_GROUPS = {"cycling": cycling.ALL_GROUPS, "rowing": rowing.ALL_GROUPS}
 
 
@@ -133,6 +137,15 @@ class SimulationSpec(BaseModel):
 
     model_config = STRICT
     control_period_s: float = Field(0.02, gt=0.0, le=1.0)
+
+    @field_validator("control_period_s")
+    @classmethod
+    def _not_too_fine(cls, period_s: float) -> float:
+        if period_s < MIN_CONTROL_PERIOD_S:
+            raise ValueError(f"at least {MIN_CONTROL_PERIOD_S * 1000:g} ms, a limit on a run's size "
+                             "(fessim.scenario.MIN_CONTROL_PERIOD_S)")
+        return period_s
+
     accuracy: float = Field(1e-4, gt=0.0, le=1e-1)
     integrator: Literal[tuple(INTEGRATORS)] = "runge-kutta-merson"  # type: ignore[valid-type]
     min_step_s: float | None = Field(None, gt=0.0)
@@ -387,6 +400,9 @@ class Scenario(BaseModel):
     def _at_least_one_step(self) -> "Scenario":
         if self.duration_s < self.simulation.control_period_s:
             raise ValueError("duration_s: must be at least one control period")
+        if self.duration_s > MAX_DURATION_S:
+            raise ValueError(f"duration_s: at most {MAX_DURATION_S:g} s (24 h), a limit on a run's size "
+                             "(fessim.scenario.MAX_DURATION_S); split a longer session into runs")
         return self
 
     @property
@@ -452,6 +468,11 @@ def load_scenario(path: Path, overrides: dict[str, Any] | None = None) -> Scenar
     return build_scenario(read_toml(path), overrides)
 
 
+def _cut(text: str, limit: int = 200) -> str:
+    """Echoed input, cut to about `limit` characters."""
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 def _one_line(error: ValidationError) -> str:
     first = error.errors()[0]
     location = ".".join(str(part) for part in first["loc"])
@@ -460,7 +481,7 @@ def _one_line(error: ValidationError) -> str:
     if field_named:  # a validator naming a field below its location: name it in full
         location = ".".join(part for part in (location, field_named.group(1)) if part)
         message = field_named.group(2)
-    got = "" if first["type"] in {"missing", "value_error"} else f" (got {first.get('input')!r})"
+    got = "" if first["type"] in {"missing", "value_error"} else f" (got {_cut(repr(first.get('input')))})"
     where = f"scenario field '{location}'" if location else "scenario"
     more = f" (and {len(error.errors()) - 1} more)" if len(error.errors()) > 1 else ""
     return f"{where}: {message}{got}{more}"

@@ -64,7 +64,8 @@ def preset_for(name: str) -> Preset | RowingPreset:
         return ROWING_PRESETS[name]
     if name not in PRESETS:
         known = sorted(PRESETS) + sorted(ROWING_PRESETS)
-        raise ValueError(f"unknown controller {name!r}; known: {', '.join(known)} or module:Class")
+        shown = name if len(name) <= 80 else name[:80] + "..."
+        raise ValueError(f"unknown controller {shown!r}; known: {', '.join(known)} or module:Class")
     return PRESETS[name]
 
 
