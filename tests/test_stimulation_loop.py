@@ -9,7 +9,7 @@ import pytest
 import fessim
 from fessim.exercises import cycling
 from fessim.metrics import stimulator_metrics
-from fessim.plant import Plant
+from fessim.plant import Plant, bypass_activation_dynamics
 from fessim.scenario import ScenarioError
 from fessim.stimulation import MODELS
 
@@ -44,7 +44,9 @@ def test_excitation_model_is_the_thesis_loop_bit_for_bit():
 
 def test_a_drive_profile_is_the_activation_linearly_between_its_points():
     groups = {g: cycling.group_muscles(g) for g in ("RQ", "RH")}
-    plant = Plant(cycling.build_tricycle(), groups, 1e-4, cycling.pedal_gap_m, drive_points=3)
+    model = cycling.build_tricycle()
+    bypass_activation_dynamics(model, [m for muscles in groups.values() for m in muscles])
+    plant = Plant(model, groups, 1e-4, cycling.pedal_gap_m, drive_points=3)
     plant.apply_profile([0.0, 0.01, 0.02], {"RQ": [0.0, 0.4, 0.4], "RH": [0.0, 0.0, 0.0]})
     plant.advance(0.005)
     assert plant.activations()["vasti_r"] == pytest.approx(0.2, abs=1e-12)  # halfway up the first segment

@@ -25,7 +25,7 @@ from fessim.controllers.guard import ControllerFailure, controller_errors, finit
 from fessim.exercises import EXERCISES, Exercise
 from fessim.exercises.subjects import SubjectError
 from fessim.metrics import stimulator_metrics
-from fessim.plant import Plant, PlantFailure
+from fessim.plant import Plant, PlantFailure, bypass_activation_dynamics
 from fessim.results import ResultsFolder
 from fessim.scenario import Scenario
 from fessim.states_file import StatesFile
@@ -150,6 +150,8 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
                  if scenario.stimulation else None)
     if scenario.simulation.energetics:
         add_metabolics_probe(model, driven_muscles)
+    if fes_layer:  # before model.osim is written, so the file is the model that ran
+        bypass_activation_dynamics(model, driven_muscles)
     folder = ResultsFolder(Path(out_dir)) if out_dir is not None else None
     if folder:
         folder.start(scenario, model)

@@ -1,8 +1,9 @@
 """The OpenSim plant: the only place that steps OpenSim.
 
 It owns the model, the state and the integrator. Each control period it takes one stimulation per
-muscle group, holds it constant on the group's muscles (one PrescribedController, one Constant per
-muscle), integrates to the next control instant and reports the new state, or raises PlantFailure
+muscle group and holds it constant on the group's muscles (one PrescribedController, one Constant per
+muscle), or under an FES model follows each group's force through a piecewise-linear function of
+time; it integrates to the next control instant and reports the new state, or raises PlantFailure
 with a one-line reason.
 """
 
@@ -30,7 +31,8 @@ class PlantFailure(RuntimeError):
 
 
 class Plant:
-    """Forward dynamics of an exercise model under piecewise-constant excitations.
+    """Forward dynamics of an exercise model under excitations held over each control period, or
+    following a piecewise-linear drive profile (an FES model's force).
 
     model: a built, not yet initialised OpenSim model.
     group_muscles: muscle names per stimulated group, e.g. {'RQ': ('rect_fem_r', 'vasti_r')}.
@@ -43,8 +45,7 @@ class Plant:
     check_fits: called on the assembled state; raises when the subject does not fit the equipment.
     drive_points: None holds each muscle's input constant over a control period (apply); a number
         makes it a piecewise-linear function of time through that many points (apply_profile),
-        and each driven muscle's activation its input (OpenSim's ignore_activation_dynamics),
-        for an FES model whose force already holds the muscle's lag.
+        for an FES model's force (with bypass_activation_dynamics applied to the model first).
 
     After construction and each advance, `constraint_gap_m` holds the current state's gap (m).
     """
@@ -70,9 +71,6 @@ class Plant:
         self._controller = osim.PrescribedController()
         self._controller.setName("fes_stimulator")
         muscle_names = [m for muscles in self.group_muscles.values() for m in muscles]
-        if drive_points is not None:
-            for name in muscle_names:
-                _bypass_activation_dynamics(model.updMuscles().get(name))
         actuator_names = muscle_names + list(extra_actuators)
         for name in actuator_names:
             self._controller.addActuator(model.getActuators().get(name))
@@ -182,14 +180,19 @@ class Plant:
 THELEN_BYPASS_TIME_CONSTANT_S = 0.001
 
 
-def _bypass_activation_dynamics(muscle: osim.Muscle) -> None:
-    """Make the muscle's activation follow its input: OpenSim's switch, or Thelen's 1 ms time constants."""
-    thelen = osim.Thelen2003Muscle.safeDownCast(muscle)
-    if thelen is None:
-        muscle.set_ignore_activation_dynamics(True)
-        return
-    thelen.set_activation_time_constant(THELEN_BYPASS_TIME_CONSTANT_S)
-    thelen.set_deactivation_time_constant(THELEN_BYPASS_TIME_CONSTANT_S)
+def bypass_activation_dynamics(model: osim.Model, muscle_names) -> None:
+    """Make each muscle's activation follow its input, for an FES model whose force already holds
+    the muscle's lag: OpenSim's ignore_activation_dynamics, or for Thelen2003Muscle, which refuses
+    that switch, activation and deactivation time constants of THELEN_BYPASS_TIME_CONSTANT_S.
+    Call on a built model before its system is initialised."""
+    for name in muscle_names:
+        muscle = model.updMuscles().get(name)
+        thelen = osim.Thelen2003Muscle.safeDownCast(muscle)
+        if thelen is None:
+            muscle.set_ignore_activation_dynamics(True)
+        else:
+            thelen.set_activation_time_constant(THELEN_BYPASS_TIME_CONSTANT_S)
+            thelen.set_deactivation_time_constant(THELEN_BYPASS_TIME_CONSTANT_S)
 
 
 def _first_line(error: BaseException) -> str:
