@@ -28,23 +28,25 @@ from fessim.plant import Plant
 
 
 def closed_loop(duration_s: float, accuracy: float, rigid_tendons: bool, stimulation: str | None = None,
-                energetics: bool = True):
+                energetics: bool = True, integrator: str | None = None):
     scenario = fessim.build_scenario({"duration_s": duration_s, "simulation": {
-        "accuracy": accuracy, "rigid_tendons": rigid_tendons, "energetics": energetics},
+        "accuracy": accuracy, "rigid_tendons": rigid_tendons, "energetics": energetics,
+        **({"integrator": integrator} if integrator else {})},
         **({"stimulation": {"model": stimulation}} if stimulation else {})})
     started = time.perf_counter()
     run = fessim.simulate(scenario)
     return run, time.perf_counter() - started
 
 
-def plain_opensim(duration_s: float, accuracy: float, period_s: float | None = None) -> float:
+def plain_opensim(duration_s: float, accuracy: float, period_s: float | None = None,
+                  method: str = fessim.build_scenario({}).simulation.integrator) -> float:
     """Wall time of an open-loop integration under constant 0.2 excitation of every group.
 
     period_s None: one Manager.integrate call; else one call per period, as the loop does.
     """
     started = time.perf_counter()
     plant = Plant(cycling.build_tricycle(), {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS},
-                  accuracy, cycling.pedal_gap_m)
+                  accuracy, cycling.pedal_gap_m, method=method)
     plant.apply({g: 0.2 for g in cycling.ALL_GROUPS})
     if period_s is None:
         plant.manager.integrate(duration_s)
@@ -65,7 +67,7 @@ def replayed_opensim(run, accuracy: float) -> float:
     if run.scenario.simulation.energetics:
         add_metabolics_probe(model, [m for g in groups for m in cycling.group_muscles(g)])
     plant = Plant(model, {g: cycling.group_muscles(g) for g in groups}, accuracy, cycling.pedal_gap_m,
-                  extra_actuators=(cycling.LOAD_ACTUATOR,))
+                  extra_actuators=(cycling.LOAD_ACTUATOR,), method=run.scenario.simulation.integrator)
     levels = run.trace[[f"stim_{g}" for g in groups]].to_numpy()
     for k, row in enumerate(levels):
         plant.apply(dict(zip(groups, row)), {cycling.LOAD_ACTUATOR: 0.0})
@@ -88,9 +90,13 @@ def main() -> None:
     fes_run, fes_wall_s = closed_loop(args.duration, 1e-4, False, args.stimulation)
     plain_wall_s = plain_opensim(args.duration, 1e-4)
     stepped_wall_s = plain_opensim(args.duration, 1e-4, period_s=0.02)
-    print(f"default scenario, {args.duration:.0f} s simulated, elastic tendons, accuracy 1e-4")
+    print(f"default scenario, {args.duration:.0f} s simulated, elastic tendons, "
+          f"{run.scenario.simulation.integrator} at accuracy 1e-4")
     print(f"  closed loop (fessim.simulate): {loop_wall_s:7.2f} s wall  "
           f"{args.duration / loop_wall_s:5.2f} simulated s per wall s  ({run.status})")
+    thesis_run, thesis_wall_s = closed_loop(args.duration, 1e-4, False, integrator="runge-kutta-merson")
+    print(f"  the same at the thesis's fidelity (runge-kutta-merson, --fidelity thesis): {thesis_wall_s:7.2f} s "
+          f"wall, x{thesis_wall_s / loop_wall_s:.2f} the default's")
     print(f"  plain OpenSim replaying its inputs: {replay_wall_s:7.2f} s wall: closed-loop overhead "
           f"x{loop_wall_s / replay_wall_s:.2f} with energetics")
     print(f"  without energetics: closed loop {quiet_wall_s:7.2f} s, replay {quiet_replay_wall_s:7.2f} s: "
@@ -104,8 +110,8 @@ def main() -> None:
           f"x{loop_wall_s / stepped_wall_s:.2f} over the same stepping")
     if not args.settings:
         return
-    reference, reference_wall_s = closed_loop(args.duration, 1e-6, False)
-    print(f"\nreference: elastic tendons, accuracy 1e-6: {reference_wall_s:.1f} s wall")
+    reference, reference_wall_s = closed_loop(args.duration, 1e-6, False, integrator="runge-kutta-merson")
+    print(f"\nreference: runge-kutta-merson, elastic tendons, accuracy 1e-6: {reference_wall_s:.1f} s wall")
     v_ref = reference.trace.crank_velocity_rad_s.to_numpy()
     for accuracy, rigid in ((1e-5, False), (1e-4, False), (1e-3, False), (1e-4, True), (1e-3, True)):
         candidate, wall_s = closed_loop(args.duration, accuracy, rigid)

@@ -23,22 +23,23 @@ import fessim
 # rigid vasti 12.7 deg/s RMS off, rect_fem 2.3, hamstrings 1.7; the others 0.3-0.6, as elastic at 1e-4).
 SHORT_TENDON_MUSCLES = ["bifemsh", "glut_max", "iliopsoas", "gastroc", "soleus", "tib_ant"]
 THESIS = "thesis (RKM 1e-4, elastic)"
+RKM = {"integrator": "runge-kutta-merson"}
 LEVERS: dict[str, dict] = {
-    THESIS: {},
-    "RKM 1e-3": {"accuracy": 1e-3},
+    THESIS: RKM,
+    "RKM 1e-3": {**RKM, "accuracy": 1e-3},
     "RK3 1e-4": {"integrator": "runge-kutta-3"},
     "RK3 3e-4": {"integrator": "runge-kutta-3", "accuracy": 3e-4},
     "RK3 1e-3": {"integrator": "runge-kutta-3", "accuracy": 1e-3},
     "SemiExplicitEuler2 1e-4": {"integrator": "semi-explicit-euler-2"},
     "SemiExplicitEuler2 1e-3": {"integrator": "semi-explicit-euler-2", "accuracy": 1e-3},
     "CPodes 1e-4": {"integrator": "cpodes"},
-    "rigid tendons, RKM 1e-3": {"rigid_tendons": True, "accuracy": 1e-3},
-    "short tendons rigid, RKM 1e-4": {"rigid_tendon_muscles": SHORT_TENDON_MUSCLES},
+    "rigid tendons, RKM 1e-3": {**RKM, "rigid_tendons": True, "accuracy": 1e-3},
+    "short tendons rigid, RKM 1e-4": {**RKM, "rigid_tendon_muscles": SHORT_TENDON_MUSCLES},
     "short tendons rigid, RK3 3e-4": {"rigid_tendon_muscles": SHORT_TENDON_MUSCLES,
                                       "integrator": "runge-kutta-3", "accuracy": 3e-4},
     "short tendons rigid, RK3 1e-3": {"rigid_tendon_muscles": SHORT_TENDON_MUSCLES,
                                       "integrator": "runge-kutta-3", "accuracy": 1e-3},
-    "energetics off, thesis settings": {"energetics": False},
+    "energetics off, thesis settings": {**RKM, "energetics": False},
 }
 METRICS = ["rise_time_s", "overshoot_deg_s"] + [f"{w}_{m}_deg_s" for w in ("t1", "t2")
                                                 for m in ("mean_velocity", "max_error", "rmse")]
@@ -58,7 +59,7 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=30.0)
     parser.add_argument("--controller", default="qh-manual")
     args = parser.parse_args()
-    reference, reference_wall_s = timed_run(args.duration, args.controller, {"accuracy": 1e-6})
+    reference, reference_wall_s = timed_run(args.duration, args.controller, {**RKM, "accuracy": 1e-6})
     velocity_ref = reference.trace["crank_velocity_rad_s"].to_numpy()
     print(f"reference: RKM 1e-6, elastic tendons, {args.controller}, {args.duration:.0f} s: "
           f"{reference_wall_s:.1f} s wall")

@@ -27,7 +27,7 @@ from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.report import write_report
 from fessim.results import finished_run
-from fessim.scenario import Scenario, ScenarioError, TuningSpec, build_scenario, load_scenario
+from fessim.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, load_scenario
 from fessim.stimulation import MODELS
 from fessim.stopping import stop_signals_interrupt
 from fessim.stimulation.cli import stimulation_app
@@ -85,6 +85,8 @@ def run(
     mass: Optional[float] = typer.Option(None, help="Subject mass (kg) \\[default: the base BMI]."),
     stimulation: Optional[str] = typer.Option(
         None, help=f"Muscle response to stimulation: {', '.join(MODELS)} \\[default: excitation]."),
+    fidelity: Optional[str] = typer.Option(
+        None, help="Cycling's integrator settings: default (Runge-Kutta 3) or thesis (Runge-Kutta-Merson)."),
     out: Optional[Path] = typer.Option(None, help="Results folder \\[default: runs/<exercise>-<hash>]."),
     csv: bool = typer.Option(False, "--csv", help="Also write the trace as CSV."),
     force: bool = typer.Option(False, "--force", help="Recompute even if the folder holds this run."),
@@ -101,6 +103,10 @@ def run(
                  "environment.fatigue.rest_time_constant_s": fatigue_tr,
                  "subject.height_m": height, "subject.mass_kg": mass, "stimulation.model": stimulation}
     try:
+        if fidelity is not None:
+            if fidelity not in FIDELITY:
+                raise ScenarioError(f"--fidelity: {fidelity!r} is not one of {', '.join(FIDELITY)}")
+            overrides.update({f"simulation.{key}": value for key, value in FIDELITY[fidelity].items()})
         scenario = _scenario_from(target, overrides)
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
@@ -255,8 +261,12 @@ def reproduce(
     started = time.perf_counter()
     table = _run_study_with_progress(runs, folder, scheduler, workers)
     claims = check_claims(table, thesis_claims)
+    settings = runs[0].scenario.simulation
+    fidelity = (f"integrator {settings.integrator}, accuracy {settings.accuracy:g}, "
+                f"{'rigid' if settings.rigid_tendons else 'elastic'} tendons")
+    console.print(f"simulated with {fidelity}")
     page = write_report(folder, table, title=f"fessim reproduces the thesis's {exercise} study", claims=claims)
-    (folder / "claims.md").write_text(claims_markdown(claims) + "\n")
+    (folder / "claims.md").write_text(f"Simulated with {fidelity}.\n\n" + claims_markdown(claims) + "\n")
     held = sum(c.holds is True for c in claims)
     console.print(f"{held} of {len(claims)} claims hold here; report in {page}, claims in "
                   f"{folder / 'claims.md'} ({time.perf_counter() - started:.0f} s)")
