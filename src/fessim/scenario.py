@@ -145,6 +145,13 @@ class SimulationSpec(BaseModel):
 
     model_config = STRICT
     control_period_s: float = Field(0.02, gt=0.0, le=1.0)
+    accuracy: float = Field(1e-4, gt=0.0, le=1e-1)
+    integrator: Literal[tuple(INTEGRATORS)] = "runge-kutta-merson"  # type: ignore[valid-type]
+    min_step_s: float | None = Field(None, gt=0.0)
+    max_step_s: float | None = Field(None, gt=0.0)
+    rigid_tendons: bool = False
+    rigid_tendon_muscles: tuple[str, ...] = ()
+    energetics: bool = True
 
     @field_validator("control_period_s")
     @classmethod
@@ -153,14 +160,6 @@ class SimulationSpec(BaseModel):
             raise ValueError(f"at least {MIN_CONTROL_PERIOD_S * 1000:g} ms, a limit on a run's size "
                              "(fessim.scenario.MIN_CONTROL_PERIOD_S)")
         return period_s
-
-    accuracy: float = Field(1e-4, gt=0.0, le=1e-1)
-    integrator: Literal[tuple(INTEGRATORS)] = "runge-kutta-merson"  # type: ignore[valid-type]
-    min_step_s: float | None = Field(None, gt=0.0)
-    max_step_s: float | None = Field(None, gt=0.0)
-    rigid_tendons: bool = False
-    rigid_tendon_muscles: tuple[str, ...] = ()
-    energetics: bool = True
 
     @field_validator("rigid_tendon_muscles")
     @classmethod
