@@ -103,3 +103,23 @@ def test_sigterm_stops_fessim_run_like_ctrl_c(tmp_path):
     assert metrics["status"] == "interrupted" and "SIGTERM" in metrics["reason"]
     trace = pd.read_parquet(folder / "trace.parquet")
     assert len(trace) >= 1000 and trace.attrs["status"] == "interrupted"
+
+
+def test_an_unexpected_error_is_one_line_unless_debug(monkeypatch, capsys):
+    import fessim.cli as cli
+
+    def broken_app():
+        raise RuntimeError("boom\nsecond line")
+
+    monkeypatch.setattr(cli, "app", broken_app)
+    monkeypatch.setattr(sys, "argv", ["fessim", "run", "cycling"])
+    with pytest.raises(SystemExit) as stop:
+        cli.main()
+    assert stop.value.code == 1
+    err = capsys.readouterr().err
+    assert err.strip() == ("error: fessim stopped on an unexpected RuntimeError: boom "
+                           "(run again with --debug for the traceback)")
+    monkeypatch.setattr(sys, "argv", ["fessim", "run", "--debug", "cycling"])
+    with pytest.raises(RuntimeError, match="boom"):
+        cli.main()
+    assert sys.argv == ["fessim", "run", "cycling"]

@@ -5,6 +5,7 @@ Exit codes: 0 done, 1 the simulation failed, 2 bad input, 130 stopped with Ctrl-
 
 from __future__ import annotations
 
+import sys
 import time
 import tomllib
 from importlib import resources
@@ -34,8 +35,9 @@ from fessim.stimulation.cli import stimulation_app
 from fessim.study import load_study, run_study, study_runs
 from fessim.tune import tune, tuning_space
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
-                  help="Design, tune and test FES cycling and rowing controllers on OpenSim models.")
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Design, tune and test FES cycling and rowing controllers on OpenSim models. "
+                       "--debug anywhere shows the traceback of an unexpected error.")
 app.add_typer(stimulation_app, name="stimulation", help="Stimulator channels and muscle response models.")
 console = Console()
 
@@ -426,3 +428,21 @@ def _print_rowing_metrics(metrics: dict) -> None:
             value = _cell(metrics, key)
         table.add_row(label, value)
     console.print(table)
+
+
+def main() -> None:
+    """The `fessim` command. An unexpected error (a bug, not bad input) is one line and exit code 1;
+    `--debug`, anywhere on the command line, shows its traceback instead."""
+    debug = "--debug" in sys.argv[1:]
+    if debug:
+        sys.argv.remove("--debug")
+    try:
+        app()
+    except Exception as error:  # noqa: BLE001 - whatever escaped the commands' own handling
+        if debug:
+            raise
+        text = str(error).strip().splitlines()
+        typer.echo(f"error: fessim stopped on an unexpected {type(error).__name__}: {text[0][:200] if text else ''} "
+                   "(run again with --debug for the traceback)", err=True)
+        sys.exit(EXIT_FAILED)
+
