@@ -95,7 +95,7 @@ def test_echoed_input_is_cut_to_about_200_characters():
     assert "y" * 200 not in str(error.value) and "y" * 150 in str(error.value)
 
 
-def test_cycling_integrates_with_runge_kutta_3_unless_the_thesis_fidelity_is_asked_for(tmp_path):
+def test_runs_integrate_with_runge_kutta_3_unless_the_thesis_fidelity_is_asked_for(tmp_path):
     import tomllib
     from importlib import resources
 
@@ -104,7 +104,7 @@ def test_cycling_integrates_with_runge_kutta_3_unless_the_thesis_fidelity_is_ask
     from fessim.cli import app
     from fessim.study import study_runs
     assert build_scenario({}).simulation.integrator == "runge-kutta-3"
-    assert build_scenario({"exercise": "rowing"}).simulation.integrator == "runge-kutta-merson"
+    assert build_scenario({"exercise": "rowing"}).simulation.integrator == "runge-kutta-3"
     runner = CliRunner()
     result = runner.invoke(app, ["run", "cycling", "--duration", "0.04", "--fidelity", "thesis",
                                  "--out", str(tmp_path / "run"), "--no-progress"])
@@ -112,5 +112,6 @@ def test_cycling_integrates_with_runge_kutta_3_unless_the_thesis_fidelity_is_ask
     assert load_scenario(tmp_path / "run" / "scenario.toml").simulation.integrator == "runge-kutta-merson"
     bad = runner.invoke(app, ["run", "cycling", "--fidelity", "fast", "--out", str(tmp_path / "bad")])
     assert bad.exit_code == 2 and "--fidelity: 'fast' is not one of default, thesis" in bad.output
-    thesis_study = tomllib.loads(resources.files("fessim.studies").joinpath("cycling_thesis.toml").read_text())
-    assert {run.scenario.simulation.integrator for run in study_runs(thesis_study)} == {"runge-kutta-merson"}
+    for study in ("cycling_thesis.toml", "rowing_thesis.toml"):
+        thesis_study = tomllib.loads(resources.files("fessim.studies").joinpath(study).read_text())
+        assert {run.scenario.simulation.integrator for run in study_runs(thesis_study)} == {"runge-kutta-merson"}

@@ -88,7 +88,7 @@ def run(
     stimulation: Optional[str] = typer.Option(
         None, help=f"Muscle response to stimulation: {', '.join(MODELS)} \\[default: excitation]."),
     fidelity: Optional[str] = typer.Option(
-        None, help="Cycling's integrator settings: default (Runge-Kutta 3) or thesis (Runge-Kutta-Merson)."),
+        None, help="The integrator: default (Runge-Kutta 3) or thesis (Runge-Kutta-Merson, as the thesis ran OpenSim)."),
     out: Optional[Path] = typer.Option(None, help="Results folder \\[default: runs/<exercise>-<hash>]."),
     csv: bool = typer.Option(False, "--csv", help="Also write the trace as CSV."),
     force: bool = typer.Option(False, "--force", help="Recompute even if the folder holds this run."),
@@ -108,7 +108,7 @@ def run(
         if fidelity is not None:
             if fidelity not in FIDELITY:
                 raise ScenarioError(f"--fidelity: {fidelity!r} is not one of {', '.join(FIDELITY)}")
-            overrides.update({f"simulation.{key}": value for key, value in FIDELITY[fidelity].items()})
+            overrides["simulation.integrator"] = FIDELITY[fidelity]
         scenario = _scenario_from(target, overrides)
     except ScenarioError as error:
         raise _bad_input(str(error)) from None

@@ -34,14 +34,12 @@ from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel
 from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S, StimulationLayer
 
 STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)  # inf and NaN are never a setting
-# Cycling's integrator settings by fidelity: "thesis" is OpenSim's default Runge-Kutta-Merson as the
-# thesis ran it; "default" is Runge-Kutta 3 at the same accuracy, measured (bench/bench_speed_levers.py,
-# 30 s against a 1e-6 reference) 1.31-1.45x faster and as close to the reference or closer: crank
-# velocity 0.27 / 0.58 / 0.19 deg/s RMS off for qh-manual / qhg-pi / qhg-pi-osc, against 0.29 / 1.17 / 0.20.
-FIDELITY: dict[str, dict[str, Any]] = {
-    "default": {"integrator": "runge-kutta-3", "accuracy": 1e-4},
-    "thesis": {"integrator": "runge-kutta-merson", "accuracy": 1e-4},
-}
+# The integrator by fidelity: "thesis" is OpenSim's default Runge-Kutta-Merson, as the thesis ran it;
+# "default" is Runge-Kutta 3 at the same accuracy, measured 1.3-1.45x faster and as close to a tight
+# reference or closer. Cycling (bench/bench_speed_levers.py, 30 s against 1e-6): crank velocity
+# 0.27 / 0.58 / 0.19 deg/s RMS off for qh-manual / qhg-pi / qhg-pi-osc, against 0.29 / 1.17 / 0.20.
+# Rowing (10 s of constant-0.50 against 1e-7): seat position at most 0.19 mm off, against 0.41 mm.
+FIDELITY = {"default": "runge-kutta-3", "thesis": "runge-kutta-merson"}
 # A run's size limits: a typo must not start a run that fills the disk or never ends. An hour of
 # cycling writes about 70 MB of trace and 200 MB of states; raise these here for longer runs.
 MAX_DURATION_S = 24 * 3600.0
@@ -146,7 +144,7 @@ class SimulationSpec(BaseModel):
     model_config = STRICT
     control_period_s: float = Field(0.02, gt=0.0, le=1.0)
     accuracy: float = Field(1e-4, gt=0.0, le=1e-1)
-    integrator: Literal[tuple(INTEGRATORS)] = "runge-kutta-merson"  # type: ignore[valid-type]
+    integrator: Literal[tuple(INTEGRATORS)] = FIDELITY["default"]  # type: ignore[valid-type]
     min_step_s: float | None = Field(None, gt=0.0)
     max_step_s: float | None = Field(None, gt=0.0)
     rigid_tendons: bool = False
@@ -358,16 +356,8 @@ class Scenario(BaseModel):
     @model_validator(mode="before")
     @classmethod
     def _exercise_defaults(cls, data: Any) -> Any:
-        """Cycling integrates with Runge-Kutta 3 (FIDELITY["default"]); rowing's defaults differ:
-        10 s (section 6.2), constant 0.50, omega_ref 2.33 rad/s, Runge-Kutta-Merson at 1e-5."""
-        if not isinstance(data, dict):
-            return data
-        if data.get("exercise", "cycling") == "cycling":
-            simulation = data.get("simulation", {})
-            if not isinstance(simulation, dict):
-                return data  # pydantic names the field
-            return {**data, "simulation": {**FIDELITY["default"], **simulation}}
-        if data.get("exercise") != "rowing":
+        """Rowing's defaults differ: 10 s (section 6.2), constant 0.50, omega_ref 2.33 rad/s, 1e-5."""
+        if not isinstance(data, dict) or data.get("exercise") != "rowing":
             return data
         data = dict(data)
         data.setdefault("duration_s", 10.0)
