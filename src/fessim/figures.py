@@ -95,10 +95,11 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
         plot_cycling_session(trace, path, title)
         return
     kinds = [k for k in "QHG" if any(c == f"stim_{s}{k}" for c in trace.columns for s in "RL")]
-    panels = len(kinds) + 2 + (1 if capacity_groups(trace) else 0)
+    fes = bool(capacity_groups(trace))
+    panels = len(kinds) + 2 + (1 if fes else 0)
     figure, axes = plt.subplots(panels, 1, sharex=True, figsize=(9, 2.0 * panels))
     axes[-1].set_xlabel("time (s)")
-    if capacity_groups(trace):
+    if fes:
         plot_force_capacity(axes[-1], trace)
         axes = axes[:-1]
     time_s = trace["time_s"]

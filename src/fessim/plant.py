@@ -97,11 +97,13 @@ class Plant:
         except RuntimeError as error:
             raise PlantFailure(f"OpenSim could not equilibrate the muscles: {_first_line(error)}") from error
         functions = self._controller.get_ControlFunctions()
-        functions = [functions.get(i) for i in range(functions.getSize())]
-        self._excitation = {name: osim.Constant.safeDownCast(f) for name, f in zip(actuator_names, functions)
-                            if osim.Constant.safeDownCast(f) is not None}
-        self._profile = {name: osim.PiecewiseLinearFunction.safeDownCast(f) for name, f in zip(actuator_names, functions)
-                         if osim.PiecewiseLinearFunction.safeDownCast(f) is not None}
+        self._excitation: dict[str, osim.Constant] = {}  # held over a control period
+        self._profile: dict[str, osim.PiecewiseLinearFunction] = {}  # drive_points mode
+        for i, name in enumerate(actuator_names):
+            if (constant := osim.Constant.safeDownCast(functions.get(i))) is not None:
+                self._excitation[name] = constant
+            else:
+                self._profile[name] = osim.PiecewiseLinearFunction.safeDownCast(functions.get(i))
         self._muscles = {name: model.getMuscles().get(name) for name in muscle_names}
         self.manager = osim.Manager(model)
         self.manager.setIntegratorMethod(INTEGRATORS[method])

@@ -40,16 +40,25 @@ def file_record(path: Path) -> dict[str, int | str]:
     return {"bytes": path.stat().st_size, "sha256": digest.hexdigest()}
 
 
-def finished_run(folder: Path, scenario_hash: str | None = None) -> tuple[dict | None, str | None]:
-    """(metrics.json's content, None) when the folder holds a finished run (of that scenario hash,
-    when given) whose files are all as metrics.json recorded them; else (None, why not, in one line)."""
-    folder = Path(folder)
+def read_metrics(folder: Path) -> tuple[object, str | None]:
+    """(metrics.json's parsed content, None), or (None, why it cannot be read, in one line). Checks
+    no other file: finished_run does, before a run is reused."""
     try:
-        content = json.loads((folder / "metrics.json").read_bytes().decode("utf-8"))
+        content = json.loads((Path(folder) / "metrics.json").read_bytes().decode("utf-8"))
     except FileNotFoundError:
         return None, "no metrics.json"
     except (UnicodeDecodeError, json.JSONDecodeError, OSError) as error:
         return None, f"metrics.json is unreadable ({type(error).__name__})"
+    return content, None
+
+
+def finished_run(folder: Path, scenario_hash: str | None = None) -> tuple[dict | None, str | None]:
+    """(metrics.json's content, None) when the folder holds a finished run (of that scenario hash,
+    when given) whose files are all as metrics.json recorded them; else (None, why not, in one line)."""
+    folder = Path(folder)
+    content, why_not = read_metrics(folder)
+    if content is None:
+        return None, why_not
     if not isinstance(content, dict) or content.get("status") not in FINAL_STATUSES:
         status = content.get("status") if isinstance(content, dict) else None
         return None, f"the run did not finish (status {status!r})"

@@ -32,7 +32,7 @@ from typing import Any, Callable
 
 import pandas as pd
 
-from fessim.results import finished_run
+from fessim.results import finished_run, read_metrics
 from fessim.scenario import Scenario, ScenarioError, build_scenario, read_toml
 
 LABELS = ("controller", "environment", "subject", "seed")
@@ -134,13 +134,16 @@ def execute_run(scenario_data: dict[str, Any], folder: str) -> str:
 
 
 def summary_table(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
-    """One row per run with its labels, status, reason, wall time and every metric."""
+    """One row per run with its labels, status, reason, wall time and every metric.
+
+    Reads metrics.json only: the files were checked (finished_run) when the study chose what to
+    compute, and this table is rewritten after every finished run."""
     rows = []
     for run in runs:
         folder = run_folder(study_dir, run)
-        content, why_not = finished_run(folder)
-        if content is None:
-            content = {"status": "pending", "reason": why_not}
+        content, why_not = read_metrics(folder)
+        if not isinstance(content, dict):
+            content = {"status": "pending", "reason": why_not or "metrics.json holds no table"}
         rows.append({"run": run.key, "controller": run.controller, "environment": run.environment,
                      "subject": run.subject, "seed": run.seed, "status": content.get("status"),
                      "reason": content.get("reason"), "wall_time_s": content.get("wall_time_s"),
