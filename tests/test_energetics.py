@@ -149,3 +149,16 @@ def test_efficiency_is_mean_work_over_mean_metabolic_rate():
     # window 0.5-1.5 s: mean work (10 + 30 + 0) / 3, mean metabolic (50 + 70 + 80) / 3 -> 40 / 200
     assert energetics.efficiency_percent(trace, 0.5, 1.5) == pytest.approx(20.0)
     assert math.isnan(energetics.efficiency_percent(trace, 1.5, 3.0))
+
+
+def test_reading_the_energetics_does_not_change_the_simulation():
+    """The reader realizes the state to Dynamics before the next stimulation is applied; the plant
+    then forgets what that cached, so the crank moves bit for bit as it does without energetics."""
+    import fessim
+
+    velocities = []
+    for energetics_on in (True, False):
+        run = fessim.simulate(fessim.build_scenario({"duration_s": 1.0, "simulation": {"energetics": energetics_on}}))
+        assert run.ok and ("metabolic_total_w" in run.trace) == energetics_on
+        velocities.append(run.trace["crank_velocity_rad_s"].to_numpy())
+    assert np.array_equal(velocities[0], velocities[1])

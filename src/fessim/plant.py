@@ -19,11 +19,15 @@ import opensim as osim
 # The integrators OpenSim's Manager offers, by the name a scenario gives them.
 INTEGRATORS = {
     "runge-kutta-merson": osim.Manager.IntegratorMethod_RungeKuttaMerson,  # OpenSim's default
+    "runge-kutta-2": osim.Manager.IntegratorMethod_RungeKutta2,
     "runge-kutta-3": osim.Manager.IntegratorMethod_RungeKutta3,
     "runge-kutta-feldberg": osim.Manager.IntegratorMethod_RungeKuttaFeldberg,
     "semi-explicit-euler-2": osim.Manager.IntegratorMethod_SemiExplicitEuler2,  # SCONE's default
     "cpodes": osim.Manager.IntegratorMethod_CPodes,
 }
+
+
+_DYNAMICS = osim.Stage(osim.Stage.Dynamics)
 
 
 class PlantFailure(RuntimeError):
@@ -135,6 +139,7 @@ class Plant:
                 self._excitation[muscle].setValue(level)
         for actuator, control in (actuator_controls or {}).items():
             self._excitation[actuator].setValue(control)
+        self._inputs_changed()
 
     def apply_profile(self, times_s, levels_by_group: Mapping[str, list[float]],
                       actuator_controls: Mapping[str, float] | None = None) -> None:
@@ -148,6 +153,16 @@ class Plant:
                     profile.setY(i, level)
         for actuator, control in (actuator_controls or {}).items():
             self._excitation[actuator].setValue(control)
+        self._inputs_changed()
+
+    def _inputs_changed(self) -> None:
+        """Forget what the current state cached with the old inputs. A read that realized it
+        (energetics, a machine's forces) computed the controls and the forces from them; the
+        integrator would start the next step from those. Without this, reading a signal changed
+        the simulation (energetics on against off: 6 % more integrator steps, crank velocity apart)."""
+        state = self.state
+        self.model.markControlsAsInvalid(state)
+        state.invalidateAllCacheAtOrAbove(_DYNAMICS)
 
     def advance(self, t_end_s: float) -> osim.State:
         """Integrate to t_end_s; raise PlantFailure when OpenSim fails or the state is unusable."""
