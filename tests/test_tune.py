@@ -70,6 +70,18 @@ def test_a_tiny_tuning_writes_its_folder(tiny_tuning):
     assert (folder / "convergence.png").read_bytes()[:4] == b"\x89PNG"
     best_scenario = load_scenario(folder / "best.toml")
     assert best_scenario.controller.parameters["kp"] == pytest.approx(best["best_parameters"]["kp"])
+    # velocity-error reads no energetics: the individuals ran without the probes, best.toml keeps them
+    trace = pd.read_parquet(evaluations.run_folder.iloc[0] + "/trace.parquet")
+    assert "crank_velocity_rad_s" in trace and not any(c.startswith("metabolic") for c in trace)
+    assert best_scenario.simulation.energetics
+
+
+def test_a_user_fitness_may_read_energetics_so_its_runs_keep_them():
+    from fessim.tune import without_energetics
+    from fessim.tuning.fitness import reads_energetics
+
+    assert not reads_energetics("velocity-error") and reads_energetics("my_costs:metabolic_cost")
+    assert not without_energetics(build_scenario({})).simulation.energetics
 
 
 def test_best_scenario_runs_unchanged(tiny_tuning, tmp_path):

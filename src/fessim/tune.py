@@ -32,6 +32,7 @@ from fessim.results import read_metrics  # noqa: E402
 from fessim.scenario import Scenario, ScenarioError, TuningSpec  # noqa: E402
 from fessim.study import compute_runs, dask_client, final_status  # noqa: E402
 from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, fitness_function, run_tuning  # noqa: E402
+from fessim.tuning.fitness import reads_energetics  # noqa: E402
 from fessim.tuning.space import parse_window_bound, window_bound_name  # noqa: E402
 
 
@@ -107,6 +108,12 @@ def with_parameters(scenario: Scenario, params: dict[str, float]) -> Scenario:
     return Scenario.model_validate(data)
 
 
+def without_energetics(scenario: Scenario) -> Scenario:
+    """The scenario simulated without the metabolic probes (about 10 % less CPU a run): for a
+    fitness that reads no energetics. best.toml keeps the scenario's own setting."""
+    return scenario.model_copy(update={"simulation": scenario.simulation.model_copy(update={"energetics": False})})
+
+
 def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, workers: int | None = None,
          on_evaluation: Callable[[int, int], None] = lambda done, total: None,
          cluster: str | None = None, spec: ClusterSpec | None = None):
@@ -124,9 +131,11 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
     total = tuning.population * tuning.generations
     done = 0
 
+    evaluated = scenario if reads_energetics(tuning.fitness) else without_energetics(scenario)
+
     def evaluate(population: list[dict[str, float]]) -> list[Evaluation]:
         nonlocal done
-        scenarios = [with_parameters(scenario, params) for params in population]
+        scenarios = [with_parameters(evaluated, params) for params in population]
         folders = [tuning_dir / "runs" / s.digest()[:16] for s in scenarios]
 
         def finished(folder: Path) -> None:

@@ -104,6 +104,12 @@ def with_stimulation_cost(cost: CostFunction, stimulation_weight: float, trace: 
     return float(cost(trace)) + stimulation_weight * stimulation_total(trace)
 
 
+def reads_energetics(name: str) -> bool:
+    """Whether the fitness `name` may read a trace's energetics columns: a user's function may;
+    none of FITNESS_FUNCTIONS does, so tuning with one simulates without the metabolic probes."""
+    return name not in FITNESS_FUNCTIONS
+
+
 def fitness_function(name: str, stimulation_weight: float = 0.0, **options: float) -> CostFunction:
     """The cost of a trace: a registered name or 'module:function', plus a stimulation cost.
 
