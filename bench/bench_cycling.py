@@ -23,9 +23,10 @@ import numpy as np
 import opensim as osim
 
 import fessim
-from fessim.energetics import add_metabolics_probe
+from fessim.energetics import MetabolicsReader, add_metabolics_probe
 from fessim.exercises import cycling
 from fessim.plant import Plant
+from fessim.scenario import FIDELITY
 
 
 @dataclass
@@ -52,26 +53,28 @@ class Stopwatch:
         self.timing = Timing(time.perf_counter() - self.wall0, time.process_time() - self.cpu0)
 
 
-def closed_loop(duration_s: float, accuracy: float, rigid_tendons: bool, stimulation: str | None = None,
-                energetics: bool = True, integrator: str | None = None):
-    scenario = fessim.build_scenario({"duration_s": duration_s, "simulation": {
-        "accuracy": accuracy, "rigid_tendons": rigid_tendons, "energetics": energetics,
-        **({"integrator": integrator} if integrator else {})},
-        **({"stimulation": {"model": stimulation}} if stimulation else {})})
+DEFAULT = fessim.build_scenario({}).simulation  # the default cycling scenario's integrator settings
+THESIS_FIDELITY = {"integrator": FIDELITY["thesis"]}  # what --fidelity thesis sets
+
+
+def closed_loop(duration_s: float, stimulation: str | None = None, **simulation):
+    """The default scenario over duration_s, with these simulation settings changed."""
+    scenario = fessim.build_scenario({"duration_s": duration_s, "simulation": simulation,
+                                      **({"stimulation": {"model": stimulation}} if stimulation else {})})
     with Stopwatch() as clock:
         run = fessim.simulate(scenario)
     return run, clock.timing
 
 
-def plain_opensim(duration_s: float, accuracy: float, period_s: float | None = None,
-                  method: str = fessim.build_scenario({}).simulation.integrator) -> Timing:
+def plain_opensim(duration_s: float, period_s: float | None = None) -> Timing:
     """Wall time of an open-loop integration under constant 0.2 excitation of every group.
 
     period_s None: one Manager.integrate call; else one call per period, as the loop does.
     """
     with Stopwatch() as clock:
         plant = Plant(cycling.build_tricycle(), {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS},
-                      accuracy, cycling.pedal_gap_m, method=method)
+                      DEFAULT.accuracy, cycling.pedal_gap_m, method=DEFAULT.integrator,
+                      min_step_s=DEFAULT.min_step_s, max_step_s=DEFAULT.max_step_s)
         plant.apply({g: 0.2 for g in cycling.ALL_GROUPS})
         if period_s is None:
             plant.manager.integrate(duration_s)
@@ -81,20 +84,27 @@ def plain_opensim(duration_s: float, accuracy: float, period_s: float | None = N
     return clock.timing
 
 
-def replayed_opensim(run, accuracy: float) -> Timing:
+def replayed_opensim(run, read_probes: bool = False) -> Timing:
     """Wall time of plain OpenSim fed the closed-loop run's own inputs: the same model (energetics
     probes included when the run had them), the same excitations and crank load each 0.02 s, one
-    integrate() per control period, nothing read back. The closed loop's overhead is its wall time
-    over this one's."""
+    integrate() per control period, nothing read back, or with read_probes the energetics probes'
+    outputs read after each period (what OpenSim itself costs to report them at the control
+    period, as a ProbeReporter would). The closed loop's overhead is its wall time over this one's."""
     groups = [c.removeprefix("stim_") for c in run.trace.columns if c.startswith("stim_")]
     levels = run.trace[[f"stim_{g}" for g in groups]].to_numpy()
     with Stopwatch() as clock:
         model = cycling.build_tricycle()
+        driven_muscles = [m for g in groups for m in cycling.group_muscles(g)]
         if run.scenario.simulation.energetics:
-            add_metabolics_probe(model, [m for g in groups for m in cycling.group_muscles(g)])
-        plant = Plant(model, {g: cycling.group_muscles(g) for g in groups}, accuracy, cycling.pedal_gap_m,
-                      extra_actuators=(cycling.LOAD_ACTUATOR,), method=run.scenario.simulation.integrator)
+            add_metabolics_probe(model, driven_muscles)
+        settings = run.scenario.simulation
+        plant = Plant(model, {g: cycling.group_muscles(g) for g in groups}, settings.accuracy, cycling.pedal_gap_m,
+                      extra_actuators=(cycling.LOAD_ACTUATOR,), method=settings.integrator,
+                      min_step_s=settings.min_step_s, max_step_s=settings.max_step_s)
+        reader = MetabolicsReader(plant.model, driven_muscles) if read_probes else None
         for k, row in enumerate(levels):
+            if reader:  # as the loop reads them: before the next inputs
+                reader.read(plant.state)
             plant.apply(dict(zip(groups, row)), {cycling.LOAD_ACTUATOR: 0.0})
             plant.manager.integrate((k + 1) * run.scenario.simulation.control_period_s)
     return clock.timing
@@ -108,21 +118,24 @@ def main() -> None:
     args = parser.parse_args()
     osim.Logger.setLevelString("error")
 
-    run, loop = closed_loop(args.duration, 1e-4, False)
-    replay = replayed_opensim(run, 1e-4)
-    quiet_run, quiet = closed_loop(args.duration, 1e-4, False, energetics=False)
-    quiet_replay = replayed_opensim(quiet_run, 1e-4)
-    fes_run, fes = closed_loop(args.duration, 1e-4, False, args.stimulation)
-    plain = plain_opensim(args.duration, 1e-4)
-    stepped = plain_opensim(args.duration, 1e-4, period_s=0.02)
-    print(f"default scenario, {args.duration:.0f} s simulated, elastic tendons, "
-          f"{run.scenario.simulation.integrator} at accuracy 1e-4")
+    run, loop = closed_loop(args.duration)
+    replay = replayed_opensim(run)
+    replay_reading = replayed_opensim(run, read_probes=True)
+    quiet_run, quiet = closed_loop(args.duration, energetics=False)
+    quiet_replay = replayed_opensim(quiet_run)
+    fes_run, fes = closed_loop(args.duration, args.stimulation)
+    plain = plain_opensim(args.duration)
+    stepped = plain_opensim(args.duration, period_s=0.02)
+    print(f"default scenario, {args.duration:.0f} s simulated, elastic tendons, {DEFAULT.integrator} at accuracy "
+          f"{DEFAULT.accuracy:g}, maximum step {DEFAULT.max_step_s or 'unbounded'} s")
     print(f"  closed loop (fessim.simulate): {loop}  "
           f"{args.duration / loop.wall_s:5.2f} simulated s per wall s  ({run.status})")
-    thesis_run, thesis = closed_loop(args.duration, 1e-4, False, integrator="runge-kutta-merson")
+    thesis_run, thesis = closed_loop(args.duration, **THESIS_FIDELITY)
     print(f"  the same at the thesis's fidelity (runge-kutta-merson, --fidelity thesis): {thesis}, "
           f"{thesis / loop} the default's")
     print(f"  plain OpenSim replaying its inputs: {replay}: closed-loop overhead {loop / replay} with energetics")
+    print(f"  the same reading the energetics probes each period: {replay_reading}: "
+          f"closed-loop overhead {loop / replay_reading}")
     print(f"  without energetics: closed loop {quiet}, replay {quiet_replay}: overhead {quiet / quiet_replay}")
     print(f"  closed loop under {args.stimulation}: {fes} ({fes_run.status}), {fes / loop} the excitation run's")
     print(f"  plain OpenSim, constant input: {plain}  {args.duration / plain.wall_s:5.2f} simulated s per wall s")
@@ -130,11 +143,11 @@ def main() -> None:
     print(f"  closed-loop overhead: {loop / plain} over one integrate(), {loop / stepped} over the same stepping")
     if not args.settings:
         return
-    reference, reference_time = closed_loop(args.duration, 1e-6, False, integrator="runge-kutta-merson")
+    reference, reference_time = closed_loop(args.duration, integrator="runge-kutta-merson", accuracy=1e-6)
     print(f"\nreference: runge-kutta-merson, elastic tendons, accuracy 1e-6: {reference_time}")
     v_ref = reference.trace.crank_velocity_rad_s.to_numpy()
     for accuracy, rigid in ((1e-5, False), (1e-4, False), (1e-3, False), (1e-4, True), (1e-3, True)):
-        candidate, timing = closed_loop(args.duration, accuracy, rigid)
+        candidate, timing = closed_loop(args.duration, accuracy=accuracy, rigid_tendons=rigid)
         wall_s = timing.wall_s
         v = candidate.trace.crank_velocity_rad_s.to_numpy()
         n = min(len(v), len(v_ref))

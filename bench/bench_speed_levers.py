@@ -40,6 +40,20 @@ LEVERS: dict[str, dict] = {
     "short tendons rigid, RK3 1e-3": {"rigid_tendon_muscles": SHORT_TENDON_MUSCLES,
                                       "integrator": "runge-kutta-3", "accuracy": 1e-3},
     "energetics off, thesis settings": {**RKM, "energetics": False},
+    "RK3 1e-4, max step 2 ms": {"integrator": "runge-kutta-3", "max_step_s": 0.002},
+    "RK3 1e-3, max step 2 ms": {"integrator": "runge-kutta-3", "accuracy": 1e-3, "max_step_s": 0.002},
+    "RK3 1e-3, max step 3 ms": {"integrator": "runge-kutta-3", "accuracy": 1e-3, "max_step_s": 0.003},
+    "RK3 1e-3, max step 2.5 ms": {"integrator": "runge-kutta-3", "accuracy": 1e-3, "max_step_s": 0.0025},
+    "RK3 3e-3, max step 2.5 ms": {"integrator": "runge-kutta-3", "accuracy": 3e-3, "max_step_s": 0.0025},
+    "RK3 1e-2, max step 2.5 ms": {"integrator": "runge-kutta-3", "accuracy": 1e-2, "max_step_s": 0.0025},
+    "RK3 1e-2, max step 2.86 ms": {"integrator": "runge-kutta-3", "accuracy": 1e-2, "max_step_s": 0.02 / 7},
+    "RK3 3e-3, max step 2.86 ms": {"integrator": "runge-kutta-3", "accuracy": 3e-3, "max_step_s": 0.02 / 7},
+    "RKM 3e-3, max step 4 ms": {**RKM, "accuracy": 3e-3, "max_step_s": 0.004},
+    "RK3 3e-3, max step 3.33 ms": {"integrator": "runge-kutta-3", "accuracy": 3e-3, "max_step_s": 0.02 / 6},
+    "RK3 1e-3, max step 2.86 ms": {"integrator": "runge-kutta-3", "accuracy": 1e-3, "max_step_s": 0.02 / 7},
+    "RK2 3e-3, max step 2.22 ms": {"integrator": "runge-kutta-2", "accuracy": 3e-3, "max_step_s": 0.02 / 9},
+    "RK2 3e-3, max step 2.5 ms": {"integrator": "runge-kutta-2", "accuracy": 3e-3, "max_step_s": 0.02 / 8},
+    "CPodes 1e-3": {"integrator": "cpodes", "accuracy": 1e-3},
 }
 METRICS = ["rise_time_s", "overshoot_deg_s"] + [f"{w}_{m}_deg_s" for w in ("t1", "t2")
                                                 for m in ("mean_velocity", "max_error", "rmse")]
@@ -48,9 +62,9 @@ METRICS = ["rise_time_s", "overshoot_deg_s"] + [f"{w}_{m}_deg_s" for w in ("t1",
 def timed_run(duration_s: float, controller: str, simulation: dict):
     scenario = fessim.build_scenario({"duration_s": duration_s, "controller": {"name": controller},
                                       "simulation": simulation})
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     run = fessim.simulate(scenario)
-    return run, time.perf_counter() - started
+    return run, time.perf_counter() - started, time.process_time() - cpu_started
 
 
 def main() -> None:
@@ -59,23 +73,23 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=30.0)
     parser.add_argument("--controller", default="qh-manual")
     args = parser.parse_args()
-    reference, reference_wall_s = timed_run(args.duration, args.controller, {**RKM, "accuracy": 1e-6})
+    reference, reference_wall_s, _ = timed_run(args.duration, args.controller, {**RKM, "accuracy": 1e-6})
     velocity_ref = reference.trace["crank_velocity_rad_s"].to_numpy()
     print(f"reference: RKM 1e-6, elastic tendons, {args.controller}, {args.duration:.0f} s: "
           f"{reference_wall_s:.1f} s wall")
-    print("| lever | wall (s) | speed-up | velocity RMS from 1e-6 (deg/s) | worst 5.3 metric (%) | status |")
-    print("|---|---|---|---|---|---|")
+    print("| lever | wall (s) | CPU (s) | speed-up (CPU) | velocity RMS from 1e-6 (deg/s) | worst 5.3 metric (%) | status |")
+    print("|---|---|---|---|---|---|---|")
     names = [THESIS] + [name for name in args.levers or LEVERS if name != THESIS]
-    baseline_wall_s = None
+    baseline_cpu_s = None
     for name in names:
-        run, wall_s = timed_run(args.duration, args.controller, LEVERS[name])
-        baseline_wall_s = baseline_wall_s or wall_s  # the thesis's settings, measured first
+        run, wall_s, cpu_s = timed_run(args.duration, args.controller, LEVERS[name])
+        baseline_cpu_s = baseline_cpu_s or cpu_s  # the thesis's settings, measured first
         velocity = run.trace["crank_velocity_rad_s"].to_numpy()
         n = min(len(velocity), len(velocity_ref))
         rms_deg_s = math.degrees(float(np.sqrt(np.mean((velocity[:n] - velocity_ref[:n]) ** 2))))
         worst = max((abs(run.metrics[k] - reference.metrics[k]) / abs(reference.metrics[k]) * 100, k)
                     for k in METRICS if k in run.metrics and reference.metrics.get(k))
-        print(f"| {name} | {wall_s:.2f} | x{baseline_wall_s / wall_s:.2f} | {rms_deg_s:.2f} | "
+        print(f"| {name} | {wall_s:.2f} | {cpu_s:.2f} | x{baseline_cpu_s / cpu_s:.2f} | {rms_deg_s:.2f} | "
               f"{worst[0]:.2f} ({worst[1]}) | {run.status} |", flush=True)
 
 

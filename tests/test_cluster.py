@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 
 from fessim.cluster import adapt_to_runs, batch_arguments, cluster_spec, new_batch_cluster, split_cluster
-from fessim.results import finished_run
-from fessim.results_home import TransferFailed, write_home, write_token
+from fessim.results import ResultsFolder
+from fessim.results_home import TransferFailed, write_token
 from fessim.scenario import ScenarioError
 from fessim.study import compute_runs, final_status, load_study, run_folder, run_study, study_runs
 from fessim.worker_check import WorkerMismatch
@@ -105,7 +105,7 @@ def test_a_worker_without_the_study_folder_brings_every_run_home_and_a_rerun_res
         assert computed == 4 and (table.status == "completed").all(), table[["status", "reason"]]
         for run in runs:
             folder = run_folder(study, run)
-            content, why_not = finished_run(folder, run.scenario.digest())
+            content, why_not = ResultsFolder(folder).finished(run.scenario.digest())
             assert why_not is None, f"{folder}: {why_not}"
             assert {"scenario.toml", "model.osim", "trace.parquet", "states.sto", "figure.png",
                     "metrics.json"} <= {p.name for p in folder.iterdir()}
@@ -122,7 +122,7 @@ def test_a_worker_without_the_study_folder_brings_every_run_home_and_a_rerun_res
             assert compute_runs(client, large, inline_limit_bytes=10_000, chunk_bytes=16_384) == 1
         held = {n: s for n, s in ((p.name, p.stat().st_size) for p in large[0][1].iterdir()) if s > 10_000}
         assert {"model.osim", "states.sto", "figure.png"} <= set(held) and max(held.values()) > 3 * 16_384
-        assert finished_run(large[0][1], runs[0].scenario.digest())[1] is None
+        assert ResultsFolder(large[0][1]).finished(runs[0].scenario.digest())[1] is None
         assert not list(worker_side.glob("fessim-run-*"))
     print(f"4-run study on a worker without the study folder: {wall_time_s:.1f} s")
 
@@ -132,11 +132,11 @@ def test_files_that_do_not_match_their_record_are_not_a_finished_run(tmp_path):
 
     simulate(study_runs({"base": {"duration_s": 0.1}})[0].scenario, out_dir=tmp_path / "there")
     files = {p.name: p.read_bytes() for p in (tmp_path / "there").iterdir() if p.is_file()}
-    write_home(tmp_path / "home", files)
-    assert finished_run(tmp_path / "home")[1] is None
+    ResultsFolder(tmp_path / "home").write_returned(files)
+    assert ResultsFolder(tmp_path / "home").finished()[1] is None
     damaged = {**files, "trace.parquet": files["trace.parquet"][:-1] + b"x"}
     with pytest.raises(TransferFailed, match="trace.parquet came home"):
-        write_home(tmp_path / "home", damaged)
+        ResultsFolder(tmp_path / "home").write_returned(damaged)
     assert not (tmp_path / "home" / "metrics.json").exists()  # the folder is no finished run now
     assert final_status(tmp_path / "home") is None
 
@@ -224,7 +224,7 @@ def test_a_worker_killed_mid_run_loses_no_run(tmp_path, stop):
     assert "4 runs in" in stdout and "4 computed now" in stdout and "0 failed" in stdout, stdout
     assert json.loads(metrics.read_text())["status"] == "completed"  # the killed run, rerun elsewhere
     for run in load_study(study):
-        content, why_not = finished_run(run_folder(out, run), run.scenario.digest())
+        content, why_not = ResultsFolder(run_folder(out, run)).finished(run.scenario.digest())
         assert why_not is None and content["status"] == "completed", why_not
 
 

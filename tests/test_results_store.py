@@ -7,7 +7,7 @@ from typer.testing import CliRunner
 
 import fessim
 from fessim.cli import app
-from fessim.results import finished_run
+from fessim.results import ResultsFolder
 from fessim.study import final_status
 
 
@@ -26,7 +26,7 @@ def _copy(folder, tmp_path):
 
 def test_a_finished_run_records_its_files_and_passes(finished):
     folder, scenario = finished
-    content, why_not = finished_run(folder, scenario.digest())
+    content, why_not = ResultsFolder(folder).finished(scenario.digest())
     assert why_not is None and content["trace_rows"] == 5
     assert set(content["files"]) == {"scenario.toml", "model.osim", "trace.parquet", "states.sto", "figure.png"}
 
@@ -41,7 +41,7 @@ def test_a_finished_run_records_its_files_and_passes(finished):
 def test_a_damaged_folder_is_not_a_finished_run(finished, tmp_path, damage, why):
     copy = _copy(finished[0], tmp_path)
     damage(copy)
-    content, why_not = finished_run(copy, finished[1].digest())
+    content, why_not = ResultsFolder(copy).finished(finished[1].digest())
     assert content is None and why_not.startswith(why)
     assert final_status(copy) is None  # a study computes it again
 
@@ -51,7 +51,7 @@ def test_a_folder_of_an_older_fessim_is_computed_again(finished, tmp_path):
     content = json.loads((copy / "metrics.json").read_text())
     del content["files"]
     (copy / "metrics.json").write_text(json.dumps(content))
-    assert finished_run(copy)[1] == "metrics.json records no files (an older fessim wrote it)"
+    assert ResultsFolder(copy).finished()[1] == "metrics.json records no files (an older fessim wrote it)"
 
 
 def test_fessim_run_says_why_it_computes_a_damaged_run_again(finished, tmp_path):
@@ -60,4 +60,4 @@ def test_fessim_run_says_why_it_computes_a_damaged_run_again(finished, tmp_path)
     result = CliRunner().invoke(app, ["run", "cycling", "--duration", "0.1", "--out", str(copy), "--no-progress"])
     assert result.exit_code == 0, result.output
     assert "computing again: trace.parquet is not the file the run wrote" in result.output
-    assert finished_run(copy, finished[1].digest())[1] is None  # whole again
+    assert ResultsFolder(copy).finished(finished[1].digest())[1] is None  # whole again

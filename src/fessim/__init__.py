@@ -8,7 +8,7 @@ from importlib import import_module
 
 __version__ = "0.1.0"
 
-_LAZY = {"simulate": "fessim.loop", "Run": "fessim.loop", "Scenario": "fessim.scenario",
+_LAZY = {"simulate": "fessim.loop", "Run": "fessim.results", "Scenario": "fessim.scenario",
          "build_scenario": "fessim.scenario", "load_scenario": "fessim.scenario"}
 __all__ = [*_LAZY, "__version__"]
 

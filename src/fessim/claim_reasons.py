@@ -8,7 +8,6 @@ the check function's name in fessim.claims.
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 from typing import Callable
 
@@ -18,6 +17,7 @@ from fessim.claims import (ATTRACTORS, BASE, BUSHINGS, CONSTANTS, ENVIRONMENTS, 
                            error_pairs, rowing_value, value)
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
+from fessim.results import ResultsFolder
 
 PRESETS_ROWING_OMEGA = {name: ROWING_PRESETS[f"{name}@thesis"].parameters["omega_ref_rad_s"] for name in ("att", "att-osc")}
 
@@ -38,20 +38,20 @@ def _run_key(table: pd.DataFrame, controller: str, environment: str, subject: st
 def _trace(study_dir: Path | None, table, controller: str, environment: str, subject: str = BASE) -> pd.DataFrame:
     if study_dir is None:
         raise Missing(f"trace of {controller} / {environment} (no study folder)")
-    path = Path(study_dir) / "runs" / _run_key(table, controller, environment, subject) / "trace.parquet"
-    if not path.exists():
+    folder = ResultsFolder(Path(study_dir) / "runs" / _run_key(table, controller, environment, subject))
+    if not folder.has_trace():
         raise Missing(f"trace of {controller} / {environment} / {subject}")
-    return pd.read_parquet(path)
+    return folder.trace()
 
 
 def _equipment(study_dir: Path | None, table) -> str:
     """'fessim equipment, drivetrain 2.0 kg m^2' from a run's scenario.toml."""
     if study_dir is None or table.empty:
         return "this equipment"
-    path = Path(study_dir) / "runs" / str(table.run.iloc[0]) / "scenario.toml"
-    if not path.exists():
+    try:
+        equipment = ResultsFolder(Path(study_dir) / "runs" / str(table.run.iloc[0])).scenario_document().get("equipment", {})
+    except FileNotFoundError:
         return "this equipment"
-    equipment = tomllib.loads(path.read_text()).get("equipment", {})
     return f"{equipment.get('preset', 'fessim')} equipment, drivetrain {equipment.get('drivetrain_inertia_kg_m2')} kg m^2"
 
 

@@ -30,7 +30,7 @@ from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.documents import read_toml
 from fessim.report import ReportError, read_summary, write_claims_page, write_report
-from fessim.results import finished_run, folder_problem
+from fessim.results import ResultsFolder, folder_problem
 from fessim.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario
 from fessim.stimulation import MODELS
 from fessim.stopping import stop_signals_interrupt
@@ -289,12 +289,17 @@ def reproduce(
     equipment: Optional[list[str]] = typer.Option(
         None, help="Cycling: tricycle preset (fessim, lab-2016); give it twice for one study each and their "
                    "claims side by side \\[default: lab-2016]."),
+    fidelity: str = typer.Option(
+        "default", help="The integrator: default (Runge-Kutta 3) or thesis (Runge-Kutta-Merson, as the thesis ran "
+                        "OpenSim, about 1.5x slower)."),
 ) -> None:
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
         raise _bad_input(f"nothing to reproduce for {exercise!r}; use one of {', '.join(THESIS_STUDIES)}")
     if equipment and exercise != "cycling":
         raise _bad_input("--equipment: tricycle presets are for cycling only")
+    if fidelity not in FIDELITY:
+        raise _bad_input(f"--fidelity: {fidelity!r} is not one of {', '.join(FIDELITY)}")
     unknown = sorted(set(equipment or ()) - set(TRICYCLES))
     if unknown:
         raise _bad_input(f"--equipment: {unknown[0]!r} is not a tricycle preset; presets: {', '.join(TRICYCLES)}")
@@ -307,6 +312,7 @@ def reproduce(
         data = tomllib.loads(resources.files("fessim.studies").joinpath(study_file).read_text())
         if duration is not None:
             data["base"]["duration_s"] = duration
+        data["base"]["simulation"] = {**data["base"].get("simulation", {}), "integrator": FIDELITY[fidelity]}
         if exercise == "cycling" and preset != "fessim":  # fessim's own leaves the scenarios as they were
             data["base"]["equipment"] = {"preset": preset}
         try:
@@ -317,12 +323,12 @@ def reproduce(
         table = _run_study_with_progress(runs, where, scheduler, workers)
         claims = check_claims(table, thesis_claims, where)
         settings = runs[0].scenario.simulation
-        fidelity = (f"integrator {settings.integrator}, accuracy {settings.accuracy:g}, "
-                    f"{'rigid' if settings.rigid_tendons else 'elastic'} tendons"
-                    + (f", equipment {preset}" if exercise == "cycling" else ""))
-        console.print(f"simulated with {fidelity}")
+        used = (f"fidelity {fidelity}: integrator {settings.integrator}, accuracy {settings.accuracy:g}, "
+                f"{'rigid' if settings.rigid_tendons else 'elastic'} tendons"
+                + (f", equipment {preset}" if exercise == "cycling" else ""))
+        console.print(f"simulated with {used}")
         page = write_report(where, table, title=f"fessim reproduces the thesis's {exercise} study", claims=claims)
-        (where / "claims.md").write_text(f"Simulated with {fidelity}.\n\n" + claims_markdown(claims) + "\n")
+        (where / "claims.md").write_text(f"Simulated with {used}.\n\n" + claims_markdown(claims) + "\n")
         held = sum(c.holds is True for c in claims)
         console.print(f"{held} of {len(claims)} claims hold here; report in {page}, claims in {where / 'claims.md'}")
         by_preset[f"equipment {preset}"] = claims
@@ -405,10 +411,11 @@ def _parameter_text(parameters) -> str:
 def _completed_metrics(folder: Path, scenario: Scenario) -> dict | None:
     """Metrics of a completed run of this very scenario in the folder, its files as it wrote them;
     else None, saying in one line why a folder that holds something is computed again."""
-    content, why_not = finished_run(folder, scenario.digest())
+    results = ResultsFolder(folder)
+    content, why_not = results.finished(scenario.digest())
     if content is not None and content["status"] == "completed":
         return content["metrics"]
-    if (folder / "metrics.json").exists():
+    if results.metrics_path.exists():
         console.print(f"computing again: {why_not or 'the run there failed'}", markup=False)
     return None
 

@@ -8,7 +8,6 @@ and the energy cost efficiency (eq 4.5).
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 import matplotlib
@@ -19,7 +18,7 @@ import pandas as pd  # noqa: E402
 
 from fessim.energetics import efficiency_percent  # noqa: E402
 from fessim.metrics import ROWING_ENERGETICS_WINDOW_S, STEADY_STATE_WINDOWS_S  # noqa: E402
-from fessim.results import finished_run  # noqa: E402
+from fessim.results import ResultsFolder  # noqa: E402
 
 WINDOWS_S = {"cycling": STEADY_STATE_WINDOWS_S["t1"], "rowing": ROWING_ENERGETICS_WINDOW_S}
 
@@ -33,13 +32,14 @@ def compare_row(folder: Path) -> dict:
     folder = Path(folder)
     if not folder.is_dir():
         raise CompareError(f"{folder} is not a results folder")
-    content, why_not = finished_run(folder)  # every file as the run wrote it
+    results = ResultsFolder(folder)
+    content, why_not = results.finished()  # every file as the run wrote it
     if content is None:
         raise CompareError(f"{folder} holds no finished run: {why_not}")
     if "trace.parquet" not in content["files"] or "scenario.toml" not in content["files"]:
         raise CompareError(f"{folder} holds no trace: its run failed before the first step")
-    scenario = tomllib.loads((folder / "scenario.toml").read_text())
-    trace = pd.read_parquet(folder / "trace.parquet")
+    scenario = results.scenario_document()
+    trace = results.trace()
     if "metabolic_total_w" not in trace or "masses" not in content:
         raise CompareError(f"{folder} has no energetics: run it with simulation.energetics = true")
     exercise = scenario["exercise"]

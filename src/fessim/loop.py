@@ -12,11 +12,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
-
-import pandas as pd
 
 from fessim.energetics import MetabolicsReader, body_mass_kg
 from fessim.environment import Environment
@@ -26,45 +23,15 @@ from fessim.exercises.subjects import SubjectError
 from fessim.metrics import stimulator_metrics
 from fessim.opensim_log import opensim_log_to, quiet_opensim
 from fessim.plant import Plant, PlantFailure
-from fessim.results import ResultsFolder
+from fessim.results import ResultsFolder, Run
 from fessim.scenario import Scenario
 from fessim.states_file import StatesFile
 from fessim.stepping import ControlPeriod, build_plant, prepare_model
 from fessim.stimulation.layer import StimulationLayer
 from fessim.stopping import stop_name
-from fessim.trace import TraceRecorder, read_trace
+from fessim.trace import TraceRecorder
 
 quiet_opensim()
-
-
-@dataclass
-class Run:
-    """The outcome of one simulation: its trace, metrics and how it ended.
-
-    status: 'completed', 'failed' (OpenSim could not go on) or 'interrupted' (Ctrl-C).
-    trace: every signal at every control step; for a run with a results folder it is read from
-    the folder's trace.parquet when first asked for (summary: the columns the measures read).
-    """
-
-    scenario: Scenario
-    summary: pd.DataFrame
-    metrics: dict[str, float]
-    status: str
-    reason: str | None = None
-    wall_time_s: float = 0.0
-    folder: Path | None = None
-    masses: dict = field(default_factory=dict)
-    _trace: pd.DataFrame | None = field(default=None, repr=False)
-
-    @property
-    def ok(self) -> bool:
-        return self.status == "completed"
-
-    @property
-    def trace(self) -> pd.DataFrame:
-        if self._trace is None:
-            self._trace = read_trace(self.folder / "trace.parquet") if self.folder else self.summary
-        return self._trace
 
 
 def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environment: Environment,

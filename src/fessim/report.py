@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from fessim.figures import plot_energetics  # noqa: E402
-from fessim.results import finished_run  # noqa: E402
+from fessim.results import ResultsFolder  # noqa: E402
 
 SUMMARY_COLUMNS = ("run", "controller", "environment", "subject", "seed", "status", "reason")
 
@@ -116,7 +116,7 @@ def verified(study_dir: Path, table: pd.DataFrame) -> pd.DataFrame:
     replaced, missing) marked 'unreadable', with why: the report shows it but reads none of it."""
     table = table.astype({"status": object, "reason": object})
     for index, row in table[table.status == "completed"].iterrows():
-        content, why_not = finished_run(Path(study_dir) / "runs" / str(row.run))
+        content, why_not = ResultsFolder(Path(study_dir) / "runs" / str(row.run)).finished()
         if content is None:
             table.loc[index, ["status", "reason"]] = ["unreadable", why_not]
     return table
@@ -151,8 +151,8 @@ def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim stud
                 sections.append(f"<h2>{html.escape(name)}: subject {html.escape(str(subject))}</h2>"
                                 f"<img src='report/{path.name}'>")
     for (subject, environment), part in table[table.status == "completed"].groupby(["subject", "environment"], sort=False):
-        traces = {r.controller: pd.read_parquet(study_dir / "runs" / r.run / "trace.parquet")
-                  for r in part.itertuples() if (study_dir / "runs" / r.run / "trace.parquet").exists()}
+        folders = {r.controller: ResultsFolder(study_dir / "runs" / r.run) for r in part.itertuples()}
+        traces = {controller: folder.trace() for controller, folder in folders.items() if folder.has_trace()}
         path = figures_dir / f"{_slug(subject)}-{_slug(environment)}-energetics.png"
         if plot_energetics(traces, path):
             sections.append(f"<h2>energetics: subject {html.escape(str(subject))}, {html.escape(str(environment))}"

@@ -6,8 +6,8 @@ folder's runs/ directory and a worker writes in place only if it reads that toke
 FESSIM_SHARED_DISK=no in a worker's environment makes it bring its results home even when it could
 see the folder (e.g. a slow network disk).
 
-The client writes what comes home as ResultsFolder does: every file to a temporary name, then
-renamed, metrics.json last and only once every file matches the size and SHA-256 metrics.json
+The client writes what comes home through ResultsFolder.write_returned: every file to a temporary
+name, then renamed, metrics.json last and only once every file matches the size and SHA-256 metrics.json
 records, so the store's resume and verification rules (fessim.results) hold. Files up to
 INLINE_LIMIT_BYTES travel with the task's result (a 30 s run's files are about 3 MB); a larger one
 (the states of a long run) stays on the worker and is pulled in CHUNK_BYTES pieces, then deleted.
@@ -15,8 +15,6 @@ INLINE_LIMIT_BYTES travel with the task's result (a 30 s run's files are about 3
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
 import secrets
 import shutil
@@ -24,14 +22,11 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
+from fessim.results import ResultsFolder, TransferFailed  # noqa: F401 - TransferFailed: raised here too
+
 TOKEN_NAME = ".fessim-shared-disk-token"
 INLINE_LIMIT_BYTES = 32 << 20
 CHUNK_BYTES = 16 << 20
-
-
-class TransferFailed(RuntimeError):
-    """A run's files did not come home whole: the worker holding them was lost, or a file's size or
-    checksum is not the one the run recorded. The run is computed again."""
 
 
 def write_token(runs_dir: Path) -> str:
@@ -110,44 +105,11 @@ def bring_home(client: Any, folder: Path, outcome: dict[str, Any], chunk_bytes: 
         for offset in range(0, size, chunk_bytes):
             yield on_holder(read_chunk, f"{outcome['held_dir']}/{name}", offset, min(chunk_bytes, size - offset))
 
-    write_home(folder, outcome["files"], {name: chunks(name, size) for name, size in outcome.get("held", {}).items()})
+    ResultsFolder(folder).write_returned(outcome["files"],
+                                         {name: chunks(name, size) for name, size in outcome.get("held", {}).items()})
     if holder:
         try:
             on_holder(discard, outcome["held_dir"])
         except TransferFailed:
             pass  # the files are home; the worker's temporary folder went with it
 
-
-def write_home(folder: Path, files: dict[str, bytes], streams: dict[str, Iterable[bytes]] | None = None) -> None:
-    """Write a run's returned files (whole, or streamed in chunks) into its folder, metrics.json last.
-
-    Until metrics.json is renamed into place the folder holds no finished run; files of an earlier
-    attempt that the run did not write again are removed, so the folder holds this run only; a file
-    whose size or SHA-256 is not the one metrics.json records raises TransferFailed before it is."""
-    streams = dict(streams or {})
-    names = [*files, *streams]
-    for name in names:
-        if name != Path(name).name or name.startswith(".") or name in {"", ".."}:
-            raise ValueError(f"a worker returned a file named {name!r}")
-    if "metrics.json" not in files:
-        raise ValueError("a worker returned a run without metrics.json")
-    records = json.loads(files["metrics.json"].decode("utf-8")).get("files") or {}
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "metrics.json").unlink(missing_ok=True)
-    for stale in folder.iterdir():
-        if stale.is_file() and stale.name not in names:
-            stale.unlink()
-    for name in sorted(names, key=lambda n: n == "metrics.json"):
-        temporary = folder / f".{name}.tmp"
-        digest, size = hashlib.sha256(), 0
-        with open(temporary, "wb") as stream:
-            for chunk in streams[name] if name in streams else [files[name]]:
-                stream.write(chunk)
-                digest.update(chunk)
-                size += len(chunk)
-        recorded = records.get(name)
-        if recorded is not None and recorded != {"bytes": size, "sha256": digest.hexdigest()}:
-            temporary.unlink()
-            raise TransferFailed(f"{name} came home with {size} bytes and another checksum than the run recorded")
-        os.replace(temporary, folder / name)

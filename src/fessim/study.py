@@ -35,7 +35,7 @@ from typing import Any, Callable
 import pandas as pd
 
 from fessim.cluster import ClusterSpec, batch_client
-from fessim.results import finished_run, read_metrics
+from fessim.results import ResultsFolder
 from fessim.documents import read_toml
 from fessim.results_home import (CHUNK_BYTES, INLINE_LIMIT_BYTES, TransferFailed, bring_home, remove_token,
                                   sees_folder, simulate_away, write_token)
@@ -116,9 +116,8 @@ def run_folder(study_dir: Path, run: StudyRun) -> Path:
 
 def final_status(folder: Path) -> str | None:
     """'completed' or 'failed' when the folder holds a finished run whose files are as it wrote
-    them (fessim.results.finished_run), else None: the run is computed again."""
-    content, _ = finished_run(folder)
-    return content["status"] if content else None
+    them (ResultsFolder.finished), else None: the run is computed again."""
+    return ResultsFolder(folder).final_status()
 
 
 def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, token: str,
@@ -152,8 +151,6 @@ def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, 
 def _simulate_into(scenario: Scenario, folder: Path) -> str:
     """Simulate into folder (the worker builds its own OpenSim model); the final status."""
     from fessim.loop import simulate  # imported in the worker process
-    from fessim.results import ResultsFolder
-
     try:
         return simulate(scenario, out_dir=folder).status
     except Exception as error:  # noqa: BLE001 - a run's failure must not stop the study
@@ -164,12 +161,12 @@ def _simulate_into(scenario: Scenario, folder: Path) -> str:
 def summary_table(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
     """One row per run with its labels, status, reason, wall time and every metric.
 
-    Reads metrics.json only: the files were checked (finished_run) when the study chose what to
+    Reads metrics.json only: the files were checked (ResultsFolder.finished) when the study chose what to
     compute, and this table is rewritten after every finished run."""
     rows = []
     for run in runs:
         folder = run_folder(study_dir, run)
-        content, why_not = read_metrics(folder)
+        content, why_not = ResultsFolder(folder).read_metrics()
         if not isinstance(content, dict):
             content = {"status": "pending", "reason": why_not or "metrics.json holds no table"}
         rows.append({"run": run.key, "controller": run.controller, "environment": run.environment,

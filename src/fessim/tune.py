@@ -23,12 +23,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
 
 from fessim.cluster import ClusterSpec  # noqa: E402
 from fessim.controllers.factory import is_custom, preset_for  # noqa: E402
 from fessim.controllers.fsc import CrankAngleFSC  # noqa: E402
-from fessim.results import read_metrics  # noqa: E402
+from fessim.results import ResultsFolder  # noqa: E402
 from fessim.scenario import Scenario, ScenarioError, TuningSpec  # noqa: E402
 from fessim.study import compute_runs, dask_client, final_status  # noqa: E402
 from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, fitness_function, run_tuning  # noqa: E402
@@ -156,13 +155,14 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
 
 
 def _evaluation(folder: Path, cost_of) -> Evaluation:
-    content, why_not = read_metrics(folder)
+    results = ResultsFolder(folder)
+    content, why_not = results.read_metrics()
     if not isinstance(content, dict):  # e.g. three workers died running it
         return Evaluation(None, reason=f"no result: {why_not}", run_folder=str(folder))
     metrics = {k: v for k, v in (content.get("metrics") or {}).items() if v is not None}
     if content.get("status") != "completed":
         return Evaluation(None, reason=content.get("reason") or "failed", metrics=metrics, run_folder=str(folder))
-    return Evaluation(float(cost_of(pd.read_parquet(folder / "trace.parquet"))), metrics=metrics,
+    return Evaluation(float(cost_of(results.trace())), metrics=metrics,
                       run_folder=str(folder))
 
 
