@@ -6,10 +6,11 @@ Prints, measured in one run on this machine:
   - plain OpenSim fed the closed loop's own excitations, one integrate() per control period: the
     closed loop's overhead, with energetics on and off;
   - plain OpenSim: the same model under constant excitations, one Manager.integrate call;
+  - with --profile: where 10 s of the default run's time goes (bench/profile_split.py);
   - with --settings: other accuracy / tendon settings, and how far each one's crank velocity is
     from a tight-tolerance reference run (RMS difference in deg/s).
 
-    python bench/bench_cycling.py [--duration 30] [--settings]
+    python bench/bench_cycling.py [--duration 30] [--settings] [--profile]
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from fessim.energetics import MetabolicsReader, add_metabolics_probe
 from fessim.exercises import cycling
 from fessim.plant import Plant
 from fessim.scenario import FIDELITY
+from profile_split import print_profile
 
 
 @dataclass
@@ -115,6 +117,7 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=30.0, help="simulated seconds")
     parser.add_argument("--settings", action="store_true", help="also compare integrator settings")
     parser.add_argument("--stimulation", default="ding2007", help="FES model whose cost to measure")
+    parser.add_argument("--profile", action="store_true", help="also profile 10 s of the default run")
     args = parser.parse_args()
     osim.Logger.setLevelString("error")
 
@@ -141,6 +144,8 @@ def main() -> None:
     print(f"  plain OpenSim, constant input: {plain}  {args.duration / plain.wall_s:5.2f} simulated s per wall s")
     print(f"  plain OpenSim, constant input, integrate() every 0.02 s: {stepped}")
     print(f"  closed-loop overhead: {loop / plain} over one integrate(), {loop / stepped} over the same stepping")
+    if args.profile:
+        print_profile(fessim.build_scenario({"duration_s": 10.0}), "10 s of the default run")
     if not args.settings:
         return
     reference, reference_time = closed_loop(args.duration, integrator="runge-kutta-merson", accuracy=1e-6)

@@ -11,11 +11,10 @@ recording, and everything else (controllers, trace, files).
 from __future__ import annotations
 
 import argparse
-import cProfile
-import pstats
 import time
 
 import fessim
+from profile_split import print_profile
 
 
 def scenario(duration_s: float, controller: str, accuracy: float, energetics: bool = True):
@@ -36,26 +35,7 @@ def main() -> None:
         print(f"accuracy {accuracy:.0e}: {wall_s:6.1f} s wall for {args.duration:g} s "
               f"({args.duration / wall_s:.2f} simulated s per wall s, {run.status}, "
               f"{run.metrics.get('strokes', 0):.0f} strokes)")
-    profiler = cProfile.Profile()
-    started = time.perf_counter()
-    profiler.runcall(fessim.simulate, scenario(args.duration, args.controller, 1e-5))
-    total_s = time.perf_counter() - started
-    stats = pstats.Stats(profiler)
-    cumulative = {f"{func[0].rsplit('/', 1)[-1]}:{func[2]}": row[3] for func, row in stats.stats.items()}
-
-    def seconds(*names: str) -> float:
-        return sum(v for k, v in cumulative.items() if any(k.endswith(n) for n in names))
-
-    integrate = seconds(":<built-in method opensim._simulation.Manager_integrate>", "Manager_integrate>")
-    energetics = seconds("energetics.py:read")
-    observe = seconds("rowing.py:observe", "__init__.py:_ergometer_record")
-    building = seconds("rowing.py:build_ergometer", "plant.py:__init__")
-    print(f"\nprofile of the default run ({total_s:.1f} s wall under cProfile):")
-    for label, value in (("OpenSim Manager.integrate", integrate), ("energetics reads", energetics),
-                         ("observation and machine signals", observe), ("model build and assembly", building),
-                         ("everything else", total_s - integrate - energetics - observe - building)):
-        print(f"  {label:32s} {value:6.2f} s  {100 * value / total_s:5.1f} %")
-
+    print_profile(scenario(args.duration, args.controller, 1e-5), "the default run")
 
 if __name__ == "__main__":
     main()
