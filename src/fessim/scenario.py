@@ -399,13 +399,22 @@ class Scenario(BaseModel):
     @model_validator(mode="before")
     @classmethod
     def _exercise_defaults(cls, data: Any) -> Any:
-        """Rowing's defaults differ: 10 s (section 6.2), constant 0.50, omega_ref 2.33 rad/s, 1e-5."""
-        if not isinstance(data, dict) or data.get("exercise") != "rowing":
+        """The exercise's integrator settings for the integrator chosen (cycling.INTEGRATOR_SETTINGS);
+        rowing's other defaults: 10 s (section 6.2), constant 0.50, omega_ref 2.33 rad/s."""
+        if not isinstance(data, dict):
             return data
         data = dict(data)
+        module = rowing if data.get("exercise") == "rowing" else cycling
+        simulation = data.get("simulation", {})
+        if isinstance(simulation, dict):  # anything else is reported by the field's own validation
+            chosen = simulation.get("integrator", FIDELITY["default"])
+            data["simulation"] = {**module.INTEGRATOR_SETTINGS.get(chosen, module.OTHER_INTEGRATOR_SETTINGS),
+                                  **simulation}
+        if data.get("exercise") != "rowing":
+            return data
         data.setdefault("duration_s", 10.0)
         omega_ref_deg_s = math.degrees(2.33)
-        defaults = {"controller": {"name": "constant-0.50"}, "simulation": {"accuracy": 1e-5},
+        defaults = {"controller": {"name": "constant-0.50"},
                     "reference": {"initial_velocity_deg_s": omega_ref_deg_s, "final_velocity_deg_s": omega_ref_deg_s}}
         for table, values in defaults.items():
             given = data.get(table, {})

@@ -23,6 +23,15 @@ PEDAL_LATERAL_OFFSET_M = 0.106
 # through the gearing. The thesis gives none; see DEFAULT_DRIVETRAIN_INERTIA_KG_M2's note in README.
 DEFAULT_DRIVETRAIN_INERTIA_KG_M2 = 2.0
 FOOT_SUPPORT_ON_CALCN_M = (0.12185, -0.02204, 0.0)
+# Integrator settings by integrator, for the ones a scenario leaves out (bench/bench_speed_levers.py,
+# 30 s against a Runge-Kutta-Merson 1e-6 reference). Runge-Kutta 3 is limited by the elastic
+# tendons' stability, not by its error control: at accuracy 3e-3 with steps of at most 2.5 ms (8 per
+# 20 ms control period) it ran 1.5-1.8x faster than the thesis's Runge-Kutta-Merson 1e-4 and
+# 1.1-1.25x faster than RK3 at 1e-4, its crank velocity 0.33 / 0.55 / 0.02 deg/s RMS off and every
+# section 5.3 metric within 0.70 / 0.57 / 0.08 % (qh-manual / qhg-pi / qhg-pi-osc). Steps of 2.86 ms
+# put a metric 2.4 % off under qhg-pi; accuracy 1e-3 without a step bound 3-4 %.
+INTEGRATOR_SETTINGS = {"runge-kutta-3": {"accuracy": 3e-3, "max_step_s": 0.0025}}
+OTHER_INTEGRATOR_SETTINGS = {"accuracy": 1e-4}  # the thesis's (OpenSim's) settings
 
 
 @dataclass(frozen=True)

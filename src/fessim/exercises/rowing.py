@@ -32,6 +32,10 @@ CHAIN_MUSCLE = "chain"
 EQUIPMENT_BODIES = ("ergometer_base", "seat", "handle")
 ARM_PULL_ACTUATOR = "arm_pull"
 CHAIN_EXCITATION = 0.1  # control the loop gives CHAIN_MUSCLE every step: always active (6.1.5)
+# Integrator settings for the ones a scenario leaves out: accuracy 1e-5 at any integrator (see the
+# module docstring; 10 s against 1e-7: seat position 0.19 mm off at Runge-Kutta 3, 0.41 mm at Merson).
+INTEGRATOR_SETTINGS: dict[str, dict[str, float]] = {}
+OTHER_INTEGRATOR_SETTINGS = {"accuracy": 1e-5}
 CHAIN_OPTIMAL_FIBER_LENGTH_M = 1.01
 CHAIN_TENDON_SLACK_LENGTH_M = 0.30
 
