@@ -75,7 +75,8 @@ def _scenario_from(target: str, overrides: dict) -> Scenario:
     if not target.endswith(".toml") and not Path(target).exists():
         raise ScenarioError(f"unknown exercise {target!r}; use one of {', '.join(EXERCISE_NAMES)} "
                             "or a scenario .toml file")
-    return build_scenario(split_cluster(read_toml(Path(target)))[0], overrides)  # [cluster]: for study, tune
+    return build_scenario(split_cluster(read_toml(Path(target)))[0], overrides,  # [cluster]: for study, tune
+                          base_dir=Path(target).parent)
 
 
 @app.command()
@@ -141,7 +142,7 @@ def run(
                 result = simulate(scenario, out_dir=folder, csv=csv,
                                   on_step=lambda t_s: bar.update(task, completed=t_s))
             except SubjectError as error:
-                raise _bad_input(f"scenario field 'subject': {error}") from None
+                raise _bad_input(f"scenario field '{error.field}': {error}") from None
             except KeyboardInterrupt:  # a second stop while the results were being written
                 typer.echo("interrupted while writing the results", err=True)
                 raise typer.Exit(signals.exit_code) from None
@@ -187,7 +188,7 @@ def study(
     try:
         _check_cluster_kind(cluster)
         data = read_toml(study_file, "study")
-        runs = study_runs(data)
+        runs = study_runs(data, base_dir=study_file.parent)
         spec = split_cluster(data)[1]
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
@@ -249,7 +250,7 @@ def tune_command(
     try:
         _check_cluster_kind(cluster)
         data, spec = split_cluster(read_toml(scenario_file))
-        scenario = build_scenario(data, overrides)
+        scenario = build_scenario(data, overrides, base_dir=scenario_file.parent)
         space = tuning_space(scenario, scenario.tuning or TuningSpec())
     except ScenarioError as error:
         raise _bad_input(str(error)) from None

@@ -10,11 +10,13 @@ import dataclasses
 import hashlib
 import json
 import math
+import xml.etree.ElementTree as ElementTree
+from functools import lru_cache
 from pathlib import Path
 from typing import Any, Literal
 
 import tomli_w
-from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationInfo,
+from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, ValidationInfo,
                       field_validator, model_validator)
 
 from fessim.documents import ScenarioError, arrays_as_tuples, cut, one_line, plain_json, read_toml
@@ -276,11 +278,65 @@ class EnvironmentSpec(BaseModel):
 
 
 class SubjectSpec(BaseModel):
-    """The subject: the base model scaled to a height; mass None keeps the base model's BMI."""
+    """The subject: the base model scaled to a height (mass None keeps the base model's BMI), or a
+    participant's own model: `model`, an .osim file with gait10dof18musc's coordinates and muscles
+    (e.g. from OpenSim's Scale Tool), a relative path taken from the scenario file's folder."""
 
     model_config = STRICT
     height_m: float = Field(1.80, gt=0.5, lt=2.5)
     mass_kg: float | None = Field(None, gt=10.0, lt=300.0)
+    model: str | None = None
+    _model_sha256: str | None = PrivateAttr(None)
+
+    @field_validator("model")
+    @classmethod
+    def _model_file(cls, model: str | None, info: ValidationInfo) -> str | None:
+        """The model file's absolute path, once it is found to be an OpenSim model."""
+        if model is None:
+            return None
+        path = Path(model).expanduser()
+        if not path.is_absolute():
+            path = Path((info.context or {}).get("base_dir", ".")) / path
+        path = path.resolve()
+        if not path.is_file():
+            raise ValueError(f"no file {cut(str(path))}")
+        _model_file_sha256(str(path), *_file_stamp(path))
+        return str(path)
+
+    @model_validator(mode="after")
+    def _one_way_to_size(self) -> "SubjectSpec":
+        if self.model is None:
+            return self
+        if self.height_m != SubjectSpec.model_fields["height_m"].default or self.mass_kg is not None:
+            field = "mass_kg" if self.mass_kg is not None else "height_m"
+            raise ValueError(f"{field}: a subject model brings its own size and mass; give model or "
+                             "height_m and mass_kg, not both")
+        self._model_sha256 = _model_file_sha256(self.model, *_file_stamp(Path(self.model)))
+        return self
+
+    @property
+    def model_sha256(self) -> str | None:
+        """SHA-256 of the subject model file (None without one): what the scenario hash holds of it."""
+        return self._model_sha256
+
+
+def _file_stamp(path: Path) -> tuple[int, int]:
+    stat = path.stat()
+    return stat.st_mtime_ns, stat.st_size
+
+
+@lru_cache(maxsize=64)
+def _model_file_sha256(path: str, mtime_ns: int, size: int) -> str:
+    """SHA-256 of an OpenSim model file; ValueError when it is no OpenSim model (an .osim's XML).
+    Cached by modification time and size: a study validates the same file in each of its runs."""
+    content = Path(path).read_bytes()
+    try:
+        root = ElementTree.fromstring(content)
+    except ElementTree.ParseError as error:
+        raise ValueError(f"{cut(path)} is not an OpenSim model (.osim): not XML ({error})") from None
+    if root.tag != "OpenSimDocument" or root.find("Model") is None:
+        raise ValueError(f"{cut(path)} is not an OpenSim model (.osim): no <OpenSimDocument><Model>")
+    return hashlib.sha256(content).hexdigest()
 
 
 class ChannelSpec(BaseModel):
@@ -423,6 +479,9 @@ class Scenario(BaseModel):
             if self.equipment.preset is not None or self.equipment.resistance is not None:
                 field = "preset" if self.equipment.preset is not None else "resistance"
                 raise ValueError(f"equipment.{field}: tricycle settings are for cycling only")
+            if self.subject.model is not None:
+                raise ValueError("subject.model: subject models are supported for cycling only; rowing "
+                                 "uses the Hamner 2010 model")
             if self.subject != SubjectSpec():
                 raise ValueError("subject: other subjects are for cycling only; rowing uses the base model")
             if self.environment.load.kind != "none":
@@ -477,6 +536,8 @@ class Scenario(BaseModel):
 
         content = {"fessim": __version__,
                    "scenario": {k: v for k, v in self.to_dict().items() if k not in ("tuning", "gym")}}
+        if self.subject.model is not None:  # the file's content, wherever it lies
+            content["scenario"]["subject"]["model"] = "sha256:" + self.subject.model_sha256
         if is_custom(self.controller.name):
             content["controller_source"] = source_digest(self.controller.name, self.controller.parameters)
         canonical = json.dumps(content, sort_keys=True)
@@ -498,9 +559,11 @@ def _set_dotted(data: dict[str, Any], dotted_key: str, value: Any) -> None:
     node[leaf] = value
 
 
-def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None) -> Scenario:
+def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None,
+                   base_dir: Path | str | None = None) -> Scenario:
     """Validate scenario data, with dotted-key overrides (e.g. 'controller.name') applied on top.
 
+    base_dir: the folder a relative subject.model path is taken from (default: the working one).
     Types are strict: `duration_s = true` or `"30"` is not 30 s (integers are accepted as floats)."""
     if not isinstance(data, dict):
         raise ScenarioError(f"scenario: must be a table of fields, got {cut(repr(data))}")
@@ -509,11 +572,12 @@ def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None
         if value is not None:
             _set_dotted(merged, key, value)
     try:
-        return Scenario.model_validate(arrays_as_tuples(json.loads(plain_json(merged))), strict=True)
+        return Scenario.model_validate(arrays_as_tuples(json.loads(plain_json(merged))), strict=True,
+                                       context={"base_dir": Path(base_dir or ".")})
     except ValidationError as error:
         raise ScenarioError(one_line(error, model=Scenario)) from None
 
 
 def load_scenario(path: Path, overrides: dict[str, Any] | None = None) -> Scenario:
     """Read a TOML scenario file; raise ScenarioError with one line on a bad file or field."""
-    return build_scenario(read_toml(path), overrides)
+    return build_scenario(read_toml(path), overrides, base_dir=Path(path).parent)

@@ -70,10 +70,11 @@ def _merge(base: dict, extra: dict) -> dict:
     return merged
 
 
-def expand_grid(base: dict[str, Any], grid: StudyGrid) -> list[StudyRun]:
+def expand_grid(base: dict[str, Any], grid: StudyGrid, base_dir: Path | None = None) -> list[StudyRun]:
     """Every run of one grid table; ScenarioError names the grid cell and the bad field.
 
-    A grid without controllers runs the base's controller, or the exercise's default one."""
+    A grid without controllers runs the base's controller, or the exercise's default one; base_dir:
+    the folder relative subject model paths are taken from (the study file's)."""
     controllers = grid.controllers or [None]
     environments = grid.environments or {"none": {}}
     subjects = grid.subjects or {"base": {}}
@@ -85,7 +86,7 @@ def expand_grid(base: dict[str, Any], grid: StudyGrid) -> list[StudyRun]:
         data = _merge(base, {"controller": controller_data, "environment": env_data,
                              "subject": subject_data, "seed": seed})
         try:
-            scenario = build_scenario(data)
+            scenario = build_scenario(data, base_dir=base_dir)
         except ScenarioError as error:
             name = controller_data.get("name") or "the base controller"
             raise ScenarioError(f"study run {name} / {environment} / {subject} / seed {seed}: {error}") from None
@@ -96,16 +97,16 @@ def expand_grid(base: dict[str, Any], grid: StudyGrid) -> list[StudyRun]:
 
 def load_study(path: Path) -> list[StudyRun]:
     """The runs of a study file, deduplicated by scenario hash, in file order."""
-    return study_runs(read_toml(path, "study"))
+    return study_runs(read_toml(path, "study"), base_dir=Path(path).parent)
 
 
-def study_runs(data: dict[str, Any]) -> list[StudyRun]:
+def study_runs(data: dict[str, Any], base_dir: Path | None = None) -> list[StudyRun]:
     """The runs of study data (a `base` table and `grid` tables), deduplicated by hash; a
-    `cluster` table is read by fessim.cluster."""
+    `cluster` table is read by fessim.cluster; base_dir: where relative subject models lie."""
     study = parse_study(data)
     runs: dict[str, StudyRun] = {}
     for grid in study.grids:
-        for run in expand_grid(study.base, grid):
+        for run in expand_grid(study.base, grid, base_dir):
             runs.setdefault(run.key, run)
     return list(runs.values())
 

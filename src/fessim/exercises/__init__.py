@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from fessim.exercises import cycling, rowing
+from fessim.exercises import cycling, rowing, subject_fit
 from fessim.exercises.subjects import default_mass_kg
 from fessim.figures import plot_cycling_run, plot_rowing_run
 from fessim.metrics import cycling_metrics, rowing_metrics
@@ -47,7 +47,8 @@ def _tricycle(scenario):
         drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2,
         tricycle=scenario.equipment.tricycle,
         height_m=scenario.subject.height_m, mass_kg=scenario.subject.mass_kg,
-        bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad))
+        bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad),
+        subject_fit.fitted_subject(scenario.subject.model) if scenario.subject.model else None)
 
 
 def _crank_load(truth, fsc, environment, scenario) -> dict[str, float]:
@@ -55,8 +56,11 @@ def _crank_load(truth, fsc, environment, scenario) -> dict[str, float]:
     machine's own resistance (equipment.resistance)."""
     torque_n_m = environment.load.actuator_torque_n_m(truth.crank_velocity_rad_s)
     if scenario.equipment.resistance:
-        rider_kg = scenario.subject.mass_kg or default_mass_kg(scenario.subject.height_m, cycling.BASE_HEIGHT_M,
-                                                                cycling.BASE_BODY_MASS_KG)
+        if scenario.subject.model:
+            rider_kg = subject_fit.subject_mass_kg(scenario.subject.model)
+        else:
+            rider_kg = scenario.subject.mass_kg or default_mass_kg(scenario.subject.height_m, cycling.BASE_HEIGHT_M,
+                                                                    cycling.BASE_BODY_MASS_KG)
         torque_n_m += cycling.RESISTANCES[scenario.equipment.resistance].torque_n_m(
             rider_kg, truth.crank_velocity_rad_s)
     return {cycling.LOAD_ACTUATOR: torque_n_m}

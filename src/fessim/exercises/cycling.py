@@ -194,6 +194,13 @@ def _remove_contact_forces(model) -> None:
 SEAT_MARGIN_M = 0.05
 
 
+def seat_rail_m(name: str) -> tuple[float, float]:
+    """The range (m) a seat coordinate (pelvis_tx or pelvis_ty) adjusts over: Tables 5.1, 5.5 and
+    5.6's values and SEAT_MARGIN_M beyond them."""
+    table_values = [POSE_BY_HEIGHT_M[h][name] for h in POSE_BY_HEIGHT_M]
+    return min(table_values) - SEAT_MARGIN_M, max(table_values) + SEAT_MARGIN_M
+
+
 def pose_for_height(height_m: float) -> dict[str, float]:
     """Initial values (deg, m) for a subject's height: Tables 5.1, 5.5, 5.6, linear in between.
 
@@ -206,8 +213,8 @@ def pose_for_height(height_m: float) -> dict[str, float]:
     pose = {name: POSE_BY_HEIGHT_M[low][name] + weight * (POSE_BY_HEIGHT_M[high][name] - POSE_BY_HEIGHT_M[low][name])
             for name in TABLE_5_1_POSE}
     for name in TRANSLATIONS:
-        table_values = [POSE_BY_HEIGHT_M[h][name] for h in heights]
-        pose[name] = min(max(pose[name], min(table_values) - SEAT_MARGIN_M), max(table_values) + SEAT_MARGIN_M)
+        low_m, high_m = seat_rail_m(name)
+        pose[name] = min(max(pose[name], low_m), high_m)
     return pose
 
 
@@ -222,21 +229,29 @@ def _apply_pose(model, pose: dict[str, float]) -> None:
         coordinate.setDefaultLocked(locked)
 
 
-def build_tricycle(options: TricycleOptions = TricycleOptions()) -> osim.Model:
+def scaled_subject(options: TricycleOptions) -> tuple[osim.Model, dict[str, float]]:
+    """The base model scaled to the options' height and mass, and its initial pose (deg, m)."""
+    model = osim.Model(base_model_path())
+    if options.height_m != BASE_HEIGHT_M or options.mass_kg is not None:
+        base_mass_kg = sum(model.getBodySet().get(i).getMass() for i in range(model.getBodySet().getSize()))
+        mass_kg = options.mass_kg or default_mass_kg(options.height_m, BASE_HEIGHT_M, base_mass_kg)
+        scale_model(model, options.height_m / BASE_HEIGHT_M, mass_kg)
+    return model, pose_for_height(options.height_m)
+
+
+def build_tricycle(options: TricycleOptions = TricycleOptions(),
+                   subject: tuple[osim.Model, dict[str, float]] | None = None) -> osim.Model:
     """Build the FES cycling model of section 5.1: gait10dof18musc sitting on a tricycle crank.
 
     Crankset on a pin joint at the ground origin, pedals welded to foot supports on each calcn and
     closed onto the crank by PointOnLineConstraint (line along the pedal spindle), Table 5.1 pose,
     a zero-by-default TorqueActuator on the crank for loads. Returns a model with its system built.
+    subject: a rider model and its initial pose (deg, m), e.g. a participant's model fitted by
+    fessim.exercises.subject_fit; default the base model scaled to the options' height.
     """
-    model = osim.Model(base_model_path())
+    model, pose = subject or scaled_subject(options)
     model.setName("fessim_tricycle")
-    if options.height_m != BASE_HEIGHT_M or options.mass_kg is not None:
-        base_mass_kg = sum(model.getBodySet().get(i).getMass() for i in range(model.getBodySet().getSize()))
-        mass_kg = options.mass_kg or default_mass_kg(options.height_m, BASE_HEIGHT_M, base_mass_kg)
-        scale_model(model, options.height_m / BASE_HEIGHT_M, mass_kg)
     _remove_contact_forces(model)
-    pose = pose_for_height(options.height_m)
     _apply_pose(model, pose)
 
     bodies = TRICYCLES[options.tricycle]

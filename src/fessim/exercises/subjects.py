@@ -10,7 +10,12 @@ import opensim as osim
 
 
 class SubjectError(ValueError):
-    """The subject cannot use the equipment (e.g. the feet cannot reach the pedals)."""
+    """The subject cannot use the equipment (e.g. the feet cannot reach the pedals); field: the
+    scenario field to name."""
+
+    def __init__(self, message: str, field: str = "subject"):
+        super().__init__(message)
+        self.field = field
 
 
 def default_mass_kg(height_m: float, base_height_m: float, base_mass_kg: float) -> float:
