@@ -73,7 +73,9 @@ class SeatedLegs:
         self.farthest = {side: self._farthest(side) for side in SIDES}  # (knee rad, reach m)
 
     def _set(self, name: str, value: float) -> None:
-        self.coordinates.get(name).setValue(self.state, value, False)
+        coordinate = self.coordinates.get(name)
+        coordinate.setLocked(self.state, False)  # a model may lock what the seat sets (in this state only)
+        coordinate.setValue(self.state, value, False)
         self.model.realizePosition(self.state)
 
     def _bodies(self, side: str):
