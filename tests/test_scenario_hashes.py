@@ -1,0 +1,63 @@
+"""The scenario hash of existing scenarios stays what it was before the exercises owned their defaults.
+
+Pinned values were computed on main (771f393) before issue 14's exercise plugins: moving a default
+into the exercise must not move a results folder's name (a study or reproduction would recompute).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from importlib import resources
+from pathlib import Path
+
+import pytest
+
+from fessim.scenario import build_scenario, load_scenario
+from fessim.study import load_study
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PINNED = {
+    "cycling": ({"exercise": "cycling"}, "19f16884b90fefa0bbe8c5734bea282f738fbfa038635eb2d4e2619a32d97962"),
+    "rowing": ({"exercise": "rowing"}, "defe5c969582c01859a8fe9c3b8bc4c3ec5559598d4c1b92903474d3d6fc9a2a"),
+    "no exercise": ({}, "19f16884b90fefa0bbe8c5734bea282f738fbfa038635eb2d4e2619a32d97962"),
+    "qhg-pi": ({"controller": {"name": "qhg-pi"}},
+               "4ed6e19f062dfc185652fd93ca77c700815859ecbc01a8ee8d0ccd1bec8f8e32"),
+    "qh-pi1@thesis": ({"exercise": "cycling", "controller": {"name": "qh-pi1@thesis"}},
+                      "c5a7bf6c1cb420fc3e8409f66cb2bdb1631a19328a00e45e44555f3a5edfa9c4"),
+    "qhg-fuzzy with noise": ({"controller": {"name": "qhg-fuzzy"}, "environment": {"noise": {"enabled": True}}},
+                             "390cff0bb9c1c477e417f5e1a16d6c84888bcf31d5eee241f0061381e6e266d4"),
+    "att": ({"exercise": "rowing", "controller": {"name": "att"}},
+            "7d070b48abb82b1cdef661e721e899a6e3e906588e17c59621d776d2e56891a5"),
+    "constant-0.75@thesis, 5 s": ({"exercise": "rowing", "controller": {"name": "constant-0.75@thesis"},
+                                   "duration_s": 5.0},
+                                  "c4c726aa3d7ec6c3f2a3bae1c8e4ad60d0d442fa61a80aa25a6fc181ac89d9f9"),
+}
+PINNED_FILES = {
+    "examples/fes_session_constant.toml": "b71a72abd4fa06beaaf7098b83f23a3561ea81cb5ae19250506f4da407a006c4",
+    "examples/qhg-pi-ding2007.toml": "0a8ce7b443055583ef459b128b26b16ff042045b49a4df7bf22e35cabb08b0af",
+}
+# sha256 of the concatenated run keys of each study, in file order
+PINNED_STUDIES = {
+    "cycling_thesis.toml": (67, "c2360e36d3fe9f34e03eddadfc4193bc7817b50d9d7459d6acb385edfde04084"),
+    "rowing_thesis.toml": (8, "14bfe1d0e47626b10ed9366b1bf408fb583d4c54701de6c4ee3c33e547310dec"),
+}
+
+
+@pytest.mark.parametrize("label", PINNED)
+def test_default_and_preset_scenarios_keep_their_hash(label):
+    data, digest = PINNED[label]
+    assert build_scenario(data).digest() == digest
+
+
+@pytest.mark.parametrize("path", PINNED_FILES)
+def test_example_scenarios_keep_their_hash(path):
+    assert load_scenario(ROOT / path).digest() == PINNED_FILES[path]
+
+
+@pytest.mark.parametrize("name", PINNED_STUDIES)
+def test_thesis_studies_keep_every_run_hash(name):
+    runs = load_study(resources.files("fessim.studies") / name)
+    count, digest = PINNED_STUDIES[name]
+    assert len(runs) == count
+    assert hashlib.sha256("".join(run.key for run in runs).encode()).hexdigest() == digest
