@@ -4,7 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fessim.metrics import cycling_metrics, first_crossing_time_s, stimulation_averages
+from fessim.exercises.cycling_exercise import Cycling
+from fessim.metrics import first_crossing_time_s, stimulation_averages
 
 DEG = math.pi / 180
 
@@ -27,18 +28,18 @@ def synthetic_trace() -> pd.DataFrame:
 
 def test_rise_time_from_10_to_90_percent_of_200_deg_s():
     # 20 deg/s reached at 0.08 s, 180 deg/s at 0.72 s
-    assert cycling_metrics(synthetic_trace())["rise_time_s"] == pytest.approx(0.64, abs=1e-9)
+    assert Cycling().metrics(synthetic_trace())["rise_time_s"] == pytest.approx(0.64, abs=1e-9)
 
 
 def test_overshoot_is_peak_minus_200_before_the_step():
-    metrics = cycling_metrics(synthetic_trace())
+    metrics = Cycling().metrics(synthetic_trace())
     assert metrics["overshoot_deg_s"] == pytest.approx(50.0)
     assert metrics["overshoot_rad_s"] == pytest.approx(50.0 * DEG)
     assert metrics["overshoot_rpm"] == pytest.approx(50.0 / 6.0)
 
 
 def test_steady_state_windows():
-    metrics = cycling_metrics(synthetic_trace())
+    metrics = Cycling().metrics(synthetic_trace())
     assert metrics["t1_mean_velocity_deg_s"] == pytest.approx(205.0)
     assert metrics["t1_max_error_deg_s"] == pytest.approx(5.0)
     assert metrics["t1_rmse_deg_s"] == pytest.approx(5.0)
@@ -53,14 +54,14 @@ def test_rmse_and_max_error_of_an_alternating_error():
     inside = (trace.time_s >= 24.0 - 1e-9) & (trace.time_s <= 29.0 + 1e-9)
     alternating = np.where(np.arange(inside.sum()) % 2 == 0, 303.0, 296.0)
     trace.loc[inside, "crank_velocity_rad_s"] = alternating * DEG
-    metrics = cycling_metrics(trace)
+    metrics = Cycling().metrics(trace)
     errors = 300.0 - alternating
     assert metrics["t2_max_error_deg_s"] == pytest.approx(4.0)
     assert metrics["t2_rmse_deg_s"] == pytest.approx(math.sqrt(np.mean(errors**2)))
 
 
 def test_windows_beyond_the_run_are_nan():
-    metrics = cycling_metrics(synthetic_trace().iloc[:500])  # 10 s
+    metrics = Cycling().metrics(synthetic_trace().iloc[:500])  # 10 s
     assert math.isnan(metrics["t1_rmse_deg_s"])
     assert math.isnan(metrics["t2_mean_velocity_deg_s"])
 
@@ -68,7 +69,7 @@ def test_windows_beyond_the_run_are_nan():
 def test_thesis_example_of_a_quarter_cycle_at_0_5():
     # section 5.3: 0.50 during a quarter of a cycle -> nonzero average 0.50, average 0.13 per
     # leg and 0.25 for the two legs
-    metrics = cycling_metrics(synthetic_trace())
+    metrics = Cycling().metrics(synthetic_trace())
     assert metrics["stim_mean_RQ"] == pytest.approx(0.125)
     assert metrics["stim_nonzero_mean_RQ"] == pytest.approx(0.5)
     assert metrics["stim_mean_Q"] == pytest.approx(0.25)

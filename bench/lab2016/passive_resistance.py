@@ -17,7 +17,6 @@ Usage: python bench/lab2016/passive_resistance.py LAB.sto OUT_DIR
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 from pathlib import Path
 
@@ -29,8 +28,8 @@ import numpy as np  # noqa: E402
 
 import fessim  # noqa: E402
 from fessim.scenario import read_toml  # noqa: E402
-from fessim import exercises  # noqa: E402
-from fessim.exercises import cycling  # noqa: E402
+from fessim.exercises import cycling, exercise_for, registry  # noqa: E402
+from fessim.exercises.cycling_exercise import Cycling  # noqa: E402
 
 HERE = Path(__file__).parent
 LAB_MAX_ISOMETRIC_FORCE_N = {"rect_fem": 2000.0, "vasti": 1000.0, "hamstrings": 1500.0, "glut_max": 1000.0}
@@ -47,21 +46,28 @@ def read_lab(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return data[:, 0], -np.degrees(data[:, header.index("gearToGround_coord_0_u")])
 
 
-def lab_groups(group: str) -> tuple[str, ...]:
-    side, kind = group[0], group[1:]
-    return tuple(f"{name}_{cycling.SIDES[side]}" for name in LAB_GROUPS[kind])
+class LabCycling(Cycling):
+    """The tricycle with what reached the lab's muscles (lab_drive: LAB_GROUPS) and the lab model's
+    maximum isometric forces (lab_muscles)."""
 
+    def __init__(self, lab_drive: bool, lab_muscles: bool):
+        self.lab_drive, self.lab_muscles = lab_drive, lab_muscles
 
-def with_lab_muscles(build):
-    def build_model(scenario):
-        model = build(scenario)
-        muscles = model.updMuscles()
-        for i in range(muscles.getSize()):
-            force = LAB_MAX_ISOMETRIC_FORCE_N.get(muscles.get(i).getName()[:-2])
-            if force:
-                muscles.get(i).setMaxIsometricForce(force)
+    def group_muscles(self, group: str) -> tuple[str, ...]:
+        if not self.lab_drive:
+            return super().group_muscles(group)
+        side, kind = group[0], group[1:]
+        return tuple(f"{name}_{cycling.SIDES[side]}" for name in LAB_GROUPS[kind])
+
+    def build_model(self, scenario):
+        model = super().build_model(scenario)
+        if self.lab_muscles:
+            muscles = model.updMuscles()
+            for i in range(muscles.getSize()):
+                force = LAB_MAX_ISOMETRIC_FORCE_N.get(muscles.get(i).getName()[:-2])
+                if force:
+                    muscles.get(i).setMaxIsometricForce(force)
         return model
-    return build_model
 
 
 def run(name: str, file: str, out: Path, lab_drive: bool = False, lab_muscles: bool = False):
@@ -69,17 +75,12 @@ def run(name: str, file: str, out: Path, lab_drive: bool = False, lab_muscles: b
     if lab_drive:
         data["controller"] = {**data["controller"], "name": str(HERE / "lab_drive.py") + ":DelayedLevel",
                               "parameters": {"level": 0.25, "start_s": 0.1}}
-    original = exercises.EXERCISES["cycling"]
-    patched = original
-    if lab_drive:
-        patched = dataclasses.replace(patched, group_muscles=lab_groups)
-    if lab_muscles:
-        patched = dataclasses.replace(patched, build_model=with_lab_muscles(patched.build_model))
-    exercises.EXERCISES["cycling"] = patched
+    original = exercise_for("cycling")
+    registry._LOADED["cycling"] = LabCycling(lab_drive, lab_muscles)  # what the loop finds as cycling
     try:
         result = fessim.simulate(fessim.build_scenario(data), out_dir=out / name)
     finally:
-        exercises.EXERCISES["cycling"] = original
+        registry._LOADED["cycling"] = original
     trace = result.trace
     return trace.time_s.to_numpy(), np.degrees(trace.crank_velocity_rad_s.to_numpy())
 

@@ -24,14 +24,15 @@ from fessim.compare import CompareError, compare_runs
 from fessim.controllers.aliases import distinct_presets
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
-from fessim.exercises import EXERCISES
+from fessim.exercises import Exercise, exercise_for, exercise_names
+from fessim.exercises.registry import BUILT_IN
 from fessim.exercises.cycling import TRICYCLES
 from fessim.exercises.subjects import SubjectError
 from fessim.loop import simulate
 from fessim.documents import read_toml
 from fessim.report import ReportError, read_summary, write_claims_page, write_report
 from fessim.results import finished_run, folder_problem
-from fessim.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario
+from fessim.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, with_exercise_near
 from fessim.stimulation import MODELS
 from fessim.stopping import stop_signals_interrupt
 from fessim.stimulation.cli import stimulation_app
@@ -45,7 +46,6 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 app.add_typer(stimulation_app, name="stimulation", help="Stimulator channels and muscle response models.")
 console = Console()
 
-EXERCISE_NAMES = tuple(EXERCISES)
 THESIS_STUDIES = {"cycling": ("cycling_thesis.toml", CLAIMS), "rowing": ("rowing_thesis.toml", ROWING_CLAIMS)}
 EXIT_FAILED, EXIT_BAD_INPUT = 1, 2  # a stop's exit code comes from fessim.stopping
 # Options of the commands that run on Dask.
@@ -68,19 +68,24 @@ def _writable(folder: Path, option: str = "--out") -> Path:
     return folder
 
 
+def _scenario_data(path: Path) -> dict:
+    """A scenario file's data, its 'file.py:Class' exercise found beside the file if not from here."""
+    return with_exercise_near(read_toml(path), path.parent)
+
+
 def _scenario_from(target: str, overrides: dict) -> Scenario:
     """An exercise name gives its default scenario; anything else is read as a TOML file."""
-    if target in EXERCISE_NAMES:
+    if target in exercise_names():
         return build_scenario({"exercise": target}, overrides)
     if not target.endswith(".toml") and not Path(target).exists():
-        raise ScenarioError(f"unknown exercise {target!r}; use one of {', '.join(EXERCISE_NAMES)} "
+        raise ScenarioError(f"unknown exercise {target!r}; use one of {', '.join(exercise_names())} "
                             "or a scenario .toml file")
-    return build_scenario(split_cluster(read_toml(Path(target)))[0], overrides)  # [cluster]: for study, tune
+    return build_scenario(split_cluster(_scenario_data(Path(target)))[0], overrides)  # [cluster]: for study, tune
 
 
 @app.command()
 def run(
-    target: str = typer.Argument(..., help="'cycling', 'rowing' or a scenario TOML file."),
+    target: str = typer.Argument(..., help="An exercise ('cycling', 'rowing', an installed one) or a scenario TOML file."),
     controller: Optional[str] = typer.Option(
         None, help="Preset name (see `fessim controllers`) or module:Class / file.py:Class."),
     duration: Optional[float] = typer.Option(None, help="Simulated duration (s)."),
@@ -126,11 +131,11 @@ def run(
         scenario = _scenario_from(target, overrides)
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
-    folder = _writable(out or Path("runs") / f"{scenario.exercise}-{scenario.digest()[:12]}")
+    folder = _writable(out or Path("runs") / f"{scenario.exercise_name}-{scenario.digest()[:12]}")
     previous = _completed_metrics(folder, scenario)
     if previous is not None and not force:
         console.print(f"already computed in {folder} (use --force to recompute)")
-        _print_metrics(previous)
+        _print_metrics(previous, exercise_for(scenario.exercise))
         return
     with Progress(TextColumn("[bold]simulating"), BarColumn(),
                   TextColumn("{task.completed:.2f} / {task.total:.2f} s simulated"),
@@ -145,7 +150,7 @@ def run(
             except KeyboardInterrupt:  # a second stop while the results were being written
                 typer.echo("interrupted while writing the results", err=True)
                 raise typer.Exit(signals.exit_code) from None
-    _print_metrics(result.metrics)
+    _print_metrics(result.metrics, exercise_for(scenario.exercise))
     console.print(f"stimulation model: {scenario.stimulation_model}")
     console.print(f"results in {folder} ({result.wall_time_s:.1f} s wall time)")
     if result.status == "failed":
@@ -158,18 +163,19 @@ def run(
 
 @app.command()
 def model(
-    exercise: str = typer.Argument(..., help="'cycling' or 'rowing'."),
+    exercise: str = typer.Argument(..., help="'cycling', 'rowing', an installed exercise or file.py:Class."),
     out: Path = typer.Option(..., help="The .osim file to write."),
     rigid_tendons: bool = typer.Option(False, "--rigid-tendons/--elastic-tendons"),
 ) -> None:
     """Write the exercise model, as the simulation builds it, to an .osim file."""
-    if exercise not in EXERCISE_NAMES:
-        raise _bad_input(f"unknown exercise {exercise!r}; use one of {', '.join(EXERCISE_NAMES)}")
+    try:
+        scenario = build_scenario({"exercise": exercise, "simulation": {"rigid_tendons": rigid_tendons}})
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
     if out.is_dir():
         raise _bad_input(f"--out: {out} is a folder; give the .osim file to write")
     _writable(out.parent)
-    built = EXERCISES[exercise].build_model(build_scenario({"exercise": exercise,
-                                                           "simulation": {"rigid_tendons": rigid_tendons}}))
+    built = exercise_for(exercise).build_model(scenario)
     out.parent.mkdir(parents=True, exist_ok=True)
     built.printToXML(str(out))
     console.print(f"wrote {out}")
@@ -187,7 +193,7 @@ def study(
     try:
         _check_cluster_kind(cluster)
         data = read_toml(study_file, "study")
-        runs = study_runs(data)
+        runs = study_runs(data, study_file.parent)
         spec = split_cluster(data)[1]
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
@@ -248,7 +254,7 @@ def tune_command(
                  "tuning.generations": generations, "tuning.seed": seed, "tuning.fitness": fitness}
     try:
         _check_cluster_kind(cluster)
-        data, spec = split_cluster(read_toml(scenario_file))
+        data, spec = split_cluster(_scenario_data(scenario_file))
         scenario = build_scenario(data, overrides)
         space = tuning_space(scenario, scenario.tuning or TuningSpec())
     except ScenarioError as error:
@@ -394,6 +400,14 @@ def controllers() -> None:
         rowing.add_row(name, preset.law.__name__, _parameter_text(preset.parameters),
                        f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
     console.print(rowing)
+    for exercise in [exercise_for(name) for name in exercise_names() if name not in BUILT_IN]:
+        table = Table(title=f"{exercise.name} controller presets (an installed exercise)")
+        for column in ("name", "law", "parameters", "FSC", "description"):
+            table.add_column(column, overflow="fold")
+        for name, preset in exercise.presets.items():
+            table.add_row(name, preset.law.__name__, _parameter_text(preset.parameters),
+                          f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
+        console.print(table)
     console.print("Every NAME also answers as NAME@thesis, which keeps the thesis's values; "
                   "a user's law runs as --controller module:Class or path/file.py:Class.")
 
@@ -418,13 +432,27 @@ def _cell(metrics: dict, key: str) -> str:
     return "-" if value is None or value != value else f"{value:.3f}"
 
 
-def _print_metrics(metrics: dict) -> None:
-    """The exercise's measures as the thesis reports them, then what the stimulator sent."""
-    if "strokes_per_minute" in metrics:
+def _print_metrics(metrics: dict, exercise: Exercise) -> None:
+    """The exercise's measures (cycling's and rowing's as the thesis reports them, another's by its
+    metric_labels), then what the stimulator sent."""
+    if exercise.name == "cycling":
+        _print_cycling_metrics(metrics)
+    elif exercise.name == "rowing":
         _print_rowing_metrics(metrics)
     else:
-        _print_cycling_metrics(metrics)
+        _print_labelled_metrics(metrics, exercise)
     _print_stimulator_metrics(metrics)
+
+
+def _print_labelled_metrics(metrics: dict, exercise: Exercise) -> None:
+    """An exercise plugin's measures by its metric_labels (every measure when it gives none)."""
+    labels = exercise.metric_labels or {key: key for key in metrics}
+    table = Table(title=exercise.name)
+    table.add_column("measure")
+    table.add_column("value", justify="right")
+    for key, label in labels.items():
+        table.add_row(label, _cell(metrics, key))
+    console.print(table)
 
 
 def _print_stimulator_metrics(metrics: dict) -> None:

@@ -1,6 +1,6 @@
 """Exercises side by side by their muscle energetics (section 7.4): `fessim compare`.
 
-For each results folder: the exercise's steady window (cycling t1 = 14-19 s, rowing 4-9 s), the
+For each results folder: the exercise's energetics window (cycling t1 = 14-19 s, rowing 4-9 s), the
 average and nonzero-average stimulation, the mean and peak metabolic and positive work rates in
 W/kg of the driven muscles and converted to W/kg of body mass with the model's muscle masses,
 and the energy cost efficiency (eq 4.5).
@@ -18,10 +18,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from fessim.energetics import efficiency_percent  # noqa: E402
-from fessim.metrics import ROWING_ENERGETICS_WINDOW_S, STEADY_STATE_WINDOWS_S  # noqa: E402
+from fessim.exercises import exercise_for  # noqa: E402
 from fessim.results import finished_run  # noqa: E402
 
-WINDOWS_S = {"cycling": STEADY_STATE_WINDOWS_S["t1"], "rowing": ROWING_ENERGETICS_WINDOW_S}
 
 
 class CompareError(ValueError):
@@ -42,8 +41,13 @@ def compare_row(folder: Path) -> dict:
     trace = pd.read_parquet(folder / "trace.parquet")
     if "metabolic_total_w" not in trace or "masses" not in content:
         raise CompareError(f"{folder} has no energetics: run it with simulation.energetics = true")
-    exercise = scenario["exercise"]
-    start_s, end_s = WINDOWS_S[exercise]
+    try:
+        exercise = exercise_for(scenario["exercise"])
+    except ValueError as error:
+        raise CompareError(f"{folder}: {error}") from None
+    if exercise.energetics_window is None:
+        raise CompareError(f"{folder}: the {exercise.name} exercise names no energetics window")
+    start_s, end_s = exercise.metric_windows_s[exercise.energetics_window]
     inside = (trace.time_s >= start_s - 1e-9) & (trace.time_s <= end_s + 1e-9)
     if trace.time_s.iloc[-1] < end_s - 1e-9:
         raise CompareError(f"{folder} ends at {trace.time_s.iloc[-1]:.1f} s, before its window {start_s}-{end_s} s")
@@ -54,7 +58,7 @@ def compare_row(folder: Path) -> dict:
     stim = [c for c in trace.columns if c.startswith("stim_")]
     both_legs = window[stim].sum(axis=1)
     row = {
-        "run": folder.name, "exercise": exercise, "controller": scenario["controller"]["name"],
+        "run": folder.name, "exercise": exercise.name, "controller": scenario["controller"]["name"],
         "window_s": f"{start_s:g}-{end_s:g}",
         "average_stimulation": float(both_legs.mean()),
         "nonzero_average_stimulation": float(both_legs[both_legs > 0].mean()) if (both_legs > 0).any() else 0.0,

@@ -21,7 +21,7 @@ import pandas as pd
 from fessim.energetics import MetabolicsReader, body_mass_kg
 from fessim.environment import Environment
 from fessim.controllers.guard import ControllerFailure, controller_errors, finite_command
-from fessim.exercises import EXERCISES, Exercise
+from fessim.exercises import Exercise, exercise_for
 from fessim.exercises.subjects import SubjectError
 from fessim.metrics import stimulator_metrics
 from fessim.opensim_log import opensim_log_to, quiet_opensim
@@ -87,7 +87,8 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
         with controller_errors(0.0):
             law.reset(observation)
             fsc.reset(observation)
-        ideal_phase_rad = getattr(truth, exercise.phase_field)
+        phase = exercise.phase_field  # None: no angle the reference drives
+        ideal_phase_rad = getattr(truth, phase) if phase else 0.0
         for k in range(round(duration_s / control_period_s)):
             t_s = k * control_period_s
             reference_rad_s = reference(t_s)
@@ -102,7 +103,7 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
                 "time_s": t_s,
                 "reference_velocity_rad_s": reference_rad_s,
                 **{name: value for name, value in vars(truth).items() if name != "time_s"},
-                f"ideal_{exercise.phase_field}": ideal_phase_rad % (2 * math.pi),
+                **({f"ideal_{phase}": ideal_phase_rad % (2 * math.pi)} if phase else {}),
                 **({f"measured_{name}": value for name, value in vars(observation).items() if name != "time_s"}
                    if environment.noise else {}),
                 "command": command,
@@ -144,7 +145,7 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
 
 def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_step: Callable[[float], None]) -> Run:
     started = time.perf_counter()
-    exercise = EXERCISES[scenario.exercise]
+    exercise = exercise_for(scenario.exercise)
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
     fes_layer = (scenario.stimulation.build(fsc.groups, scenario.simulation.control_period_s)
                  if scenario.stimulation else None)

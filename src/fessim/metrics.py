@@ -1,8 +1,8 @@
 """Performance measures of sections 5.3 (cycling) and 6.2 (rowing), computed from the trace alone.
 
 Rise time (10 % to 90 % of the first reference), overshoot (peak minus the first reference, before
-the reference changes), mean velocity, maximum error and RMSE in the steady-state windows
-t1 = 14-19 s and t2 = 24-29 s, and average / nonzero-average stimulation per muscle group
+the reference changes), mean velocity, maximum error and RMSE in the exercise's steady-state windows
+(cycling's t1 = 14-19 s and t2 = 24-29 s: fessim.exercises.cycling_exercise), and average / nonzero-average stimulation per muscle group
 (eq 5.12; the nonzero average divides by the samples where the group is stimulated only).
 Velocities are reported in deg/s, rad/s and rpm as the thesis does.
 """
@@ -10,14 +10,13 @@ Velocities are reported in deg/s, rad/s and rpm as the thesis does.
 from __future__ import annotations
 
 import math
+from typing import Mapping
 
 import numpy as np
 import pandas as pd
 
 from fessim.energetics import efficiency_percent
 
-STEADY_STATE_WINDOWS_S = {"t1": (14.0, 19.0), "t2": (24.0, 29.0)}
-ROWING_ENERGETICS_WINDOW_S = (4.0, 9.0)
 RAD_S_TO = {"deg_s": 180.0 / math.pi, "rad_s": 1.0, "rpm": 60.0 / (2.0 * math.pi)}
 
 
@@ -114,8 +113,10 @@ def stimulator_metrics(trace: pd.DataFrame) -> dict[str, float]:
     return metrics
 
 
-def cycling_metrics(trace: pd.DataFrame) -> dict[str, float]:
-    """Every section 5.3 measure as a flat mapping whose keys carry their units."""
+def cycling_metrics(trace: pd.DataFrame, windows_s: Mapping[str, tuple[float, float]],
+                    energetics_window: str) -> dict[str, float]:
+    """Every section 5.3 measure as a flat mapping whose keys carry their units: the tracking errors
+    in each of windows_s {label: (start, end) in s}, the energetics in windows_s[energetics_window]."""
     metrics: dict[str, float] = {}
     if len(trace) == 0:
         return metrics
@@ -128,13 +129,13 @@ def cycling_metrics(trace: pd.DataFrame) -> dict[str, float]:
     overshoot = float(np.max(velocity[first_segment]) - target)
     for unit, factor in RAD_S_TO.items():
         metrics[f"overshoot_{unit}"] = overshoot * factor
-    for window, (start_s, end_s) in STEADY_STATE_WINDOWS_S.items():
+    for window, (start_s, end_s) in windows_s.items():
         for name, value in window_errors(time_s, reference, velocity, start_s, end_s).items():
             for unit, factor in RAD_S_TO.items():
                 metrics[f"{window}_{name}_{unit}"] = value * factor
     if "metabolic_total_w" in trace:
-        start_s, end_s = STEADY_STATE_WINDOWS_S["t1"]
-        metrics.update(energetics_metrics(trace, "t1", start_s, end_s))
+        start_s, end_s = windows_s[energetics_window]
+        metrics.update(energetics_metrics(trace, energetics_window, start_s, end_s))
     groups = stimulation_groups(trace)
     for group in groups:
         mean, nonzero_mean = stimulation_averages(trace[f"stim_{group}"].to_numpy())
@@ -156,10 +157,10 @@ def stroke_start_times_s(trace: pd.DataFrame) -> np.ndarray:
     return trace["time_s"].to_numpy()[1:][entering]
 
 
-def rowing_metrics(trace: pd.DataFrame) -> dict[str, float]:
+def rowing_metrics(trace: pd.DataFrame, energetics_window_s: tuple[float, float]) -> dict[str, float]:
     """Section 6.2's measures: maximum seat velocity, strokes per minute (60 / mean stroke
     period), stimulation averages per group, knee limit moment peaks, and the energetics over
-    4-9 s (metabolic_rate_w_kg, work_rate_w_kg, efficiency_percent)."""
+    energetics_window_s (rowing's 4-9 s; metabolic_rate_w_kg, work_rate_w_kg, efficiency_percent)."""
     metrics: dict[str, float] = {}
     if len(trace) == 0:
         return metrics
@@ -174,5 +175,5 @@ def rowing_metrics(trace: pd.DataFrame) -> dict[str, float]:
         metrics[f"stim_mean_{group}"] = mean
         metrics[f"stim_nonzero_mean_{group}"] = nonzero_mean
     if "metabolic_total_w" in trace:
-        metrics.update(energetics_metrics(trace, "", *ROWING_ENERGETICS_WINDOW_S))
+        metrics.update(energetics_metrics(trace, "", *energetics_window_s))
     return metrics

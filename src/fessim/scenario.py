@@ -19,11 +19,12 @@ from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationI
 
 from fessim.documents import ScenarioError, arrays_as_tuples, cut, one_line, plain_json, read_toml
 from fessim.controllers.contract import FiniteStateController, LowLevelController
-from fessim.controllers.factory import build_controller, is_custom, preset_exercise, preset_for, source_digest
+from fessim.controllers.factory import (build_controller, has_crank_windows, is_custom, preset_exercise, preset_for,
+                                       source_digest)
 from fessim.controllers.laws import build_law
 from fessim.controllers.fsc import CrankAngleFSC
-from fessim.controllers.presets import DEFAULT_CONTROLLER
-from fessim.exercises import cycling, rowing
+from fessim.exercises import cycling
+from fessim.exercises.registry import DEFAULT_EXERCISE, exercise_for, near, source_sha256
 from fessim.exercises.cycling import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
 from fessim.exercises.rowing import ARM_PULL_FORCE_N
 from fessim.environment import CrankLoad, Environment, Fatigue, SensorNoise
@@ -51,18 +52,18 @@ MAX_VELOCITY_DEG_S = 3600.0  # 600 rpm
 MAX_TORQUE_N_M = 1000.0
 MAX_TIME_CONSTANT_S = 86400.0
 MAX_TUNING_SIZE = 10_000  # individuals per generation, and generations
-EXERCISE_GROUPS = {"cycling": cycling.ALL_GROUPS, "rowing": rowing.ALL_GROUPS}
 
 
 class ReferenceSpec(BaseModel):
-    """Desired crank velocity: a step, or a ramp between change_time_s and ramp_end_time_s (eq 4.1)."""
+    """Desired velocity (crank, or the exercise's own): a step, or a ramp between change_time_s and
+    ramp_end_time_s (eq 4.1). A scenario's unset fields are its exercise's (Exercise.reference)."""
 
     model_config = STRICT
-    kind: Literal["step", "ramp"] = "step"
-    initial_velocity_deg_s: float = Field(200.0, ge=-MAX_VELOCITY_DEG_S, le=MAX_VELOCITY_DEG_S)
-    final_velocity_deg_s: float = Field(300.0, ge=-MAX_VELOCITY_DEG_S, le=MAX_VELOCITY_DEG_S)
-    change_time_s: float = Field(20.0, ge=0.0)
-    ramp_end_time_s: float = Field(22.0, ge=0.0)
+    kind: Literal["step", "ramp"]
+    initial_velocity_deg_s: float = Field(ge=-MAX_VELOCITY_DEG_S, le=MAX_VELOCITY_DEG_S)
+    final_velocity_deg_s: float = Field(ge=-MAX_VELOCITY_DEG_S, le=MAX_VELOCITY_DEG_S)
+    change_time_s: float = Field(ge=0.0)
+    ramp_end_time_s: float = Field(ge=0.0)
 
     @model_validator(mode="after")
     def _ramp_moves_forward(self) -> "ReferenceSpec":
@@ -80,14 +81,16 @@ class ReferenceSpec(BaseModel):
 
 
 class ControllerSpec(BaseModel):
-    """A preset name (or 'module:Class' for a user's law) with optional overrides.
+    """A preset name (or 'module:Class' for a user's law) with optional overrides; a scenario
+    without one runs its exercise's default_controller.
 
-    parameters: the law's constructor values; windows_deg: right-leg FSC windows (deg);
-    opposing_gain, opposing_groups: braking with the other leg when the command is negative.
+    parameters: the law's constructor values (for a law-and-FSC preset, the FSC's too);
+    windows_deg: right-leg FSC windows (deg); opposing_gain, opposing_groups: braking with the
+    other leg when the command is negative (these three: the crank-angle FSC only).
     """
 
     model_config = STRICT
-    name: str = DEFAULT_CONTROLLER
+    name: str
     parameters: dict[str, float | bool | str] = Field(default_factory=dict)
     windows_deg: dict[str, tuple[float, float]] | None = None
     opposing_gain: float | None = Field(None, ge=0.0, le=1.0)
@@ -96,7 +99,7 @@ class ControllerSpec(BaseModel):
     def resolved(self) -> "ControllerSpec":
         """The same controller with every preset value written out."""
         preset = preset_for(self.name)
-        if preset_exercise(self.name) == "rowing":  # the rowing FSC has no windows
+        if not has_crank_windows(self.name):  # a law-and-FSC preset (rowing's, a plugin's)
             return ControllerSpec(name=self.name, parameters={**preset.parameters, **self.parameters})
         return ControllerSpec(
             name=self.name,
@@ -120,7 +123,7 @@ class ControllerSpec(BaseModel):
     @field_validator("parameters")
     @classmethod
     def _parameters_build(cls, parameters, info: ValidationInfo):
-        if "name" in info.data and preset_exercise(info.data["name"]) != "rowing":
+        if "name" in info.data and has_crank_windows(info.data["name"]):
             preset = preset_for(info.data["name"])
             build_law(preset.law, {**preset.parameters, **parameters}, control_period_s=0.02)
         return parameters
@@ -136,8 +139,8 @@ class ControllerSpec(BaseModel):
 
     @model_validator(mode="after")
     def _fsc_builds(self) -> "ControllerSpec":
-        if preset_exercise(self.name) == "rowing" and (self.windows_deg or self.opposing_gain or self.opposing_groups):
-            raise ValueError("the rowing FSC has no crank windows or opposing muscles")
+        if not has_crank_windows(self.name) and (self.windows_deg or self.opposing_gain or self.opposing_groups):
+            raise ValueError(f"the {preset_exercise(self.name)} FSC has no crank windows or opposing muscles")
         self.build(control_period_s=0.02)
         return self
 
@@ -148,7 +151,7 @@ class SimulationSpec(BaseModel):
 
     model_config = STRICT
     control_period_s: float = Field(0.02, gt=0.0, le=1.0)
-    accuracy: float = Field(1e-4, ge=MIN_ACCURACY, le=1e-1)
+    accuracy: float = Field(ge=MIN_ACCURACY, le=1e-1)  # a scenario's unset accuracy is its exercise's
     integrator: Literal[tuple(INTEGRATORS)] = FIDELITY["default"]  # type: ignore[valid-type]
     min_step_s: float | None = Field(None, gt=0.0, le=1.0)
     max_step_s: float | None = Field(None, gt=0.0, le=1.0)
@@ -380,55 +383,70 @@ class TuningSpec(BaseModel):
 
 
 class Scenario(BaseModel):
-    """Everything that defines one simulation run."""
+    """Everything that defines one simulation run.
+
+    exercise: fessim's 'cycling' or 'rowing', an installed package's exercise, or a user's
+    'file.py:Class' (fessim.exercises.registry); it owns the defaults of duration_s,
+    simulation.accuracy, controller.name and the reference (Exercise.scenario_defaults).
+    exercise_options: the machine settings the exercise declares (Exercise.options).
+    """
 
     model_config = STRICT
-    exercise: Literal["cycling", "rowing"] = "cycling"
-    duration_s: float = Field(30.0, gt=0.0)
+    exercise: str = DEFAULT_EXERCISE
+    duration_s: float = Field(gt=0.0)
     seed: int = Field(0, ge=0)
-    reference: ReferenceSpec = Field(default_factory=ReferenceSpec)
-    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    reference: ReferenceSpec
+    controller: ControllerSpec
     environment: EnvironmentSpec = Field(default_factory=EnvironmentSpec)
     subject: SubjectSpec = Field(default_factory=SubjectSpec)
     equipment: EquipmentSpec = Field(default_factory=EquipmentSpec)
-    simulation: SimulationSpec = Field(default_factory=SimulationSpec)
+    simulation: SimulationSpec
     stimulation: StimulationSpec | None = None
     tuning: TuningSpec | None = None
     gym: GymSpec | None = None
+    exercise_options: dict[str, float | bool | str] | None = None
 
     @model_validator(mode="before")
     @classmethod
     def _exercise_defaults(cls, data: Any) -> Any:
-        """Rowing's defaults differ: 10 s (section 6.2), constant 0.50, omega_ref 2.33 rad/s, 1e-5."""
-        if not isinstance(data, dict) or data.get("exercise") != "rowing":
+        """The exercise's own values under the scenario's (a table merged key by key)."""
+        if not isinstance(data, dict):
             return data
+        try:
+            exercise = exercise_for(data.get("exercise", DEFAULT_EXERCISE))
+        except (ValueError, TypeError):
+            return data  # reported by the exercise field's own validation
         data = dict(data)
-        data.setdefault("duration_s", 10.0)
-        omega_ref_deg_s = math.degrees(2.33)
-        defaults = {"controller": {"name": "constant-0.50"}, "simulation": {"accuracy": 1e-5},
-                    "reference": {"initial_velocity_deg_s": omega_ref_deg_s, "final_velocity_deg_s": omega_ref_deg_s}}
-        for table, values in defaults.items():
-            given = data.get(table, {})
-            if isinstance(given, dict):  # anything else is reported by the field's own validation
-                data[table] = {**values, **given}
+        for key, value in exercise.scenario_defaults().items():
+            given = data.get(key, {} if isinstance(value, dict) else value)
+            if isinstance(value, dict) and isinstance(given, dict):
+                data[key] = {**value, **given}
+            elif key not in data:
+                data[key] = value  # anything else is reported by the field's own validation
         return data
+
+    @field_validator("exercise")
+    @classmethod
+    def _known_exercise(cls, name: str) -> str:
+        exercise_for(name)
+        return name
 
     @model_validator(mode="after")
     def _fits_the_exercise(self) -> "Scenario":
-        exercise = preset_exercise(self.controller.name)
-        if exercise and exercise != self.exercise:
-            raise ValueError(f"controller.name: {self.controller.name!r} is a {exercise} controller, "
-                             f"not for {self.exercise}")
-        if self.exercise == "rowing":
-            if self.equipment.preset is not None or self.equipment.resistance is not None:
-                field = "preset" if self.equipment.preset is not None else "resistance"
-                raise ValueError(f"equipment.{field}: tricycle settings are for cycling only")
-            if self.subject != SubjectSpec():
-                raise ValueError("subject: other subjects are for cycling only; rowing uses the base model")
-            if self.environment.load.kind != "none":
-                raise ValueError("environment.load.kind: crank loads are for cycling only")
-            if self.simulation.rigid_tendons or self.simulation.rigid_tendon_muscles:
-                raise ValueError("simulation.rigid_tendons: the rowing model's Thelen muscles have no rigid-tendon mode")
+        exercise = exercise_for(self.exercise)
+        owner = preset_exercise(self.controller.name)
+        if owner != exercise.name:
+            raise ValueError(f"controller.name: {self.controller.name!r} is a {owner} controller, "
+                             f"not for {exercise.name}")
+        if self.exercise_options is not None and exercise.options is None:
+            raise ValueError(f"exercise_options: the {exercise.name} exercise takes none")
+        try:
+            exercise.exercise_options(self)
+        except ValidationError as error:
+            first = error.errors()[0]
+            where = ".".join(str(part) for part in ("exercise_options", *first["loc"]))
+            raise ValueError(f"{where}: {first['msg'].removeprefix('Value error, ')}") from None
+        exercise.check_scenario(self)
         return self
 
     @model_validator(mode="after")
@@ -438,10 +456,11 @@ class Scenario(BaseModel):
         if self.stimulation.model != "excitation" and self.environment.fatigue.enabled:
             raise ValueError(f"environment.fatigue: the thesis's fatigue (eq 4.2) scales the excitation; the "
                              f"{self.stimulation.model} model has its own fatigue, so use one or the other")
-        groups = EXERCISE_GROUPS[self.exercise]
+        exercise = exercise_for(self.exercise)
+        groups = exercise.groups
         unknown = sorted(set(self.stimulation.channels) - set(groups))
         if unknown:
-            raise ValueError(f"stimulation.channels: {unknown[0]!r} is not a {self.exercise} muscle group; "
+            raise ValueError(f"stimulation.channels: {unknown[0]!r} is not a {exercise.name} muscle group; "
                              f"groups: {', '.join(groups)}")
         substeps = self.simulation.control_period_s / self.stimulation.update_period_s
         if abs(substeps - round(substeps)) > 1e-9 or round(substeps) < 1:
@@ -463,22 +482,32 @@ class Scenario(BaseModel):
         """The muscles' response model: 'excitation' (the thesis's) unless [stimulation] names another."""
         return self.stimulation.model if self.stimulation else "excitation"
 
+    @property
+    def exercise_name(self) -> str:
+        """The exercise's own name (e.g. 'knee-extension' for a 'file.py:Class' exercise)."""
+        return exercise_for(self.exercise).name
+
     def to_dict(self) -> dict[str, Any]:
         """Plain data with every default and preset value filled in."""
+        options = exercise_for(self.exercise).exercise_options(self)
         resolved = self.model_copy(update={
             "controller": self.controller.resolved(),
-            "stimulation": self.stimulation.resolved() if self.stimulation else None})
+            "stimulation": self.stimulation.resolved() if self.stimulation else None,
+            "exercise_options": options.model_dump(mode="json") if options else None})
         return resolved.model_dump(mode="json", exclude_none=True)
 
     def digest(self) -> str:
-        """SHA-256 of the canonical scenario (tuning and gym settings aside, as they change no run) and
-        the fessim version: names the results folder."""
+        """SHA-256 of the canonical scenario (tuning and gym settings aside, as they change no run), the
+        fessim version, and the source of a user's controller or exercise: names the results folder."""
         from fessim import __version__
 
         content = {"fessim": __version__,
                    "scenario": {k: v for k, v in self.to_dict().items() if k not in ("tuning", "gym")}}
         if is_custom(self.controller.name):
             content["controller_source"] = source_digest(self.controller.name, self.controller.parameters)
+        exercise_source = source_sha256(self.exercise)
+        if exercise_source:
+            content["exercise_source"] = exercise_source
         canonical = json.dumps(content, sort_keys=True)
         return hashlib.sha256(canonical.encode()).hexdigest()
 
@@ -514,6 +543,15 @@ def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None
         raise ScenarioError(one_line(error, model=Scenario)) from None
 
 
+def with_exercise_near(data: Any, folder: Path) -> Any:
+    """Scenario data whose 'file.py:Class' exercise, when not found from the working directory, is
+    looked for beside `folder` (the scenario or study file's)."""
+    if isinstance(data, dict) and isinstance(data.get("exercise"), str):
+        return {**data, "exercise": near(data["exercise"], folder)}
+    return data
+
+
 def load_scenario(path: Path, overrides: dict[str, Any] | None = None) -> Scenario:
-    """Read a TOML scenario file; raise ScenarioError with one line on a bad file or field."""
-    return build_scenario(read_toml(path), overrides)
+    """Read a TOML scenario file; raise ScenarioError with one line on a bad file or field. A
+    'file.py:Class' exercise may be given relative to the file's folder."""
+    return build_scenario(with_exercise_near(read_toml(path), Path(path).parent), overrides)

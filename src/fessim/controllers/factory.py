@@ -1,8 +1,11 @@
 """Build a (low-level controller, FSC) pair from a preset name or a user's class.
 
-A user's controller is named 'package.module:ClassName' or 'path/to/file.py:ClassName'; it is a
-low-level law (see contract.py) and is combined with the crank-angle FSC of the scenario's
-windows, QH-Manual's by default, unless the law brings its own FSC as its `fsc` attribute.
+Presets: cycling's (presets.py: a law under the crank-angle FSC), rowing's (rowing_presets.py)
+and those an exercise plugin brings (law_and_fsc.LawAndFSC, registered when the exercise is
+loaded: fessim.exercises.registry). A user's controller is named 'package.module:ClassName' or
+'path/to/file.py:ClassName'; it is a low-level law (see contract.py) and is combined with the
+crank-angle FSC of the scenario's windows, QH-Manual's by default, unless the law brings its own
+FSC as its `fsc` attribute.
 """
 
 from __future__ import annotations
@@ -13,10 +16,14 @@ from typing import Any, Mapping
 
 from fessim.controllers.contract import FiniteStateController, LowLevelController
 from fessim.controllers.fsc import CrankAngleFSC
+from fessim.controllers.law_and_fsc import LawAndFSC, build_law_and_fsc
 from fessim.controllers.laws import build_law
 from fessim.controllers.presets import PRESETS, QH_MANUAL_WINDOWS, Preset
-from fessim.controllers.rowing_presets import ROWING_PRESETS, RowingPreset, build_rowing_controller
+from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.user_code import load_user_object
+
+# An exercise plugin's presets by name: (the exercise's name, the preset).
+_PLUGIN_PRESETS: dict[str, tuple[str, LawAndFSC]] = {}
 
 
 def is_custom(name: str) -> bool:
@@ -42,24 +49,50 @@ def source_digest(name: str, parameters: Mapping[str, Any] | None = None) -> str
     return digest
 
 
-def preset_for(name: str) -> Preset | RowingPreset:
-    """The cycling or rowing preset of that name, or a preset-like record for a user's class."""
+def register_presets(exercise: str, presets: Mapping[str, LawAndFSC]) -> None:
+    """Make an exercise plugin's presets known by name; ValueError when one is no LawAndFSC or its
+    name is another exercise's preset."""
+    for name, preset in presets.items():
+        if not isinstance(preset, LawAndFSC):
+            raise ValueError(f"preset {name!r} of {exercise} is a {type(preset).__name__}, not a LawAndFSC")
+        owner = ("cycling" if name in PRESETS else "rowing" if name in ROWING_PRESETS
+                 else _PLUGIN_PRESETS.get(name, (exercise,))[0])
+        if owner != exercise or is_custom(name):
+            raise ValueError(f"preset {name!r} of {exercise}: the name is taken by {owner}"
+                             if owner != exercise else f"preset {name!r} of {exercise}: a name without ':'")
+        _PLUGIN_PRESETS[name] = (exercise, preset)
+
+
+def preset_for(name: str) -> Preset | LawAndFSC:
+    """The preset of that name (cycling, rowing or an exercise plugin's), or a preset-like record
+    for a user's class."""
     if is_custom(name):
         return Preset(f"user controller {name}", load_custom_class(name), {}, QH_MANUAL_WINDOWS)
     if name in ROWING_PRESETS:
         return ROWING_PRESETS[name]
+    if name in _PLUGIN_PRESETS:
+        return _PLUGIN_PRESETS[name][1]
     if name not in PRESETS:
-        known = sorted(PRESETS) + sorted(ROWING_PRESETS)
+        known = sorted(PRESETS) + sorted(ROWING_PRESETS) + sorted(_PLUGIN_PRESETS)
         shown = name if len(name) <= 80 else name[:80] + "..."
         raise ValueError(f"unknown controller {shown!r}; known: {', '.join(known)} or module:Class")
     return PRESETS[name]
 
 
 def preset_exercise(name: str) -> str:
-    """'cycling' or 'rowing' for a preset; a user's law is cycling's, as it runs under the crank-angle FSC."""
+    """The name of the exercise a preset is for; a user's law is cycling's, as it runs under the
+    crank-angle FSC."""
+    preset = preset_for(name)
     if is_custom(name):
         return "cycling"
-    return "rowing" if isinstance(preset_for(name), RowingPreset) else "cycling"
+    if name in _PLUGIN_PRESETS:
+        return _PLUGIN_PRESETS[name][0]
+    return "rowing" if isinstance(preset, LawAndFSC) else "cycling"
+
+
+def has_crank_windows(name: str) -> bool:
+    """True when the controller runs under the crank-angle FSC (cycling's presets and a user's law)."""
+    return isinstance(preset_for(name), Preset)
 
 
 def build_controller(
@@ -72,8 +105,8 @@ def build_controller(
 ) -> tuple[LowLevelController, FiniteStateController]:
     """The (low-level controller, FSC) pair, scenario values over the preset's."""
     preset = preset_for(name)
-    if isinstance(preset, RowingPreset):
-        return build_rowing_controller(name, parameters, control_period_s)
+    if isinstance(preset, LawAndFSC):
+        return build_law_and_fsc(name, preset, parameters, control_period_s)
     law = build_law(preset.law, {**preset.parameters, **parameters}, control_period_s)
     if is_custom(name) and getattr(law, "fsc", None) is not None:
         return law, law.fsc  # a user's law that routes the groups itself (e.g. a per-channel policy)

@@ -6,53 +6,37 @@ re-run on this project's model, found better values (bench/retune/), NAME holds 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, Mapping
 
 from fessim.controllers.aliases import with_thesis_aliases
 from fessim.controllers.attractor import AttractorController, CoupledAttractorController
 from fessim.controllers.constant import ConstantLevel
-from fessim.controllers.laws import build_law, law_parameter_names
+from fessim.controllers.law_and_fsc import LawAndFSC, build_law_and_fsc
 from fessim.controllers.rowing_fsc import RowingFSC
 
 ATTRACTORS = {"a": 8.32, "b": 1.34, "q": 2.32, "omega_ref_rad_s": 2.33}  # Table 6.3, 'Attractors'
 ATTRACTORS_OSCILLATORS = {"a": 8.32, "b": 1.34, "a_c1": 3.50, "omega_ref_rad_s": 2.30}  # '+ Oscillators'
 
 
-@dataclass(frozen=True)
-class RowingPreset:
-    """A rowing controller as the thesis ran it.
-
-    law: the low-level law class; parameters: its constructor values;
-    fsc: the finite-state controller class; fsc_parameters: its constructor values.
-    """
-
-    description: str
-    law: type
-    parameters: Mapping[str, Any]
-    fsc: type
-    fsc_parameters: Mapping[str, Any]
+def _constant(level: float) -> LawAndFSC:
+    return LawAndFSC(f"rowing FSC with constant stimulation {level:.2f} (section 6.2.1)",
+                     ConstantLevel, {"level": level}, RowingFSC, {"routing": "state"})
 
 
-def _constant(level: float) -> RowingPreset:
-    return RowingPreset(f"rowing FSC with constant stimulation {level:.2f} (section 6.2.1)",
-                        ConstantLevel, {"level": level}, RowingFSC, {"routing": "state"})
-
-
-_THESIS_ROWING_PRESETS: dict[str, RowingPreset] = {
+_THESIS_ROWING_PRESETS: dict[str, LawAndFSC] = {
     "constant-0.25": _constant(0.25),
     "constant-0.50": _constant(0.50),
     "constant-0.75": _constant(0.75),
-    "att": RowingPreset(
+    "att": LawAndFSC(
         "attractor dynamics, Hopf frequency from the seat error (eq 6.9), ATT of section 6.2.2",
         AttractorController, ATTRACTORS, RowingFSC, {"routing": "sign"}),
-    "att-amp": RowingPreset(
+    "att-amp": LawAndFSC(
         "ATT with the Hopf amplitude control of eq 6.10-6.12 (ATT+AMP, section 6.2.3)",
         AttractorController, {**ATTRACTORS, "amplitude_control": True}, RowingFSC, {"routing": "sign"}),
-    "att-osc": RowingPreset(
+    "att-osc": LawAndFSC(
         "attractor dynamics, Hopf frequency from coupled oscillators (eq 6.13-6.18), ATT+OSC of 6.2.4",
         CoupledAttractorController, ATTRACTORS_OSCILLATORS, RowingFSC, {"routing": "sign"}),
-    "att-osc-amp": RowingPreset(
+    "att-osc-amp": LawAndFSC(
         "ATT+OSC with the amplitude control of eq 6.10-6.12 (ATT+OSC+AMP, section 6.2.4)",
         CoupledAttractorController, {**ATTRACTORS_OSCILLATORS, "amplitude_control": True},
         RowingFSC, {"routing": "sign"}),
@@ -71,53 +55,35 @@ RETUNED_ATTRACTORS = {"a": 11.892332641282236, "b": 4.385810702157331, "q": 1.87
 # 1286, 4 strokes against 2. att-osc-amp reuses them: 1641 against 1314, 4 strokes against 2.
 RETUNED_ATTRACTORS_OSCILLATORS = {"a": 2.701930100448224, "b": 3.6067696936637264,
                                   "a_c1": 3.7907961831416337, "omega_ref_rad_s": 2.4783325252818766}
-_RETUNED_ROWING_PRESETS: dict[str, RowingPreset] = {
-    "att": RowingPreset(
+_RETUNED_ROWING_PRESETS: dict[str, LawAndFSC] = {
+    "att": LawAndFSC(
         "attractor dynamics, Hopf frequency from the seat error (eq 6.9), ATT of section 6.2.2 with "
         "a, b, q and omega_ref tuned by the thesis's GA on this model",
         AttractorController, RETUNED_ATTRACTORS, RowingFSC, {"routing": "sign"}),
-    "att-amp": RowingPreset(
+    "att-amp": LawAndFSC(
         "ATT with the Hopf amplitude control of eq 6.10-6.12 (ATT+AMP, section 6.2.3), ATT's "
         "re-tuned values",
         AttractorController, {**RETUNED_ATTRACTORS, "amplitude_control": True}, RowingFSC,
         {"routing": "sign"}),
-    "att-osc": RowingPreset(
+    "att-osc": LawAndFSC(
         "attractor dynamics, Hopf frequency from coupled oscillators (eq 6.13-6.18), ATT+OSC of 6.2.4 "
         "with a, b, a_c1 and omega_ref tuned by the thesis's GA on this model, rowing-strokes cost",
         CoupledAttractorController, RETUNED_ATTRACTORS_OSCILLATORS, RowingFSC, {"routing": "sign"}),
-    "att-osc-amp": RowingPreset(
+    "att-osc-amp": LawAndFSC(
         "ATT+OSC with the amplitude control of eq 6.10-6.12 (ATT+OSC+AMP, section 6.2.4), ATT+OSC's "
         "re-tuned values",
         CoupledAttractorController, {**RETUNED_ATTRACTORS_OSCILLATORS, "amplitude_control": True},
         RowingFSC, {"routing": "sign"}),
 }
 
-ROWING_PRESETS: dict[str, RowingPreset] = with_thesis_aliases(_THESIS_ROWING_PRESETS, _RETUNED_ROWING_PRESETS)
+ROWING_PRESETS: dict[str, LawAndFSC] = with_thesis_aliases(_THESIS_ROWING_PRESETS, _RETUNED_ROWING_PRESETS)
 
 
 def build_rowing_controller(name: str, parameters_override: Mapping[str, Any] | None = None,
                             control_period_s: float = 0.02) -> tuple[Any, RowingFSC]:
-    """The (law, FSC) pair of a rowing preset, each override going to the one that takes it.
-
-    A law that reads the stroke state (the attractor laws) is made to follow the FSC.
-    ValueError names an unknown preset or parameter, or a bad value.
-    """
+    """The (law, FSC) pair of a rowing preset (fessim.controllers.law_and_fsc.build_law_and_fsc):
+    a law that reads the stroke state (the attractor laws) follows the FSC. ValueError names an
+    unknown preset or parameter, or a bad value."""
     if name not in ROWING_PRESETS:
         raise ValueError(f"unknown rowing controller {name!r}; known: {', '.join(ROWING_PRESETS)}")
-    preset = ROWING_PRESETS[name]
-    overrides = dict(parameters_override or {})
-    law_names, fsc_names = law_parameter_names(preset.law), law_parameter_names(preset.fsc)
-    unknown = sorted(set(overrides) - set(law_names) - set(fsc_names))
-    if unknown:
-        raise ValueError(f"unknown parameter {unknown[0]!r} for {name}; known: "
-                         f"{', '.join(law_names + fsc_names)}")
-    law = build_law(preset.law, {**preset.parameters, **{k: v for k, v in overrides.items()
-                                                        if k in law_names}}, control_period_s)
-    try:
-        fsc = preset.fsc(**{**preset.fsc_parameters, **{k: v for k, v in overrides.items()
-                                                        if k in fsc_names}})
-    except TypeError as error:
-        raise ValueError(str(error)) from None
-    if hasattr(law, "follow"):
-        law.follow(fsc)
-    return law, fsc
+    return build_law_and_fsc(name, ROWING_PRESETS[name], parameters_override, control_period_s)

@@ -20,7 +20,7 @@ from fessim.envs.initial_pose import crank_turned_to
 from fessim.envs.observations import observation_bounds, observation_names, observation_vector
 from fessim.envs.rewards import Transition, reward_function
 from fessim.gym_spec import GymSpec
-from fessim.exercises import EXERCISES
+from fessim.exercises import exercise_for
 from fessim.opensim_log import quiet_opensim
 from fessim.plant import PlantFailure
 from fessim.scenario import Scenario, ScenarioError, build_scenario, load_scenario
@@ -138,7 +138,7 @@ class FESEnv(gym.Env):
         draws["seed"] = int(self.np_random.integers(2**31))  # the sensor noise's generator
         scenario = build_scenario(self._data, draws)
         self.episode_scenario = scenario
-        exercise = EXERCISES[scenario.exercise]
+        exercise = exercise_for(scenario.exercise)
         _, fsc = scenario.controller.build(self.control_period_s)
         fes_layer = scenario.stimulation.build(fsc.groups, self.control_period_s) if scenario.stimulation else None
         model, _ = prepare_model(scenario, exercise, fsc.groups, fes_layer, energetics=False)

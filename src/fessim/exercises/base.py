@@ -1,0 +1,125 @@
+"""The public base class of an exercise: what the loop, the scenario and the tools ask of one.
+
+An exercise is a subclass of `Exercise` that fessim finds by name: its own 'cycling' and 'rowing',
+a package's `fessim.exercises` entry point, or a scenario's `exercise = "file.py:Class"` (or
+'package.module:Class'). fessim makes one instance per process and calls its methods; the class
+attributes are the exercise's defaults and facts, asked for by the scenario, the tools and the
+loop (fessim.loop, fessim.stepping). OpenSim is imported by the methods that build and read the
+model, never by the class body of fessim's own exercises, so reading a scenario needs no OpenSim.
+
+The closed loop, step by step (Figure 4.2 of the thesis):
+
+    truth = observe(model, state)              # a frozen dataclass; its *_rad, *_rad_s, *_m and
+                                               # *_m_s fields get the scenario's sensor noise
+    command = law.step(t, observation, reference)      # the controller preset's low-level law
+    stimulation = fsc.step(observation, command)       # {group: level in [0, 1]}
+    controls = actuator_controls(truth, fsc, environment, scenario)  # the machine's actuators
+    trace row = {..., **record(model, state, controls)}
+    integrate one control period; check constraint_gap_m(model, state)
+
+After the run: metrics(trace) -> {name_with_unit: value}; plot(trace, path, title) draws figure.png.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from typing import Any, ClassVar, Mapping
+
+from pydantic import BaseModel
+
+
+class Exercise:
+    """One rhythmic FES exercise on one machine. Subclass it; set the class attributes below.
+
+    name: the exercise's name in results folders (runs/<name>-<hash>) and messages.
+    duration_s, accuracy: a scenario's duration and integrator accuracy unless it sets them.
+    default_controller: the controller preset a scenario runs unless it names one.
+    reference: the scenario's [reference] table unless it sets it (every field of
+        fessim.scenario.ReferenceSpec: kind, initial/final_velocity_deg_s, change_time_s,
+        ramp_end_time_s); the law receives it in rad/s as reference_rad_s.
+    metric_windows_s: the windows (start, end in s) the metrics average over, by label.
+    energetics_window: the label of the window `fessim compare` reads the energetics over.
+    groups: every muscle group a controller may stimulate (names the FSC's groups use).
+    phase_field: the observation's angle (rad) that the reference velocity drives, recorded beside
+        its ideal course as ideal_<phase_field>; None when the exercise has no such angle.
+    extra_actuators: the machine's actuators the plant drives each step (actuator_controls).
+    equipment_bodies: the machine's bodies, left out of the subject's body mass.
+    presets: the exercise's own controller presets (fessim.controllers.law_and_fsc.LawAndFSC) by
+        name; fessim's cycling and rowing presets live in fessim.controllers.
+    options: a pydantic model of the scenario's [exercise_options] table (the machine's settings),
+        or None when the exercise takes none.
+    metric_labels: {metric: label} shown by `fessim run` after a run, in order.
+    report_panels: ((metric, label), ...) drawn as bar charts by `fessim report`.
+    """
+
+    name: ClassVar[str]
+    duration_s: ClassVar[float]
+    accuracy: ClassVar[float]
+    default_controller: ClassVar[str]
+    reference: ClassVar[Mapping[str, Any]]
+    metric_windows_s: ClassVar[Mapping[str, tuple[float, float]]] = {}
+    energetics_window: ClassVar[str | None] = None
+    groups: ClassVar[tuple[str, ...]]
+    phase_field: ClassVar[str | None] = None
+    extra_actuators: ClassVar[tuple[str, ...]] = ()
+    equipment_bodies: ClassVar[tuple[str, ...]] = ()
+    presets: ClassVar[Mapping[str, Any]] = {}
+    options: ClassVar[type[BaseModel] | None] = None
+    metric_labels: ClassVar[Mapping[str, str]] = {}
+    report_panels: ClassVar[tuple[tuple[str, str], ...]] = ()
+
+    def scenario_defaults(self) -> dict[str, Any]:
+        """The scenario values this exercise owns, as scenario data (tables are merged under a
+        scenario's own values)."""
+        return {"duration_s": self.duration_s, "controller": {"name": self.default_controller},
+                "simulation": {"accuracy": self.accuracy}, "reference": dict(self.reference)}
+
+    def check_scenario(self, scenario) -> None:
+        """Raise ValueError, starting with the field's dotted name, for a setting the exercise
+        cannot honour (e.g. a crank load on a machine without a crank)."""
+
+    def exercise_options(self, scenario) -> BaseModel | None:
+        """The scenario's [exercise_options] validated by `options`, defaults filled in."""
+        return self.options(**(scenario.exercise_options or {})) if self.options else None
+
+    def build_model(self, scenario):
+        """The OpenSim model of the subject on the machine, connections finalised, not initialised."""
+        raise NotImplementedError
+
+    def group_muscles(self, group: str) -> tuple[str, ...]:
+        """The OpenSim muscle names a group stimulates."""
+        raise NotImplementedError
+
+    def observe(self, model, state):
+        """What perfect sensors read in this state: a frozen dataclass with a time_s field."""
+        raise NotImplementedError
+
+    def constraint_gap_m(self, model, state) -> float:
+        """Worst violation of the model's closing constraints (m); the plant stops above 1 mm."""
+        return 0.0
+
+    def actuator_controls(self, truth, fsc, environment, scenario) -> dict[str, float]:
+        """Controls of extra_actuators for the next control period."""
+        return {}
+
+    def record(self, model, state, controls) -> dict[str, float]:
+        """The machine's signals for this step's trace row."""
+        return {}
+
+    check_fits = None
+    """Optional method check_fits(model, state): raise fessim.exercises.subjects.SubjectError when
+    the assembled subject does not fit the machine."""
+
+    def metrics(self, trace) -> dict[str, float]:
+        """The exercise's measures of a run, from its trace (a pandas DataFrame) alone."""
+        return {}
+
+    def plot(self, trace, path, title: str = "") -> None:
+        """Draw the run's figure (figure.png) from its trace."""
+        raise NotImplementedError
+
+
+def bundled_model_path(file_name: str = "gait10dof18musc.osim") -> str:
+    """Path of a model that ships with fessim: 'gait10dof18musc.osim' (the cycling subject) or
+    'FullBodyModel_Hamner2010_v2_0.osim' (the rowing subject)."""
+    return str(resources.files("fessim.exercises.data").joinpath(file_name))

@@ -1,0 +1,92 @@
+"""FES cycling on the tricycle (thesis chapter 5) as an Exercise: its defaults and the loop's hooks.
+
+The model and its sensors are in fessim.exercises.cycling; this class imports them (and OpenSim)
+only when asked for the model's facts, so its defaults need no OpenSim.
+"""
+
+from __future__ import annotations
+
+from fessim.exercises.base import Exercise
+
+
+def _model():
+    from fessim.exercises import cycling
+
+    return cycling
+
+
+class Cycling(Exercise):
+    """The tricycle of section 5.1: the thesis's step from 200 to 300 deg/s at 20 s, 30 s, QH-Manual;
+    the steady-state windows t1 = 14-19 s and t2 = 24-29 s of section 5.3 (energetics over t1)."""
+
+    name = "cycling"
+    duration_s = 30.0
+    accuracy = 1e-4
+    default_controller = "qh-manual"
+    reference = {"kind": "step", "initial_velocity_deg_s": 200.0, "final_velocity_deg_s": 300.0,
+                 "change_time_s": 20.0, "ramp_end_time_s": 22.0}
+    metric_windows_s = {"t1": (14.0, 19.0), "t2": (24.0, 29.0)}
+    energetics_window = "t1"
+    phase_field = "crank_angle_rad"
+
+    @property
+    def groups(self) -> tuple[str, ...]:
+        return _model().ALL_GROUPS
+
+    @property
+    def extra_actuators(self) -> tuple[str, ...]:
+        return (_model().LOAD_ACTUATOR,)
+
+    @property
+    def equipment_bodies(self) -> tuple[str, ...]:
+        return _model().EQUIPMENT_BODIES
+
+    def build_model(self, scenario):
+        cycling = _model()
+        return cycling.build_tricycle(cycling.TricycleOptions(
+            rigid_tendons=scenario.simulation.rigid_tendons,
+            rigid_tendon_muscles=scenario.simulation.rigid_tendon_muscles,
+            drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2,
+            tricycle=scenario.equipment.tricycle,
+            height_m=scenario.subject.height_m, mass_kg=scenario.subject.mass_kg,
+            bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad))
+
+    def group_muscles(self, group: str) -> tuple[str, ...]:
+        return _model().group_muscles(group)
+
+    def observe(self, model, state):
+        return _model().observe(model, state)
+
+    def constraint_gap_m(self, model, state) -> float:
+        return _model().pedal_gap_m(model, state)
+
+    def check_fits(self, model, state) -> None:
+        _model().check_feet_reach_pedals(model, state)
+
+    def actuator_controls(self, truth, fsc, environment, scenario) -> dict[str, float]:
+        """The crank actuator's torque (forward-positive N m): the environment's load and the
+        machine's own resistance (equipment.resistance)."""
+        from fessim.exercises.subjects import default_mass_kg
+
+        cycling = _model()
+        torque_n_m = environment.load.actuator_torque_n_m(truth.crank_velocity_rad_s)
+        if scenario.equipment.resistance:
+            rider_kg = scenario.subject.mass_kg or default_mass_kg(scenario.subject.height_m, cycling.BASE_HEIGHT_M,
+                                                                    cycling.BASE_BODY_MASS_KG)
+            torque_n_m += cycling.RESISTANCES[scenario.equipment.resistance].torque_n_m(
+                rider_kg, truth.crank_velocity_rad_s)
+        return {cycling.LOAD_ACTUATOR: torque_n_m}
+
+    def record(self, model, state, controls) -> dict[str, float]:
+        cycling = _model()
+        return {"load_torque_n_m": controls[cycling.LOAD_ACTUATOR] + cycling.bushing_torque_n_m(model, state)}
+
+    def metrics(self, trace) -> dict[str, float]:
+        from fessim.metrics import cycling_metrics
+
+        return cycling_metrics(trace, self.metric_windows_s, self.energetics_window)
+
+    def plot(self, trace, path, title: str = "") -> None:
+        from fessim.figures import plot_cycling_run
+
+        plot_cycling_run(trace, path, title)
