@@ -48,7 +48,7 @@ def main() -> None:
 
     integrate = seconds(":<built-in method opensim._simulation.Manager_integrate>", "Manager_integrate>")
     energetics = seconds("energetics.py:read")
-    observe = seconds("rowing.py:observe", "__init__.py:_ergometer_record")
+    observe = seconds("rowing.py:observe", "rowing_exercise.py:record")
     building = seconds("rowing.py:build_ergometer", "plant.py:__init__")
     print(f"\nprofile of the default run ({total_s:.1f} s wall under cProfile):")
     for label, value in (("OpenSim Manager.integrate", integrate), ("energetics reads", energetics),

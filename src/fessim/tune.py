@@ -1,8 +1,9 @@
 """`fessim tune`: tune a scenario's controller with the thesis's GA or CMA-ES, in parallel on Dask.
 
-The tunable parameters are those the controller declares: its law's TUNABLE bounds, the start
-and end of every FSC window (0-360 deg; an arc may wrap) and the opposing gain when the preset
-brakes with it. A generation is simulated in parallel; each individual is a normal run folder
+The tunable parameters are those the controller declares: its law's TUNABLE bounds and its FSC's:
+under the crank-angle FSC the start and end of every window (0-360 deg; an arc may wrap) and the
+opposing gain when the preset brakes with it; a law-and-FSC preset's FSC class's own TUNABLE
+(e.g. an exercise plugin's). A generation is simulated in parallel; each individual is a normal run folder
 (tuning_dir/runs/<hash>), so an individual seen before (the GA's elite) is never simulated twice.
 
 The tuning folder holds evaluations.parquet/csv (every individual: parameters, cost, status,
@@ -28,6 +29,7 @@ import pandas as pd  # noqa: E402
 from fessim.cluster import ClusterSpec  # noqa: E402
 from fessim.controllers.factory import is_custom, preset_for  # noqa: E402
 from fessim.controllers.fsc import CrankAngleFSC  # noqa: E402
+from fessim.controllers.law_and_fsc import LawAndFSC  # noqa: E402
 from fessim.results import read_metrics  # noqa: E402
 from fessim.scenario import Scenario, ScenarioError, TuningSpec  # noqa: E402
 from fessim.study import compute_runs, dask_client, final_status  # noqa: E402
@@ -43,10 +45,12 @@ def declared_space(scenario: Scenario) -> ParameterSpace:
     tunes all it declares.
     """
     spec = scenario.controller.resolved()
-    law = preset_for(spec.name).law
-    declared = getattr(law, "TUNABLE", {})
+    preset = preset_for(spec.name)
+    declared = getattr(preset.law, "TUNABLE", {})
     custom = is_custom(spec.name)
     bounds = {name: b for name, b in declared.items() if custom or name in spec.parameters or not spec.parameters}
+    if isinstance(preset, LawAndFSC):
+        bounds.update(getattr(preset.fsc, "TUNABLE", {}))
     fsc_bounds = CrankAngleFSC.TUNABLE  # the FSC declares its own
     for group in spec.windows_deg or {}:
         for index in (0, 1):
@@ -82,8 +86,18 @@ def initial_parameters(scenario: Scenario, space: ParameterSpace) -> dict[str, f
         elif name in spec.parameters:
             values[name] = float(spec.parameters[name])
         else:
-            values[name] = float(inspect.signature(preset_for(spec.name).law).parameters[name].default)
+            values[name] = _default(preset_for(spec.name), name)
     return values
+
+
+def _default(preset, name: str) -> float:
+    """A tuned parameter's value where the scenario leaves it: the preset's FSC value, else the
+    constructor's default of the law or FSC that takes it."""
+    if isinstance(preset, LawAndFSC) and name in getattr(preset.fsc, "TUNABLE", {}):
+        if name in preset.fsc_parameters:
+            return float(preset.fsc_parameters[name])
+        return float(inspect.signature(preset.fsc).parameters[name].default)
+    return float(inspect.signature(preset.law).parameters[name].default)
 
 
 def with_parameters(scenario: Scenario, params: dict[str, float]) -> Scenario:
