@@ -410,11 +410,12 @@ class Scenario(BaseModel):
     @classmethod
     def _exercise_defaults(cls, data: Any) -> Any:
         """The exercise's own values under the scenario's (a table merged key by key)."""
-        if not isinstance(data, dict):
+        name = data.get("exercise", DEFAULT_EXERCISE) if isinstance(data, dict) else None
+        if not isinstance(name, str):
             return data
         try:
-            exercise = exercise_for(data.get("exercise", DEFAULT_EXERCISE))
-        except (ValueError, TypeError):
+            exercise = exercise_for(name)
+        except ValueError:
             return data  # reported by the exercise field's own validation
         data = dict(data)
         for key, value in exercise.scenario_defaults().items():
