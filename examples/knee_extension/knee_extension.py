@@ -252,7 +252,7 @@ class KneeExtension(Exercise):
                      "peak_knee_torque_n_m": "peak knee extension torque, muscles (N m)",
                      "peak_load_torque_n_m": "peak load torque (N m)",
                      "stim_mean_RQ": "stimulation RQ average", "stim_nonzero_mean_RQ": "stimulation RQ nonzero average",
-                     "metabolic_rate_w_kg": "metabolic rate 2-8 s (W/kg muscle)"}
+                     "energetics_metabolic_rate_w_kg": "metabolic rate 2-8 s (W/kg muscle)"}
     report_panels = (("repetitions_per_minute", "repetitions per minute"),
                      ("range_of_motion_deg", "range of motion (deg)"),
                      ("peak_knee_torque_n_m", "peak knee torque (N m)"), ("stim_mean_RQ", "average stimulation RQ"))
@@ -302,7 +302,7 @@ class KneeExtension(Exercise):
         mean, nonzero_mean = stimulation_averages(trace["stim_RQ"].to_numpy())
         metrics.update({"stim_mean_RQ": mean, "stim_nonzero_mean_RQ": nonzero_mean})
         if "metabolic_total_w" in trace:
-            metrics.update(energetics_metrics(trace, "", *self.metric_windows_s["energetics"]))
+            metrics.update(energetics_metrics(trace, "energetics", *self.metric_windows_s["energetics"]))
         return metrics
 
     def plot(self, trace: pd.DataFrame, path: Path, title: str = "") -> None:

@@ -32,7 +32,7 @@ from fessim.loop import simulate
 from fessim.documents import read_toml
 from fessim.report import ReportError, read_summary, write_claims_page, write_report
 from fessim.results import finished_run, folder_problem
-from fessim.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, with_exercise_near
+from fessim.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, with_user_code_near
 from fessim.stimulation import MODELS
 from fessim.stopping import stop_signals_interrupt
 from fessim.stimulation.cli import stimulation_app
@@ -70,7 +70,7 @@ def _writable(folder: Path, option: str = "--out") -> Path:
 
 def _scenario_data(path: Path) -> dict:
     """A scenario file's data, its 'file.py:Class' exercise found beside the file if not from here."""
-    return with_exercise_near(read_toml(path), path.parent)
+    return with_user_code_near(read_toml(path), path.parent)
 
 
 def _scenario_from(target: str, overrides: dict) -> Scenario:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import html
 import math
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from fessim.exercises import exercise_for  # noqa: E402
 from fessim.figures import plot_energetics  # noqa: E402
 from fessim.results import finished_run  # noqa: E402
 
@@ -122,6 +124,25 @@ def verified(study_dir: Path, table: pd.DataFrame) -> pd.DataFrame:
     return table
 
 
+def exercise_panels(study_dir: Path, table: pd.DataFrame) -> list[tuple[str, list[tuple[str, str]]]]:
+    """(exercise name, its report_panels) of each exercise the study's runs ran that declares any
+    (an exercise plugin; fessim's own panels are the tables above), read from the runs' scenario.toml."""
+    names = set()
+    for run in table[table.status == "completed"].run:
+        path = Path(study_dir) / "runs" / str(run) / "scenario.toml"
+        if path.is_file():
+            names.add(tomllib.loads(path.read_text()).get("exercise", "cycling"))
+    panels = {}
+    for name in sorted(names):
+        try:
+            exercise = exercise_for(name)
+        except ValueError:  # its code is no longer where the run found it: its figures still show
+            continue
+        if exercise.report_panels:
+            panels[exercise.name] = list(exercise.report_panels)
+    return list(panels.items())
+
+
 def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim study",
                  claims: list[ClaimResult] | None = None) -> Path:
     """Draw the bar charts per subject and write report.html beside them; return its path.
@@ -145,7 +166,8 @@ def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim stud
     for subject in dict.fromkeys(readable.subject):
         part = readable[readable.subject == subject]
         for name, panels in (("performance", PERFORMANCE_PANELS), ("rowing", ROWING_PANELS),
-                             ("stimulation", ACTIVATION_PANELS), ("energetics", ENERGETICS_PANELS)):
+                             ("stimulation", ACTIVATION_PANELS), ("energetics", ENERGETICS_PANELS),
+                             *exercise_panels(study_dir, part)):
             path = figures_dir / f"{_slug(subject)}-{name}.png"
             if bar_chart(part, panels, f"{name}, subject {subject}", path):
                 sections.append(f"<h2>{html.escape(name)}: subject {html.escape(str(subject))}</h2>"

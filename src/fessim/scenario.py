@@ -415,8 +415,8 @@ class Scenario(BaseModel):
             return data
         try:
             exercise = exercise_for(name)
-        except ValueError:
-            return data  # reported by the exercise field's own validation
+        except ValueError:  # reported by the exercise field's own validation, alone: the
+            exercise = exercise_for(DEFAULT_EXERCISE)  # other fields get the default exercise's
         data = dict(data)
         for key, value in exercise.scenario_defaults().items():
             given = data.get(key, {} if isinstance(value, dict) else value)
@@ -544,15 +544,21 @@ def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None
         raise ScenarioError(one_line(error, model=Scenario)) from None
 
 
-def with_exercise_near(data: Any, folder: Path) -> Any:
-    """Scenario data whose 'file.py:Class' exercise, when not found from the working directory, is
-    looked for beside `folder` (the scenario or study file's)."""
-    if isinstance(data, dict) and isinstance(data.get("exercise"), str):
-        return {**data, "exercise": near(data["exercise"], folder)}
+def with_user_code_near(data: Any, folder: Path) -> Any:
+    """Scenario data whose 'file.py:name' exercise, controller.name and tuning.fitness, when not
+    found from the working directory, are looked for beside `folder` (the scenario or study file's)."""
+    if not isinstance(data, dict):
+        return data
+    data = dict(data)
+    if isinstance(data.get("exercise"), str):
+        data["exercise"] = near(data["exercise"], folder)
+    for table, key in (("controller", "name"), ("tuning", "fitness")):
+        if isinstance(data.get(table), dict) and isinstance(data[table].get(key), str):
+            data[table] = {**data[table], key: near(data[table][key], folder)}
     return data
 
 
 def load_scenario(path: Path, overrides: dict[str, Any] | None = None) -> Scenario:
-    """Read a TOML scenario file; raise ScenarioError with one line on a bad file or field. A
-    'file.py:Class' exercise may be given relative to the file's folder."""
-    return build_scenario(with_exercise_near(read_toml(path), Path(path).parent), overrides)
+    """Read a TOML scenario file; raise ScenarioError with one line on a bad file or field. A user's
+    'file.py:name' may be given relative to the file's folder (with_user_code_near)."""
+    return build_scenario(with_user_code_near(read_toml(path), Path(path).parent), overrides)

@@ -39,7 +39,7 @@ from fessim.results import finished_run, read_metrics
 from fessim.documents import read_toml
 from fessim.results_home import (CHUNK_BYTES, INLINE_LIMIT_BYTES, TransferFailed, bring_home, remove_token,
                                   sees_folder, simulate_away, write_token)
-from fessim.scenario import Scenario, ScenarioError, build_scenario, with_exercise_near
+from fessim.scenario import Scenario, ScenarioError, build_scenario, with_user_code_near
 from fessim.study_file import StudyGrid, parse_study
 from fessim.worker_check import WorkerMismatch, check_here, check_workers, this_worker
 from fessim.worker_check import environment as software_environment
@@ -102,9 +102,9 @@ def load_study(path: Path) -> list[StudyRun]:
 def study_runs(data: dict[str, Any], folder: Path | None = None) -> list[StudyRun]:
     """The runs of study data (a `base` table and `grid` tables), deduplicated by hash; a
     `cluster` table is read by fessim.cluster. folder: the study file's, where the base's
-    'file.py:Class' exercise may be found (fessim.scenario.with_exercise_near)."""
+    'file.py:Class' exercise may be found (fessim.scenario.with_user_code_near)."""
     study = parse_study(data)
-    base = with_exercise_near(study.base, folder) if folder is not None else study.base
+    base = with_user_code_near(study.base, folder) if folder is not None else study.base
     runs: dict[str, StudyRun] = {}
     for grid in study.grids:
         for run in expand_grid(base, grid):

@@ -116,8 +116,9 @@ def with_parameters(scenario: Scenario, params: dict[str, float]) -> Scenario:
             parameters[name] = float(value)
     data = scenario.model_dump(mode="json", exclude_none=True)
     data.pop("tuning", None)
-    data["controller"] = {**spec.model_dump(mode="json", exclude_none=True), "parameters": parameters,
-                          "windows_deg": windows, "opposing_gain": opposing_gain}
+    data["controller"] = {**spec.model_dump(mode="json", exclude_none=True), "parameters": parameters}
+    if spec.windows_deg is not None:  # the crank-angle FSC's (a law-and-FSC preset has none)
+        data["controller"].update(windows_deg=windows, opposing_gain=opposing_gain)
     return Scenario.model_validate(data)
 
 

@@ -60,10 +60,10 @@ def source_sha256(name: str) -> str | None:
 
 
 def near(name: str, folder: Path) -> str:
-    """A 'file.py:Class' name that points at no file from the working directory but at one beside
+    """A 'file.py:name' that points at no file from the working directory but at one beside
     `folder` (the scenario file's), made absolute; any other name unchanged."""
     module, _, attribute = name.rpartition(":")
-    if is_user_exercise(name) and module.endswith(".py") and not Path(module).is_absolute() \
+    if ":" in name and module.endswith(".py") and not Path(module).is_absolute() \
             and not Path(module).exists() and (Path(folder) / module).is_file():
         return f"{(Path(folder) / module).resolve()}:{attribute}"
     return name
