@@ -12,7 +12,7 @@ Everything fessim needs is in this file, through fessim's public API only:
     figure and the defaults (duration, accuracy, reference, controller);
   - `ExtensionFSC`: extend while the knee is below the target, then lower, rest, extend again;
   - `ExtensionPI`: the low-level law, a PI on the knee's extension velocity;
-  - two presets: `knee-pi` (the default) and `knee-constant-0.40` (fessim's own ConstantLevel law).
+  - two presets: `knee-pi` (the default) and `knee-constant-0.60` (fessim's own ConstantLevel law).
 
 Run it (from the repository's root; the exercise path may also be relative to the scenario file):
     fessim run examples/knee_extension/scenario.toml
@@ -244,8 +244,8 @@ class KneeExtension(Exercise):
         "knee-pi": LawAndFSC("PI on the knee's extension velocity (60 deg/s) from 0.25, extend to 15 deg, "
                              "rest 0.5 s at 80 deg", ExtensionPI, {"level": 0.25, "kp": 0.3, "ki": 1.0},
                              ExtensionFSC, {"target_flexion_deg": 15.0, "rest_flexion_deg": 80.0, "rest_s": 0.5}),
-        "knee-constant-0.40": LawAndFSC("constant stimulation 0.40 while extending (fessim's ConstantLevel)",
-                                        ConstantLevel, {"level": 0.40}, ExtensionFSC, {}),
+        "knee-constant-0.60": LawAndFSC("constant stimulation 0.60 while extending (fessim's ConstantLevel)",
+                                        ConstantLevel, {"level": 0.60}, ExtensionFSC, {}),
     }
     metric_labels = {"repetitions": "repetitions", "repetitions_per_minute": "repetitions per minute",
                      "range_of_motion_deg": "range of motion (deg)",
