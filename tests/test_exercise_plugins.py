@@ -130,3 +130,15 @@ def test_tuning_reads_the_plugins_law_and_fsc_tunables(tmp_path):
     tuned = with_parameters(scenario, {"level": 0.3, "target_flexion_deg": 20.0})
     law, fsc = tuned.controller.build(0.02)
     assert (law.level, fsc.target_flexion_deg, fsc.rest_s) == (0.3, 20.0, 0.5)
+
+
+def test_a_study_without_a_controller_runs_each_exercises_default(tmp_path):
+    from fessim.study import study_runs
+
+    (tmp_path / "knee.py").write_text(EXAMPLE.read_text())
+    runs = study_runs({"base": {"exercise": "rowing"}, "grid": [{"seeds": [0]}]})
+    assert [(r.controller, r.scenario.duration_s, r.scenario.simulation.accuracy) for r in runs] == [
+        ("constant-0.50", 10.0, 1e-5)]
+    runs = study_runs({"base": {"exercise": "knee.py:KneeExtension"}, "grid": [{"seeds": [0, 1]}]}, tmp_path)
+    assert [r.controller for r in runs] == ["knee-pi", "knee-pi"]
+    assert runs[0].scenario.exercise == f"{(tmp_path / 'knee.py').resolve()}:KneeExtension"  # beside the study file
