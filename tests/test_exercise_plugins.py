@@ -142,3 +142,11 @@ def test_a_study_without_a_controller_runs_each_exercises_default(tmp_path):
     runs = study_runs({"base": {"exercise": "knee.py:KneeExtension"}, "grid": [{"seeds": [0, 1]}]}, tmp_path)
     assert [r.controller for r in runs] == ["knee-pi", "knee-pi"]
     assert runs[0].scenario.exercise == f"{(tmp_path / 'knee.py').resolve()}:KneeExtension"  # beside the study file
+
+
+def test_fessims_own_exercises_give_their_defaults_without_opensim():
+    code = ("import sys; from fessim.exercises import exercise_for; "
+            "print([exercise_for(n).scenario_defaults()['controller']['name'] for n in ('cycling', 'rowing')], "
+            "'opensim' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.stdout.strip() == "['qh-manual', 'constant-0.50'] False", done.stderr
