@@ -13,9 +13,8 @@ import fessim
 PARTS = {
     "OpenSim Manager.integrate": ("Manager_integrate>",),
     "energetics reads": ("energetics.py:read",),
-    "observation and machine signals": ("cycling.py:observe", "rowing.py:observe", "__init__.py:_crank_record",
-                                        "__init__.py:_ergometer_record", "cycling.py:pedal_gap_m",
-                                        "rowing.py:constraint_gap_m"),
+    "observation and machine signals": ("cycling.py:observe", "rowing.py:observe", "_exercise.py:record",
+                                        "cycling.py:pedal_gap_m", "rowing.py:constraint_gap_m"),
     "model build and assembly": ("cycling.py:build_tricycle", "rowing.py:build_ergometer", "plant.py:__init__"),
 }
 

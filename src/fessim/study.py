@@ -39,7 +39,7 @@ from fessim.results import ResultsFolder
 from fessim.documents import read_toml
 from fessim.results_home import (CHUNK_BYTES, INLINE_LIMIT_BYTES, TransferFailed, bring_home, remove_token,
                                   sees_folder, simulate_away, write_token)
-from fessim.scenario import Scenario, ScenarioError, build_scenario
+from fessim.scenario import Scenario, ScenarioError, build_scenario, with_user_code_near
 from fessim.study_file import StudyGrid, parse_study
 from fessim.worker_check import WorkerMismatch, check_here, check_workers, this_worker
 from fessim.worker_check import environment as software_environment
@@ -97,16 +97,19 @@ def expand_grid(base: dict[str, Any], grid: StudyGrid, base_dir: Path | None = N
 
 def load_study(path: Path) -> list[StudyRun]:
     """The runs of a study file, deduplicated by scenario hash, in file order."""
-    return study_runs(read_toml(path, "study"), base_dir=Path(path).parent)
+    return study_runs(read_toml(path, "study"), Path(path).parent)
 
 
 def study_runs(data: dict[str, Any], base_dir: Path | None = None) -> list[StudyRun]:
     """The runs of study data (a `base` table and `grid` tables), deduplicated by hash; a
-    `cluster` table is read by fessim.cluster; base_dir: where relative subject models lie."""
+    `cluster` table is read by fessim.cluster. base_dir: the study file's folder, where relative
+    subject models lie and a 'file.py:Class' exercise or controller may be found
+    (fessim.scenario.with_user_code_near)."""
     study = parse_study(data)
+    base = with_user_code_near(study.base, base_dir) if base_dir is not None else study.base
     runs: dict[str, StudyRun] = {}
     for grid in study.grids:
-        for run in expand_grid(study.base, grid, base_dir):
+        for run in expand_grid(base, grid, base_dir):
             runs.setdefault(run.key, run)
     return list(runs.values())
 
