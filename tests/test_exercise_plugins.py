@@ -150,3 +150,14 @@ def test_fessims_own_exercises_give_their_defaults_without_opensim():
             "'opensim' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.stdout.strip() == "['qh-manual', 'constant-0.50'] False", done.stderr
+
+
+def test_the_data_layer_reads_scenarios_and_studies_without_opensim():
+    """Scenario and study files are validated, hashed and expanded without loading OpenSim."""
+    code = ("import sys; from importlib import resources; from fessim.scenario import build_scenario; "
+            "from fessim.study import load_study; "
+            "s = build_scenario({'exercise': 'rowing', 'controller': {'name': 'att'}}); "
+            "runs = load_study(resources.files('fessim.studies') / 'cycling_thesis.toml'); "
+            "print(s.simulation.accuracy, len(runs), len(s.digest()), 'opensim' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.stdout.strip() == "1e-05 67 64 False", done.stderr

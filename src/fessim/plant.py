@@ -15,16 +15,14 @@ from typing import Callable, Mapping
 import numpy as np
 import opensim as osim
 
+from fessim.integrators import INTEGRATOR_NAMES
 
-# The integrators OpenSim's Manager offers, by the name a scenario gives them.
-INTEGRATORS = {
-    "runge-kutta-merson": osim.Manager.IntegratorMethod_RungeKuttaMerson,  # OpenSim's default
-    "runge-kutta-2": osim.Manager.IntegratorMethod_RungeKutta2,
-    "runge-kutta-3": osim.Manager.IntegratorMethod_RungeKutta3,
-    "runge-kutta-feldberg": osim.Manager.IntegratorMethod_RungeKuttaFeldberg,
-    "semi-explicit-euler-2": osim.Manager.IntegratorMethod_SemiExplicitEuler2,  # SCONE's default
-    "cpodes": osim.Manager.IntegratorMethod_CPodes,
-}
+
+# OpenSim's Manager method of each integrator a scenario may name (fessim.integrators).
+INTEGRATORS = dict(zip(INTEGRATOR_NAMES, (
+    osim.Manager.IntegratorMethod_RungeKuttaMerson, osim.Manager.IntegratorMethod_RungeKutta2,
+    osim.Manager.IntegratorMethod_RungeKutta3, osim.Manager.IntegratorMethod_RungeKuttaFeldberg,
+    osim.Manager.IntegratorMethod_SemiExplicitEuler2, osim.Manager.IntegratorMethod_CPodes), strict=True))
 
 
 _DYNAMICS = osim.Stage(osim.Stage.Dynamics)

@@ -25,24 +25,17 @@ from fessim.controllers.factory import (build_controller, has_crank_windows, is_
                                        source_digest)
 from fessim.controllers.laws import build_law
 from fessim.controllers.fsc import CrankAngleFSC
-from fessim.exercises import cycling
+from fessim.exercises import machines
 from fessim.exercises.registry import DEFAULT_EXERCISE, exercise_for, near, source_sha256
-from fessim.exercises.cycling import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
-from fessim.exercises.rowing import ARM_PULL_FORCE_N
+from fessim.exercises.machines import ARM_PULL_FORCE_N, DEFAULT_DRIVETRAIN_INERTIA_KG_M2
 from fessim.environment import CrankLoad, Environment, Fatigue, SensorNoise
 from fessim.gym_spec import GymSpec
-from fessim.plant import INTEGRATORS
+from fessim.integrators import FIDELITY, INTEGRATOR_NAMES  # noqa: F401 - FIDELITY: the CLI reads it here
 from fessim.references import RampReference, StepReference
 from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel
 from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S, StimulationLayer
 
 STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)  # inf and NaN are never a setting
-# The integrator by fidelity: "thesis" is OpenSim's default Runge-Kutta-Merson, as the thesis ran it;
-# "default" is Runge-Kutta 3 at the same accuracy, measured 1.3-1.45x faster and as close to a tight
-# reference or closer. Cycling (bench/bench_speed_levers.py, 30 s against 1e-6): crank velocity
-# 0.27 / 0.58 / 0.19 deg/s RMS off for qh-manual / qhg-pi / qhg-pi-osc, against 0.29 / 1.17 / 0.20.
-# Rowing (10 s of constant-0.50 against 1e-7): seat position at most 0.19 mm off, against 0.41 mm.
-FIDELITY = {"default": "runge-kutta-3", "thesis": "runge-kutta-merson"}
 # A run's size limits: a typo must not start a run that fills the disk or never ends. An hour of
 # cycling writes about 70 MB of trace and 200 MB of states; raise these here for longer runs.
 MAX_DURATION_S = 24 * 3600.0
@@ -154,7 +147,7 @@ class SimulationSpec(BaseModel):
     model_config = STRICT
     control_period_s: float = Field(0.02, gt=0.0, le=1.0)
     accuracy: float = Field(ge=MIN_ACCURACY, le=1e-1)  # a scenario's unset accuracy is its exercise's
-    integrator: Literal[tuple(INTEGRATORS)] = FIDELITY["default"]  # type: ignore[valid-type]
+    integrator: Literal[INTEGRATOR_NAMES] = FIDELITY["default"]  # type: ignore[valid-type]
     min_step_s: float | None = Field(None, gt=0.0, le=1.0)
     max_step_s: float | None = Field(None, gt=0.0, le=1.0)
     rigid_tendons: bool = False
@@ -178,16 +171,16 @@ class SimulationSpec(BaseModel):
     @field_validator("rigid_tendon_muscles")
     @classmethod
     def _known_muscles(cls, names: tuple[str, ...]) -> tuple[str, ...]:
-        unknown = sorted(set(names) - set(cycling.MUSCLE_NAMES))
+        unknown = sorted(set(names) - set(machines.MUSCLE_NAMES))
         if unknown:
             raise ValueError(f"{unknown[0]!r} is not a muscle of the cycling model; muscles: "
-                             f"{', '.join(cycling.MUSCLE_NAMES)}")
+                             f"{', '.join(machines.MUSCLE_NAMES)}")
         return names
 
 
 class EquipmentSpec(BaseModel):
     """The machine. Tricycle: preset, the added bodies' masses and inertias (absent: fessim's,
-    "lab-2016": the lab's release, see cycling.TRICYCLES), and the inertia about the crank axle
+    "lab-2016": the lab's release, see machines.TRICYCLES), and the inertia about the crank axle
     of the crankset and what it drives (kg m^2, default the preset's); resistance "trike": a
     tricycle's rolling resistance and chain loss at the crank (absent: none). Ergometer: the voluntary
     arm pull's force on the handle during Handle Pull (N). `equipment = "lab-2016"` is short
@@ -204,14 +197,14 @@ class EquipmentSpec(BaseModel):
     def _preset_defaults(cls, data: Any) -> Any:
         if isinstance(data, str):
             data = {"preset": data}
-        if isinstance(data, dict) and data.get("preset") in cycling.TRICYCLES:
-            bodies = cycling.TRICYCLES[data["preset"]]
+        if isinstance(data, dict) and data.get("preset") in machines.TRICYCLES:
+            bodies = machines.TRICYCLES[data["preset"]]
             data = {"drivetrain_inertia_kg_m2": bodies.default_drivetrain_inertia_kg_m2, **data}
         return data
 
     @property
     def tricycle(self) -> str:
-        """The key of cycling.TRICYCLES the model is built with."""
+        """The key of machines.TRICYCLES the model is built with."""
         return self.preset or "fessim"
 
 

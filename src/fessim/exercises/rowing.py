@@ -22,6 +22,7 @@ from importlib import resources
 
 import opensim as osim
 
+from fessim.exercises.machines import ARM_PULL_FORCE_N, ARM_PULL_STROKE_M  # noqa: F401
 from fessim.controllers.contract import RowingObservation
 
 BASE_MODEL_FILE = "FullBodyModel_Hamner2010_v2_0.osim"
@@ -41,11 +42,6 @@ CHAIN_TENDON_SLACK_LENGTH_M = 0.30
 CATCH_SEAT_POSITION_M = 0.283
 HANDLE_PULL_SEAT_POSITION_M = -0.096
 
-# Voluntary arm pull defaults for the FSC's Handle Pull state: this force (N) pulls the handle this
-# far back (m) from where the drive leaves it (about -0.14 m, arms straight) to the finish (hands at
-# the abdomen) in about 0.55 s.
-ARM_PULL_FORCE_N = 200.0
-ARM_PULL_STROKE_M = 0.30
 
 KNEE_EXTENSION_LIMIT_DEG = -30.0
 KNEE_FLEXION_LIMIT_DEG = -115.0
