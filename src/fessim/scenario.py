@@ -21,8 +21,8 @@ from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
 from fessim.documents import ScenarioError, arrays_as_tuples, cut, one_line, plain_json, read_toml
 from fessim.controllers.contract import FiniteStateController, LowLevelController
-from fessim.controllers.factory import (build_controller, has_crank_windows, is_custom, preset_exercise, preset_for,
-                                       source_digest)
+from fessim.controllers.factory import (ResolvedController, has_crank_windows, is_custom, preset_exercise, preset_for,
+                                       resolve_controller, source_digest)
 from fessim.controllers.laws import build_law
 from fessim.controllers.fsc import CrankAngleFSC
 from fessim.exercises import machines
@@ -91,23 +91,21 @@ class ControllerSpec(BaseModel):
     opposing_gain: float | None = Field(None, ge=0.0, le=1.0)
     opposing_groups: tuple[str, ...] | None = None
 
+    def resolution(self) -> ResolvedController:
+        """This controller's values over its preset's (fessim.controllers.factory.resolve_controller)."""
+        return resolve_controller(self.name, self.parameters, self.windows_deg, self.opposing_gain,
+                                  self.opposing_groups)
+
     def resolved(self) -> "ControllerSpec":
         """The same controller with every preset value written out."""
-        preset = preset_for(self.name)
-        if not has_crank_windows(self.name):  # a law-and-FSC preset (rowing's, a plugin's)
-            return ControllerSpec(name=self.name, parameters={**preset.parameters, **self.parameters})
-        return ControllerSpec(
-            name=self.name,
-            parameters={**preset.parameters, **self.parameters},
-            windows_deg=self.windows_deg if self.windows_deg is not None else preset.windows_deg,
-            opposing_gain=preset.opposing_gain if self.opposing_gain is None else self.opposing_gain,
-            opposing_groups=preset.opposing_groups if self.opposing_groups is None else self.opposing_groups,
-        )
+        full = self.resolution()
+        return ControllerSpec(name=self.name, parameters=dict(full.parameters),
+                              windows_deg=None if full.windows_deg is None else dict(full.windows_deg),
+                              opposing_gain=full.opposing_gain, opposing_groups=full.opposing_groups)
 
     def build(self, control_period_s: float) -> tuple[LowLevelController, FiniteStateController]:
         """The (low-level controller, FSC) pair this spec names."""
-        return build_controller(self.name, self.parameters, self.windows_deg, self.opposing_gain,
-                                self.opposing_groups, control_period_s)
+        return self.resolution().build(control_period_s)
 
     @field_validator("name")
     @classmethod
@@ -119,8 +117,8 @@ class ControllerSpec(BaseModel):
     @classmethod
     def _parameters_build(cls, parameters, info: ValidationInfo):
         if "name" in info.data and has_crank_windows(info.data["name"]):
-            preset = preset_for(info.data["name"])
-            build_law(preset.law, {**preset.parameters, **parameters}, control_period_s=0.02)
+            full = resolve_controller(info.data["name"], parameters)
+            build_law(full.preset.law, full.parameters, control_period_s=0.02)
         return parameters
 
     @field_validator("windows_deg")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import inspect
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 from fessim.controllers.contract import FiniteStateController, LowLevelController
@@ -95,24 +96,44 @@ def has_crank_windows(name: str) -> bool:
     return isinstance(preset_for(name), Preset)
 
 
-def build_controller(
-    name: str,
-    parameters: Mapping[str, Any],
-    windows_deg: Mapping[str, tuple[float, float]] | None,
-    opposing_gain: float | None,
-    opposing_groups: tuple[str, ...] | None,
-    control_period_s: float,
-) -> tuple[LowLevelController, FiniteStateController]:
-    """The (low-level controller, FSC) pair, scenario values over the preset's."""
+@dataclass(frozen=True)
+class ResolvedController:
+    """A controller with the scenario's values over its preset's, merged here and nowhere else: what
+    builds the (law, FSC) pair, what the scenario hash holds and what tuning starts from.
+
+    parameters: the law's values (for a law-and-FSC preset, the law's and any FSC override);
+    windows_deg, opposing_gain, opposing_groups: the crank-angle FSC's (None for a law-and-FSC preset).
+    """
+
+    name: str
+    preset: Preset | LawAndFSC
+    parameters: Mapping[str, Any]
+    windows_deg: Mapping[str, tuple[float, float]] | None = None
+    opposing_gain: float | None = None
+    opposing_groups: tuple[str, ...] | None = None
+
+    def build(self, control_period_s: float) -> tuple[LowLevelController, FiniteStateController]:
+        """The (low-level controller, FSC) pair."""
+        if isinstance(self.preset, LawAndFSC):
+            return build_law_and_fsc(self.name, self.preset, self.parameters, control_period_s)
+        law = build_law(self.preset.law, self.parameters, control_period_s)
+        if is_custom(self.name) and getattr(law, "fsc", None) is not None:
+            return law, law.fsc  # a user's law that routes the groups itself (e.g. a per-channel policy)
+        return law, CrankAngleFSC(self.windows_deg, opposing_gain=self.opposing_gain,
+                                  opposing_groups=self.opposing_groups)
+
+
+def resolve_controller(name: str, parameters: Mapping[str, Any] | None = None,
+                       windows_deg: Mapping[str, tuple[float, float]] | None = None,
+                       opposing_gain: float | None = None,
+                       opposing_groups: tuple[str, ...] | None = None) -> ResolvedController:
+    """The preset `name` with these values over its own (None: the preset's)."""
     preset = preset_for(name)
-    if isinstance(preset, LawAndFSC):
-        return build_law_and_fsc(name, preset, parameters, control_period_s)
-    law = build_law(preset.law, {**preset.parameters, **parameters}, control_period_s)
-    if is_custom(name) and getattr(law, "fsc", None) is not None:
-        return law, law.fsc  # a user's law that routes the groups itself (e.g. a per-channel policy)
-    fsc = CrankAngleFSC(
-        windows_deg if windows_deg is not None else preset.windows_deg,
+    merged = {**preset.parameters, **(parameters or {})}
+    if isinstance(preset, LawAndFSC):  # its FSC has no crank windows
+        return ResolvedController(name, preset, merged)
+    return ResolvedController(
+        name, preset, merged,
+        windows_deg=windows_deg if windows_deg is not None else preset.windows_deg,
         opposing_gain=preset.opposing_gain if opposing_gain is None else opposing_gain,
-        opposing_groups=preset.opposing_groups if opposing_groups is None else tuple(opposing_groups),
-    )
-    return law, fsc
+        opposing_groups=preset.opposing_groups if opposing_groups is None else tuple(opposing_groups))

@@ -28,23 +28,23 @@ class LawAndFSC:
     fsc_parameters: Mapping[str, Any]
 
 
-def build_law_and_fsc(name: str, preset: LawAndFSC, parameters_override: Mapping[str, Any] | None = None,
+def build_law_and_fsc(name: str, preset: LawAndFSC, parameters: Mapping[str, Any],
                       control_period_s: float = 0.02) -> tuple[Any, Any]:
-    """The (law, FSC) pair of a preset, each override going to the one that takes it.
+    """The (law, FSC) pair of a preset from resolved parameters (the law's, already over the preset's,
+    and FSC overrides: fessim.controllers.factory.resolve_controller), each going to the one that
+    takes it; the FSC's other values are the preset's.
 
     A law with a `follow(fsc)` method (e.g. one that reads the FSC's state) is made to follow the
     FSC. ValueError names an unknown parameter or a bad value.
     """
-    overrides = dict(parameters_override or {})
     law_names, fsc_names = law_parameter_names(preset.law), law_parameter_names(preset.fsc)
-    unknown = sorted(set(overrides) - set(law_names) - set(fsc_names))
+    unknown = sorted(set(parameters) - set(law_names) - set(fsc_names))
     if unknown:
         raise ValueError(f"unknown parameter {unknown[0]!r} for {name}; known: "
                          f"{', '.join(law_names + fsc_names)}")
-    law = build_law(preset.law, {**preset.parameters, **{k: v for k, v in overrides.items()
-                                                        if k in law_names}}, control_period_s)
+    law = build_law(preset.law, {k: v for k, v in parameters.items() if k in law_names}, control_period_s)
     try:
-        fsc = preset.fsc(**{**preset.fsc_parameters, **{k: v for k, v in overrides.items() if k in fsc_names}})
+        fsc = preset.fsc(**{**preset.fsc_parameters, **{k: v for k, v in parameters.items() if k in fsc_names}})
     except (TypeError, ValueError) as error:
         raise ValueError(str(error)) from None
     if hasattr(law, "follow"):

@@ -86,4 +86,5 @@ def build_rowing_controller(name: str, parameters_override: Mapping[str, Any] | 
     unknown preset or parameter, or a bad value."""
     if name not in ROWING_PRESETS:
         raise ValueError(f"unknown rowing controller {name!r}; known: {', '.join(ROWING_PRESETS)}")
-    return build_law_and_fsc(name, ROWING_PRESETS[name], parameters_override, control_period_s)
+    preset = ROWING_PRESETS[name]
+    return build_law_and_fsc(name, preset, {**preset.parameters, **(parameters_override or {})}, control_period_s)
