@@ -3,7 +3,8 @@
 import pandas as pd
 
 from fessim.claim_reasons import EXPLANATIONS
-from fessim.claims import CLAIMS, ROWING_CLAIMS, check_claims, claims_side_by_side_markdown
+from fessim.claim_check import check_claims
+from fessim.claims import CLAIMS, ROWING_CLAIMS, claims_side_by_side_markdown
 
 
 def summary(rows):

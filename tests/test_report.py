@@ -4,7 +4,8 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from fessim.claims import check_claims, claims_markdown, opposing_overshoot_below_50, value, Missing
+from fessim.claim_check import check_claims
+from fessim.claims import claims_markdown, opposing_overshoot_below_50, value, Missing
 from fessim.cli import app
 from fessim.report import bar_chart
 from fessim.study import run_study, study_runs

@@ -17,8 +17,8 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from fessim.claims import (CLAIMS, REPRODUCE_EQUIPMENT, ROWING_CLAIMS, check_claims, claims_markdown,
-                           claims_side_by_side_markdown)
+from fessim.claim_check import check_claims
+from fessim.claims import CLAIMS, REPRODUCE_EQUIPMENT, ROWING_CLAIMS, claims_markdown, claims_side_by_side_markdown
 from fessim.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
 from fessim.compare import CompareError, compare_runs
 from fessim.controllers.aliases import distinct_presets
