@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+import fessim
+
 from fessim.cluster import adapt_to_runs, batch_arguments, cluster_spec, new_batch_cluster, split_cluster
 from fessim.results import ResultsFolder
 from fessim.results_home import TransferFailed, write_token
@@ -180,7 +182,7 @@ def test_a_mismatched_worker_that_joins_later_runs_nothing_and_stops_the_study(t
         start_worker("late", "--preload", str(other), cwd=tmp_path)
         thread.join(timeout=120)
     assert not thread.is_alive()
-    assert "(late) differs from this computer: fessim 0.0.0+late there, 0.1.0 here" in outcome["error"]
+    assert f"(late) differs from this computer: fessim 0.0.0+late there, {fessim.__version__} here" in outcome["error"]
     assert final_status(run_folder(tmp_path / "out", runs[0])) is None
     assert not list((tmp_path / "out" / "runs").glob("*/*"))
 

@@ -3,7 +3,8 @@
 Pinned values were computed on main before issue 14's exercise plugins were merged (after issue 16's
 cycling integrator defaults, which changed the default cycling scenarios' hashes on purpose): moving
 a default into the exercise must not move a results folder's name (a study or reproduction would
-recompute).
+recompute). The hash holds fessim's version, so they are computed as version PINNED_VERSION would
+compute them: a release (which renames every folder on purpose) leaves these checks standing.
 """
 
 from __future__ import annotations
@@ -14,10 +15,18 @@ from pathlib import Path
 
 import pytest
 
+import fessim
+
 from fessim.scenario import build_scenario, load_scenario
 from fessim.study import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
+PINNED_VERSION = "0.1.0"
+
+
+@pytest.fixture(autouse=True)
+def pinned_version(monkeypatch):
+    monkeypatch.setattr(fessim, "__version__", PINNED_VERSION)
 
 PINNED = {
     "cycling": ({"exercise": "cycling"}, "e1e0745107d0b7ad54028ded0e03f2c8c03fe9efbb430d88d8f479ec042a8654"),

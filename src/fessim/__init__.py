@@ -6,7 +6,7 @@ so the controllers (fessim.controllers) import without it.
 
 from importlib import import_module
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 _LAZY = {"simulate": "fessim.loop", "Run": "fessim.results", "Scenario": "fessim.scenario",
          "build_scenario": "fessim.scenario", "load_scenario": "fessim.scenario"}
