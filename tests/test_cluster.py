@@ -157,7 +157,8 @@ def test_a_worker_with_another_fessim_stops_the_study_before_anything_runs(tmp_p
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
     assert re.fullmatch(r"error: worker tcp://127\.0\.0\.1:\d+ \(elsewhere\) differs from this computer: "
-                        r"fessim 0\.0\.0\+elsewhere there, 0\.1\.0 here; scenario hash scheme sha256 \w{12} there, "
+                        r"fessim 0\.0\.0\+elsewhere there, " + re.escape(fessim.__version__) + r" here; "
+                        r"scenario hash scheme sha256 \w{12} there, "
                         r"sha256 \w{12} here; install the same fessim there", lines[0]), lines[0]
     assert not list((tmp_path / "out").glob("runs/*/*"))  # nothing ran
 

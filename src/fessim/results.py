@@ -35,6 +35,7 @@ if TYPE_CHECKING:
 
     from fessim.scenario import Scenario
 
+
 class TransferFailed(RuntimeError):
     """A run's files did not come home whole: the worker holding them was lost, or a file's size or
     checksum is not the one the run recorded. The run is computed again."""
