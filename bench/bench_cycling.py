@@ -152,13 +152,13 @@ def main() -> None:
     print(f"\nreference: runge-kutta-merson, elastic tendons, accuracy 1e-6: {reference_time}")
     v_ref = reference.trace.crank_velocity_rad_s.to_numpy()
     for accuracy, rigid in ((1e-5, False), (1e-4, False), (1e-3, False), (1e-4, True), (1e-3, True)):
-        candidate, timing = closed_loop(args.duration, accuracy=accuracy, rigid_tendons=rigid)
+        candidate, timing = closed_loop(args.duration, accuracy=accuracy, rigid_tendons=rigid, max_step_s=None)
         wall_s = timing.wall_s
         v = candidate.trace.crank_velocity_rad_s.to_numpy()
         n = min(len(v), len(v_ref))
         rms_deg_s = math.degrees(float(np.sqrt(np.mean((v[:n] - v_ref[:n]) ** 2))))
         t1 = candidate.metrics.get("t1_rmse_deg_s", math.nan)
-        print(f"  {'rigid' if rigid else 'elastic'} tendons, accuracy {accuracy:.0e}: "
+        print(f"  {'rigid' if rigid else 'elastic'} tendons, runge-kutta-3 at accuracy {accuracy:.0e}, no step bound: "
               f"{wall_s:6.1f} s wall ({args.duration / wall_s:5.2f}x real time), "
               f"velocity RMS difference {rms_deg_s:6.2f} deg/s, t1 RMSE {t1:6.2f} deg/s")
 
