@@ -5,7 +5,7 @@ import math
 import opensim as osim
 import pytest
 
-from fessim.exercises import rowing
+from fessim.exercises import machines, rowing
 from fessim.plant import Plant
 
 osim.Logger.setLevelString("error")
@@ -43,13 +43,13 @@ def stroke():
         observation = rowing.observe(plant.model, plant.state)
         if phase == "drive" and t_s >= 1.0:
             phase, phase_start_s, pull_start_m = "pull", t_s, observation.handle_position_m
-        elif phase == "pull" and (observation.handle_position_m <= pull_start_m - rowing.ARM_PULL_STROKE_M
+        elif phase == "pull" and (observation.handle_position_m <= pull_start_m - machines.ARM_PULL_STROKE_M
                                   or t_s - phase_start_s >= 0.8):
             phase, phase_start_s = "recovery", t_s
         elif phase == "recovery" and t_s - phase_start_s >= 1.2:
             break
         quadriceps = 0.0 if phase == "recovery" else 0.5
-        pull_n = rowing.ARM_PULL_FORCE_N if phase == "pull" else 0.0
+        pull_n = machines.ARM_PULL_FORCE_N if phase == "pull" else 0.0
         plant.apply({"Q": quadriceps, "H": 0.5 - quadriceps},
                     {rowing.CHAIN_MUSCLE: rowing.CHAIN_EXCITATION, rowing.ARM_PULL_ACTUATOR: pull_n})
         plant.advance(t_s + CONTROL_PERIOD_S)
@@ -182,7 +182,7 @@ def test_the_arm_pull_moves_the_handle_one_stroke_back(stroke):
     assert len(pull) * CONTROL_PERIOD_S < 0.8
     start_m = stroke[stroke.index(pull[0]) - 1]["observation"].handle_position_m
     travel_m = start_m - pull[-1]["observation"].handle_position_m
-    assert travel_m == pytest.approx(rowing.ARM_PULL_STROKE_M, abs=0.05)
+    assert travel_m == pytest.approx(machines.ARM_PULL_STROKE_M, abs=0.05)
     for row in pull:  # the quadriceps hold the legs out while the arms pull
         seat_m = row["observation"].seat_position_m
         assert seat_m == pytest.approx(rowing.HANDLE_PULL_SEAT_POSITION_M, abs=0.01)

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 import fessim
 from fessim.cli import app
 from fessim.controllers.rowing_fsc import RowingFSC
-from fessim.exercises import rowing
+from fessim.exercises import machines, rowing
 
 runner = CliRunner()
 
@@ -19,7 +19,7 @@ def test_fsc_positions_are_this_ergometers_knee_stops():
     fsc = RowingFSC()
     assert fsc.seat_catch_m == rowing.CATCH_SEAT_POSITION_M
     assert fsc.seat_handle_pull_m == rowing.HANDLE_PULL_SEAT_POSITION_M
-    assert fsc.handle_pull_stroke_m == rowing.ARM_PULL_STROKE_M
+    assert fsc.handle_pull_stroke_m == machines.ARM_PULL_STROKE_M
 
 
 @pytest.fixture(scope="module")

@@ -22,7 +22,7 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from fessim.results import ResultsFolder, TransferFailed  # noqa: F401 - TransferFailed: raised here too
+from fessim.results import ResultsFolder, TransferFailed
 
 TOKEN_NAME = ".fessim-shared-disk-token"
 INLINE_LIMIT_BYTES = 32 << 20

@@ -30,7 +30,7 @@ from fessim.exercises.registry import DEFAULT_EXERCISE, exercise_for, near, sour
 from fessim.exercises.machines import ARM_PULL_FORCE_N, DEFAULT_DRIVETRAIN_INERTIA_KG_M2
 from fessim.environment import CrankLoad, Environment, Fatigue, SensorNoise
 from fessim.gym_spec import GymSpec
-from fessim.integrators import FIDELITY, INTEGRATOR_NAMES  # noqa: F401 - FIDELITY: the CLI reads it here
+from fessim.integrators import FIDELITY, INTEGRATOR_NAMES
 from fessim.references import RampReference, StepReference
 from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel
 from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S, StimulationLayer

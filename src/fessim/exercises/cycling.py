@@ -13,8 +13,7 @@ from importlib import resources
 import opensim as osim
 
 from fessim.controllers.contract import Observation
-from fessim.exercises.machines import (DEFAULT_DRIVETRAIN_INERTIA_KG_M2, MUSCLE_NAMES,  # noqa: F401
-                                      TRICYCLES, TricycleBodies)
+from fessim.exercises.machines import DEFAULT_DRIVETRAIN_INERTIA_KG_M2, TRICYCLES
 from fessim.exercises.subjects import SubjectError, default_mass_kg, scale_model
 
 BASE_MODEL_FILE = "gait10dof18musc.osim"

@@ -22,7 +22,6 @@ from importlib import resources
 
 import opensim as osim
 
-from fessim.exercises.machines import ARM_PULL_FORCE_N, ARM_PULL_STROKE_M  # noqa: F401
 from fessim.controllers.contract import RowingObservation
 
 BASE_MODEL_FILE = "FullBodyModel_Hamner2010_v2_0.osim"

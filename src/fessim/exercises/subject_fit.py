@@ -17,12 +17,13 @@ from pathlib import Path
 import opensim as osim
 
 from fessim.exercises import cycling
+from fessim.exercises.machines import MUSCLE_NAMES
 from fessim.exercises.subjects import SubjectError
 
 SIDES = {"r": 1.0, "l": -1.0}  # side: sign of its pedal's arm on the crank
 REQUIRED = {
     "coordinate": tuple(name for name in cycling.TABLE_5_1_POSE if name != cycling.CRANK_COORDINATE),
-    "muscle": tuple(f"{name}_{side}" for side in SIDES for name in cycling.MUSCLE_NAMES),
+    "muscle": tuple(f"{name}_{side}" for side in SIDES for name in MUSCLE_NAMES),
     "body": tuple(f"{name}_{side}" for side in SIDES for name in ("femur", "calcn")),
 }
 SEAT_COORDINATE = "pelvis_tx"
