@@ -23,7 +23,7 @@ from pathlib import Path
 
 from dask.distributed import Client, LocalCluster
 
-from fessim.study import run_folder, run_study, study_runs
+from fessim.execution.study import run_folder, run_study, study_runs
 
 DASK = str(Path(sys.executable).parent / "dask")
 
@@ -50,7 +50,7 @@ def main() -> None:
         root = Path(root)
         with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=":0") as cluster:
             with Client(cluster) as client:
-                client.run(lambda: __import__("fessim.loop"))  # both workers started, OpenSim imported
+                client.run(lambda: __import__("fessim.sim.loop"))  # both workers started, OpenSim imported
             local_s = timed_study(runs, root / "local", scheduler=cluster.scheduler_address)
         client_side, worker_side = root / "client", root / "worker"
         client_side.mkdir()
@@ -71,7 +71,7 @@ def main() -> None:
                 stderr=subprocess.DEVNULL, start_new_session=True)
             with Client(address) as client:
                 client.wait_for_workers(1, timeout=90)
-                client.run(lambda: __import__("fessim.loop"))
+                client.run(lambda: __import__("fessim.sim.loop"))
             remote_s = timed_study(runs, client_side / "study", scheduler=address)
         finally:
             for process in (worker, scheduler):

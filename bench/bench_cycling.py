@@ -24,10 +24,10 @@ import numpy as np
 import opensim as osim
 
 import fessim
-from fessim.energetics import MetabolicsReader, add_metabolics_probe
+from fessim.sim.metabolics import MetabolicsReader, add_metabolics_probe
 from fessim.exercises import cycling
-from fessim.plant import Plant
-from fessim.scenario import FIDELITY
+from fessim.sim.opensim_plant import Plant
+from fessim.config.scenario import FIDELITY
 from profile_split import print_profile
 
 

@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 import fessim
-import fessim.plant
+import fessim.sim.opensim_plant
 
 UPDATE_PERIODS_S = (0.001, 0.002, 0.004, 0.005, 0.01, 0.02)
 OPEN_LOOP = {"name": "fessim.controllers.constant:ConstantLevel", "parameters": {"level": 0.02},
@@ -72,7 +72,7 @@ def main() -> None:
     print(f"\nrowing, constant-0.50, {args.model}, 10 s: Thelen activation time constants")
     seats = {}
     for time_constant_s in (0.001, 0.00025):
-        fessim.plant.THELEN_BYPASS_TIME_CONSTANT_S = time_constant_s
+        fessim.sim.opensim_plant.THELEN_BYPASS_TIME_CONSTANT_S = time_constant_s
         started = time.perf_counter()
         run = fessim.simulate(fessim.build_scenario({"exercise": "rowing", "stimulation": {"model": args.model}}))
         seats[time_constant_s] = run.trace["seat_position_m"].to_numpy()

@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import fessim
-from fessim.tune import tune
+from fessim.execution.tuning_run import tune
 
 
 def main() -> None:

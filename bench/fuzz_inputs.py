@@ -31,8 +31,8 @@ from pathlib import Path
 
 import tomli_w
 
-from fessim.scenario import ScenarioError, build_scenario, load_scenario
-from fessim.study import study_runs
+from fessim.config.scenario import ScenarioError, build_scenario, load_scenario
+from fessim.execution.study import study_runs
 
 BASE_SCENARIOS = [
     {"exercise": "cycling", "duration_s": 0.1, "seed": 1,
@@ -221,7 +221,7 @@ def bad_flags(folder: Path) -> list[list[str]]:
     flags += [["--load", "bogus"], ["--load", "constant", "--load-torque", "inf"], ["--load-damping", "-2"]]
     flags += [["--fatigue", "--fatigue-tf", value] for value in ("0", "-1", "nan")]
     flags += [["--stimulation", "bogus"], ["--fidelity", "bogus"], ["--reference", "bogus"]]
-    flags += [["--controller", value] for value in ("bogus", "nowhere.py:X", "os:path", "fessim.cli:app",
+    flags += [["--controller", value] for value in ("bogus", "nowhere.py:X", "os:path", "fessim.cli.main:app",
                                                     "constant-0.50", "")]
     flags += [["--out", str(existing_file)], ["--out", "/proc/fessim-not-writable"]]
     runs = [["run", "cycling", *flag, *(short[2:] if "--duration" in flag else short)] for flag in flags]

@@ -2,7 +2,7 @@
 
 import pytest
 
-from fessim.plant import Plant, PlantFailure
+from fessim.sim.opensim_plant import Plant, PlantFailure
 
 
 @pytest.fixture

@@ -2,9 +2,9 @@
 
 import pandas as pd
 
-from fessim.claim_reasons import EXPLANATIONS
-from fessim.claim_check import check_claims
-from fessim.claims import CLAIMS, ROWING_CLAIMS, claims_side_by_side_markdown
+from fessim.thesis.claim_reasons import EXPLANATIONS
+from fessim.thesis.claim_check import check_claims
+from fessim.thesis.claims import CLAIMS, ROWING_CLAIMS, claims_side_by_side_markdown
 
 
 def summary(rows):

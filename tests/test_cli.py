@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from fessim.cli import app
-from fessim.scenario import load_scenario
+from fessim.cli.main import app
+from fessim.config.scenario import load_scenario
 
 runner = CliRunner()
 
@@ -99,7 +99,7 @@ def test_model_command_writes_an_osim_file(tmp_path):
 
 
 def test_failed_simulation_exits_1_with_one_line(tmp_path, monkeypatch):
-    from fessim.plant import Plant, PlantFailure
+    from fessim.sim.opensim_plant import Plant, PlantFailure
 
     def fail(self, t_end_s):
         raise PlantFailure("state became NaN or infinite at t=0.020 s")

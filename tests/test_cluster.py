@@ -17,12 +17,12 @@ import pytest
 
 import fessim
 
-from fessim.cluster import adapt_to_runs, batch_arguments, cluster_spec, new_batch_cluster, split_cluster
-from fessim.results import ResultsFolder
-from fessim.results_home import TransferFailed, write_token
-from fessim.scenario import ScenarioError
-from fessim.study import compute_runs, final_status, load_study, run_folder, run_study, study_runs
-from fessim.worker_check import WorkerMismatch
+from fessim.execution.cluster import adapt_to_runs, batch_arguments, cluster_spec, new_batch_cluster, split_cluster
+from fessim.store.results_folder import ResultsFolder
+from fessim.execution.results_home import TransferFailed, write_token
+from fessim.config.scenario import ScenarioError
+from fessim.execution.study import compute_runs, final_status, load_study, run_folder, run_study, study_runs
+from fessim.execution.worker_check import WorkerMismatch
 
 DASK = str(Path(sys.executable).parent / "dask")
 FESSIM = [sys.executable, "-m", "fessim"]
@@ -93,7 +93,7 @@ def test_a_worker_without_the_study_folder_brings_every_run_home_and_a_rerun_res
         wait_for_workers(address, 1)
         from dask.distributed import Client
 
-        from fessim.results_home import sees_folder
+        from fessim.execution.results_home import sees_folder
 
         token = write_token(study / "runs")
         with Client(address) as client:  # the detection itself: this process sees the token, the worker not
@@ -130,7 +130,7 @@ def test_a_worker_without_the_study_folder_brings_every_run_home_and_a_rerun_res
 
 
 def test_files_that_do_not_match_their_record_are_not_a_finished_run(tmp_path):
-    from fessim.loop import simulate
+    from fessim.sim.loop import simulate
 
     simulate(study_runs({"base": {"duration_s": 0.1}})[0].scenario, out_dir=tmp_path / "there")
     files = {p.name: p.read_bytes() for p in (tmp_path / "there").iterdir() if p.is_file()}
@@ -305,7 +305,7 @@ def test_a_study_file_with_a_cluster_table_still_runs_locally_and_cli_checks_the
 
 
 def test_a_worker_told_so_brings_its_results_home_though_it_sees_the_folder(tmp_path, monkeypatch):
-    from fessim.results_home import sees_folder
+    from fessim.execution.results_home import sees_folder
 
     token = write_token(tmp_path)
     assert sees_folder(tmp_path, token) and not sees_folder(tmp_path, "another token")

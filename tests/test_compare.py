@@ -7,9 +7,9 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from fessim.cli import app
-from fessim.compare import CompareError, compare_row
-from fessim.results import file_record
+from fessim.cli.main import app
+from fessim.reporting.compare import CompareError, compare_row
+from fessim.store.results_folder import file_record
 
 
 def fake_run(folder, exercise, duration_s, metabolic_w_kg, work_w_kg, muscle_masses, body_mass):

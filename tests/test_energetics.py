@@ -8,9 +8,10 @@ import opensim as osim
 import pandas as pd
 import pytest
 
-from fessim import energetics
+from fessim.analysis.metrics import efficiency_percent
+from fessim.sim import metabolics as energetics
 from fessim.exercises import cycling
-from fessim.plant import Plant
+from fessim.sim.opensim_plant import Plant
 
 CONTROL_PERIOD_S = 0.02
 STEPS = 30
@@ -147,8 +148,8 @@ def test_efficiency_is_mean_work_over_mean_metabolic_rate():
         "metabolic_total_w": [1.0, 50.0, 70.0, 80.0, 1.0],
     })
     # window 0.5-1.5 s: mean work (10 + 30 + 0) / 3, mean metabolic (50 + 70 + 80) / 3 -> 40 / 200
-    assert energetics.efficiency_percent(trace, 0.5, 1.5) == pytest.approx(20.0)
-    assert math.isnan(energetics.efficiency_percent(trace, 1.5, 3.0))
+    assert efficiency_percent(trace, 0.5, 1.5) == pytest.approx(20.0)
+    assert math.isnan(efficiency_percent(trace, 1.5, 3.0))
 
 
 def test_reading_the_energetics_does_not_change_the_simulation():

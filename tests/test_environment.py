@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 
 import fessim
 from fessim.controllers.contract import Observation
-from fessim.environment import CrankLoad, Fatigue, SensorNoise, fatigue_after
+from fessim.sim.modifications import CrankLoad, Fatigue, SensorNoise, fatigue_after
 from fessim.exercises import cycling
 from fessim.exercises.subjects import SubjectError
 
@@ -99,7 +99,7 @@ def test_load_opposes_the_crank_in_proportion_to_its_velocity(kind):
 
 
 def test_viscous_load_brakes_the_crank_in_open_loop():
-    from fessim.plant import Plant
+    from fessim.sim.opensim_plant import Plant
 
     def coast(torque_n_m):
         plant = Plant(cycling.build_tricycle(), {}, 1e-4, cycling.pedal_gap_m,

@@ -11,11 +11,11 @@ from typer.testing import CliRunner
 
 import fessim
 import fessim.envs  # registers the ids
-from fessim.cli import app
+from fessim.cli.main import app
 from fessim.envs.env import FESCyclingEnv, FESRowingEnv
 from fessim.envs.mlp_policy import MLPPolicy
 from fessim.envs.observations import observation_names
-from fessim.scenario import ScenarioError, build_scenario
+from fessim.config.scenario import ScenarioError, build_scenario
 
 SHORT = {"duration_s": 0.2}
 QH_GROUPS = ("RQ", "LQ", "RH", "LH")

@@ -3,9 +3,9 @@
 import pytest
 
 from fessim.controllers.contract import Observation
-from fessim.environment import Environment
+from fessim.sim.modifications import Environment
 from fessim.exercises import cycling, exercise_for
-from fessim.scenario import ScenarioError, build_scenario
+from fessim.config.scenario import ScenarioError, build_scenario
 
 
 def bodies_of(model):
@@ -70,7 +70,7 @@ def test_trike_resistance_is_rolling_resistance_and_chain_loss_at_the_crank():
 def test_reproduce_names_a_bad_equipment_before_running(args, message):
     from typer.testing import CliRunner
 
-    from fessim.cli import app
+    from fessim.cli.main import app
 
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 2 and message in result.output

@@ -14,9 +14,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from fessim.documents import ScenarioError
-from fessim.scenario import build_scenario
-from fessim.tune import tuning_space, with_parameters
+from fessim.core.documents import ScenarioError
+from fessim.config.scenario import build_scenario
+from fessim.execution.tuning_run import tuning_space, with_parameters
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "knee_extension" / "knee_extension.py"
@@ -133,7 +133,7 @@ def test_tuning_reads_the_plugins_law_and_fsc_tunables(tmp_path):
 
 
 def test_a_study_without_a_controller_runs_each_exercises_default(tmp_path):
-    from fessim.study import study_runs
+    from fessim.execution.study import study_runs
 
     (tmp_path / "knee.py").write_text(EXAMPLE.read_text())
     runs = study_runs({"base": {"exercise": "rowing"}, "grid": [{"seeds": [0]}]})
@@ -154,10 +154,10 @@ def test_fessims_own_exercises_give_their_defaults_without_opensim():
 
 def test_the_data_layer_reads_scenarios_and_studies_without_opensim():
     """Scenario and study files are validated, hashed and expanded without loading OpenSim."""
-    code = ("import sys; from importlib import resources; from fessim.scenario import build_scenario; "
-            "from fessim.study import load_study; "
+    code = ("import sys; from importlib import resources; from fessim.config.scenario import build_scenario; "
+            "from fessim.execution.study import load_study; "
             "s = build_scenario({'exercise': 'rowing', 'controller': {'name': 'att'}}); "
-            "runs = load_study(resources.files('fessim.studies') / 'cycling_thesis.toml'); "
+            "runs = load_study(resources.files('fessim.thesis.studies') / 'cycling_thesis.toml'); "
             "print(s.simulation.accuracy, len(runs), len(s.digest()), 'opensim' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.stdout.strip() == "1e-05 67 64 False", done.stderr

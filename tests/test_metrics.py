@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from fessim.exercises.cycling_exercise import Cycling
-from fessim.metrics import first_crossing_time_s, stimulation_averages
+from fessim.analysis.metrics import first_crossing_time_s, stimulation_averages
 
 DEG = math.pi / 180
 

@@ -6,7 +6,7 @@ import opensim as osim
 import pytest
 
 from fessim.exercises import cycling
-from fessim.plant import Plant
+from fessim.sim.opensim_plant import Plant
 
 
 @pytest.fixture(scope="module")

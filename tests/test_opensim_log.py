@@ -2,8 +2,8 @@
 
 import os
 
-from fessim.loop import simulate
-from fessim.scenario import build_scenario
+from fessim.sim.loop import simulate
+from fessim.config.scenario import build_scenario
 
 
 def test_a_run_with_a_folder_logs_opensim_into_it_and_prints_nothing_of_it(tmp_path, monkeypatch, capfd):

@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 import fessim
-from fessim.cli import app
+from fessim.cli.main import app
 from fessim.controllers.presets import PRESETS
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "hysteresis_controller.py"
@@ -57,10 +57,10 @@ def test_a_user_controller_takes_parameters_from_a_scenario_file(tmp_path):
 
 
 def test_a_bad_user_parameter_is_rejected_naming_the_field():
-    with pytest.raises(fessim.scenario.ScenarioError, match="'controller.parameters'.*on_level"):
+    with pytest.raises(fessim.config.scenario.ScenarioError, match="'controller.parameters'.*on_level"):
         fessim.build_scenario({"controller": {"name": f"{EXAMPLE}:HysteresisController",
                                               "parameters": {"on_level": 2.0}}})
-    with pytest.raises(fessim.scenario.ScenarioError, match="'controller.parameters'.*unknown parameter 'gain'"):
+    with pytest.raises(fessim.config.scenario.ScenarioError, match="'controller.parameters'.*unknown parameter 'gain'"):
         fessim.build_scenario({"controller": {"name": f"{EXAMPLE}:HysteresisController",
                                               "parameters": {"gain": 2.0}}})
 

@@ -11,8 +11,8 @@ from pydantic import BaseModel
 
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
-from fessim.scenario import Scenario, ScenarioError, build_scenario
-from fessim.study import study_runs
+from fessim.config.scenario import Scenario, ScenarioError, build_scenario
+from fessim.execution.study import study_runs
 
 # derandomize: the same 500 documents every CI run, so a failure reproduces; set it False locally to explore
 EXAMPLES = settings(max_examples=500, deadline=None, derandomize=True, database=None,

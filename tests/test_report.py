@@ -4,11 +4,11 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from fessim.claim_check import check_claims
-from fessim.claims import claims_markdown, opposing_overshoot_below_50, value, Missing
-from fessim.cli import app
-from fessim.report import bar_chart
-from fessim.study import run_study, study_runs
+from fessim.thesis.claim_check import check_claims
+from fessim.thesis.claims import claims_markdown, opposing_overshoot_below_50, value, Missing
+from fessim.cli.main import app
+from fessim.reporting.report import bar_chart
+from fessim.execution.study import run_study, study_runs
 
 
 def summary(rows):
@@ -76,7 +76,7 @@ def test_angle_plots_break_at_each_wrap_instead_of_drawing_across():
 
     import numpy as np
 
-    from fessim.figures import wrapped_degrees
+    from fessim.analysis.figures import wrapped_degrees
 
     degrees = wrapped_degrees(pd.Series([math.radians(d) for d in (350.0, 355.0, 2.0, 7.0, 12.0)]))
     assert np.isnan(degrees[2])

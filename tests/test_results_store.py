@@ -6,9 +6,9 @@ import pytest
 from typer.testing import CliRunner
 
 import fessim
-from fessim.cli import app
-from fessim.results import ResultsFolder
-from fessim.study import final_status
+from fessim.cli.main import app
+from fessim.store.results_folder import ResultsFolder
+from fessim.execution.study import final_status
 
 
 @pytest.fixture(scope="module")

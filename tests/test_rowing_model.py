@@ -6,7 +6,7 @@ import opensim as osim
 import pytest
 
 from fessim.exercises import machines, rowing
-from fessim.plant import Plant
+from fessim.sim.opensim_plant import Plant
 
 osim.Logger.setLevelString("error")
 

@@ -8,7 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 import fessim
-from fessim.cli import app
+from fessim.cli.main import app
 from fessim.controllers.rowing_fsc import RowingFSC
 from fessim.exercises import machines, rowing
 

@@ -2,7 +2,7 @@ import re
 
 import pytest
 
-from fessim.scenario import ScenarioError, Scenario, build_scenario, load_scenario
+from fessim.config.scenario import ScenarioError, Scenario, build_scenario, load_scenario
 
 
 def test_defaults_are_the_thesis_standard_cycling_scenario():
@@ -101,8 +101,8 @@ def test_runs_integrate_with_runge_kutta_3_unless_the_thesis_fidelity_is_asked_f
 
     from typer.testing import CliRunner
 
-    from fessim.cli import app
-    from fessim.study import study_runs
+    from fessim.cli.main import app
+    from fessim.execution.study import study_runs
     assert build_scenario({}).simulation.integrator == "runge-kutta-3"
     assert build_scenario({"exercise": "rowing"}).simulation.integrator == "runge-kutta-3"
     runner = CliRunner()
@@ -113,5 +113,5 @@ def test_runs_integrate_with_runge_kutta_3_unless_the_thesis_fidelity_is_asked_f
     bad = runner.invoke(app, ["run", "cycling", "--fidelity", "fast", "--out", str(tmp_path / "bad")])
     assert bad.exit_code == 2 and "--fidelity: 'fast' is not one of default, thesis" in bad.output
     for study in ("cycling_thesis.toml", "rowing_thesis.toml"):
-        thesis_study = tomllib.loads(resources.files("fessim.studies").joinpath(study).read_text())
+        thesis_study = tomllib.loads(resources.files("fessim.thesis.studies").joinpath(study).read_text())
         assert {run.scenario.simulation.integrator for run in study_runs(thesis_study)} == {"runge-kutta-merson"}

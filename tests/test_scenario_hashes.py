@@ -17,8 +17,8 @@ import pytest
 
 import fessim
 
-from fessim.scenario import build_scenario, load_scenario
-from fessim.study import load_study
+from fessim.config.scenario import build_scenario, load_scenario
+from fessim.execution.study import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
 PINNED_VERSION = "0.1.0"
@@ -68,7 +68,7 @@ def test_example_scenarios_keep_their_hash(path):
 
 @pytest.mark.parametrize("name", PINNED_STUDIES)
 def test_thesis_studies_keep_every_run_hash(name):
-    runs = load_study(resources.files("fessim.studies") / name)
+    runs = load_study(resources.files("fessim.thesis.studies") / name)
     count, digest = PINNED_STUDIES[name]
     assert len(runs) == count
     assert hashlib.sha256("".join(run.key for run in runs).encode()).hexdigest() == digest

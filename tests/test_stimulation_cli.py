@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typer.testing import CliRunner
 
-from fessim.cli import app
+from fessim.cli.main import app
 
 runner = CliRunner()
 

@@ -8,9 +8,9 @@ import pytest
 
 import fessim
 from fessim.exercises import cycling
-from fessim.metrics import stimulator_metrics
-from fessim.plant import Plant, bypass_activation_dynamics
-from fessim.scenario import ScenarioError
+from fessim.analysis.metrics import stimulator_metrics
+from fessim.sim.opensim_plant import Plant, bypass_activation_dynamics
+from fessim.config.scenario import ScenarioError
 from fessim.stimulation import MODELS
 
 
@@ -115,7 +115,7 @@ def test_the_written_scenario_holds_every_channel_value_and_the_same_hash(tmp_pa
 
 
 def test_a_long_run_is_drawn_as_a_session(tmp_path, monkeypatch):
-    import fessim.figures as figures
+    import fessim.analysis.figures as figures
     drawn = []
     monkeypatch.setattr(figures, "plot_cycling_session", lambda trace, path, title="": drawn.append(len(trace)))
     n = 7000  # 140 s at 50 Hz: past SESSION_FIGURE_AFTER_S
@@ -136,7 +136,7 @@ def test_a_long_run_is_drawn_as_a_session(tmp_path, monkeypatch):
 def test_fessim_run_takes_the_stimulation_model_and_names_it(tmp_path):
     from typer.testing import CliRunner
 
-    from fessim.cli import app
+    from fessim.cli.main import app
     runner = CliRunner()
     result = runner.invoke(app, ["run", "cycling", "--duration", "0.1", "--stimulation", "hmed2018",
                                  "--out", str(tmp_path / "run"), "--no-progress"])

@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 
 import fessim
-from fessim.scenario import ScenarioError
-from fessim.stopping import StopSignals
+from fessim.config.scenario import ScenarioError
+from fessim.core.stopping import StopSignals
 
 CONTROLLERS = '''
 import sys
@@ -106,7 +106,7 @@ def test_sigterm_stops_fessim_run_like_ctrl_c(tmp_path):
 
 
 def test_an_unexpected_error_is_one_line_unless_debug(monkeypatch, capsys):
-    import fessim.cli as cli
+    import fessim.cli.main as cli
 
     def broken_app(**click_options):
         raise RuntimeError("boom\nsecond line")

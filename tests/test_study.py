@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from fessim.scenario import ScenarioError
-from fessim.study import final_status, load_study, run_folder, run_study, study_runs
+from fessim.config.scenario import ScenarioError
+from fessim.execution.study import final_status, load_study, run_folder, run_study, study_runs
 
 TINY = {"duration_s": 0.3}
 
@@ -21,7 +21,7 @@ def test_the_reproductions_run_the_thesis_values_under_the_preset_names(file_nam
     import tomllib
     from importlib import resources
 
-    runs = study_runs(tomllib.loads(resources.files("fessim.studies").joinpath(file_name).read_text()))
+    runs = study_runs(tomllib.loads(resources.files("fessim.thesis.studies").joinpath(file_name).read_text()))
     assert len(runs) == run_count  # the thesis's matrix and one controlled variation
     for run in runs:
         if run.controller.endswith(" re-tuned"):  # the variation says so in its label

@@ -14,11 +14,11 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from fessim.cli import app
+from fessim.cli.main import app
 from fessim.exercises import cycling, subject_fit
 from fessim.exercises.subjects import default_mass_kg, scale_model
-from fessim.scenario import ScenarioError, build_scenario, load_scenario
-from fessim.study import study_runs
+from fessim.config.scenario import ScenarioError, build_scenario, load_scenario
+from fessim.execution.study import study_runs
 
 runner = CliRunner()
 THIGH, SHANK = 1.15, 0.95  # the participant's factors: longer thighs, shorter shanks

@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 import fessim
-from fessim.states_file import StatesFile
-from fessim.trace import TraceRecorder
+from fessim.sim.states_file import StatesFile
+from fessim.store.trace import TraceRecorder
 
 
 def _rows(n):
@@ -87,7 +87,7 @@ def test_a_run_with_a_folder_measures_from_the_summary_and_reads_the_rest_when_a
 
 
 def test_summary_columns_leave_out_per_muscle_signals_only():
-    from fessim.trace import summary_columns
+    from fessim.store.trace import summary_columns
     columns = ["time_s", "activation_vasti_r", "metabolic_vasti_r_w_kg", "metabolic_total_w_kg",
                "work_rate_total_w_kg", "heat_am_glut_max_l_w_kg", "work_rate_positive_w", "stim_RQ"]
     assert summary_columns(columns) == ["time_s", "metabolic_total_w_kg", "work_rate_total_w_kg",

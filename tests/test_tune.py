@@ -6,9 +6,9 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from fessim.cli import app
-from fessim.scenario import ScenarioError, TuningSpec, build_scenario, load_scenario
-from fessim.tune import declared_space, initial_parameters, tuning_space, with_parameters
+from fessim.cli.main import app
+from fessim.config.scenario import ScenarioError, TuningSpec, build_scenario, load_scenario
+from fessim.execution.tuning_run import declared_space, initial_parameters, tuning_space, with_parameters
 
 runner = CliRunner()
 TINY = 'duration_s = 0.5\n[controller]\nname = "qh-manual"\n'
@@ -77,7 +77,7 @@ def test_a_tiny_tuning_writes_its_folder(tiny_tuning):
 
 
 def test_a_user_fitness_may_read_energetics_so_its_runs_keep_them():
-    from fessim.tune import without_energetics
+    from fessim.execution.tuning_run import without_energetics
     from fessim.tuning.fitness import reads_energetics
 
     assert not reads_energetics("velocity-error") and reads_energetics("my_costs:metabolic_cost")

@@ -5,9 +5,9 @@ import datetime
 import pytest
 from typer.testing import CliRunner
 
-from fessim.cli import app
-from fessim.scenario import ScenarioError, build_scenario, load_scenario
-from fessim.study import study_runs
+from fessim.cli.main import app
+from fessim.config.scenario import ScenarioError, build_scenario, load_scenario
+from fessim.execution.study import study_runs
 
 
 def nested(levels: int) -> object:
@@ -105,7 +105,7 @@ def no_model_built(monkeypatch):
     """Fail the test if a model is built: bad flags must be caught first."""
     def refuse(*args, **kwargs):
         raise AssertionError("the simulation started before the input was checked")
-    monkeypatch.setattr("fessim.cli.simulate", refuse)
+    monkeypatch.setattr("fessim.cli.main.simulate", refuse)
 
 
 @pytest.mark.parametrize("flags, named", [
@@ -138,7 +138,7 @@ def test_out_at_a_file_or_an_unwritable_path_exits_2_before_the_model_is_built(t
     (["run"], "Missing argument 'target'"),
 ])
 def test_usage_errors_are_one_line_and_exit_2(monkeypatch, capsys, argv, expected):
-    from fessim.cli import main
+    from fessim.cli.main import main
 
     monkeypatch.setattr("sys.argv", ["fessim", *argv])
     with pytest.raises(SystemExit) as stopped:

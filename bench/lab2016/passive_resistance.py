@@ -27,7 +27,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import fessim  # noqa: E402
-from fessim.scenario import read_toml  # noqa: E402
+from fessim.config.scenario import read_toml  # noqa: E402
 from fessim.exercises import cycling, exercise_for, registry  # noqa: E402
 from fessim.exercises.cycling_exercise import Cycling  # noqa: E402
 

@@ -42,7 +42,7 @@ from pydantic import BaseModel, ConfigDict, Field  # noqa: E402
 from fessim.controllers.constant import ConstantLevel  # noqa: E402
 from fessim.controllers.law_and_fsc import LawAndFSC  # noqa: E402
 from fessim.exercises import Exercise, bundled_model_path  # noqa: E402
-from fessim.metrics import energetics_metrics, stimulation_averages  # noqa: E402
+from fessim.analysis.metrics import energetics_metrics, stimulation_averages  # noqa: E402
 
 KNEE = "knee_angle_r"
 LEVER_PAD = "lever_pad"

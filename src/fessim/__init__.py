@@ -8,8 +8,8 @@ from importlib import import_module
 
 __version__ = "0.2.0"
 
-_LAZY = {"simulate": "fessim.loop", "Run": "fessim.results", "Scenario": "fessim.scenario",
-         "build_scenario": "fessim.scenario", "load_scenario": "fessim.scenario"}
+_LAZY = {"simulate": "fessim.sim.loop", "Run": "fessim.store.results_folder", "Scenario": "fessim.config.scenario",
+         "build_scenario": "fessim.config.scenario", "load_scenario": "fessim.config.scenario"}
 __all__ = [*_LAZY, "__version__"]
 
 

@@ -21,7 +21,7 @@ from fessim.controllers.law_and_fsc import LawAndFSC, build_law_and_fsc
 from fessim.controllers.laws import build_law
 from fessim.controllers.presets import PRESETS, QH_MANUAL_WINDOWS, Preset
 from fessim.controllers.rowing_presets import ROWING_PRESETS
-from fessim.user_code import load_user_object
+from fessim.core.user_code import load_user_object
 
 # An exercise plugin's presets by name: (the exercise's name, the preset).
 _PLUGIN_PRESETS: dict[str, tuple[str, LawAndFSC]] = {}

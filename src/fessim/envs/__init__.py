@@ -6,7 +6,7 @@
 Importing this package registers both ids with gymnasium (when gymnasium is installed); the
 `gymnasium.envs` entry point does the same for gymnasium's plugin loader, and
 `gymnasium.make("fessim.envs:fessim/FESCycling-v0")` imports it on the way. An environment is
-built from a scenario (file, dict or Scenario) and its `[gym]` table (fessim.gym_spec.GymSpec),
+built from a scenario (file, dict or Scenario) and its `[gym]` table (fessim.config.gym_spec.GymSpec),
 whose fields may also be given as keyword arguments.
 """
 

@@ -2,7 +2,7 @@
 
 Each reset builds the scenario's model, plant, stimulation layer and environment modifications
 afresh (about 0.1 s), after drawing the reset's randomised values from the environment's seeded
-generator; each step is one control period of fessim.stepping.ControlPeriod, the code
+generator; each step is one control period of fessim.sim.stepping.ControlPeriod, the code
 `fessim run` steps. An episode lasts the scenario's duration and then ends as truncated; a
 PlantFailure ends it as terminated, with the reason in info['failure'].
 """
@@ -19,12 +19,12 @@ from pydantic import ValidationError
 from fessim.envs.initial_pose import crank_turned_to
 from fessim.envs.observations import observation_bounds, observation_names, observation_vector
 from fessim.envs.rewards import Transition, reward_function
-from fessim.gym_spec import GymSpec
+from fessim.config.gym_spec import GymSpec
 from fessim.exercises import exercise_for
-from fessim.opensim_log import quiet_opensim
-from fessim.plant import PlantFailure
-from fessim.scenario import Scenario, ScenarioError, build_scenario, load_scenario
-from fessim.stepping import ControlPeriod, build_plant, prepare_model
+from fessim.sim.opensim_log import quiet_opensim
+from fessim.sim.opensim_plant import PlantFailure
+from fessim.config.scenario import Scenario, ScenarioError, build_scenario, load_scenario
+from fessim.sim.stepping import ControlPeriod, build_plant, prepare_model
 
 # Scenario fields a reset may not randomise: they would change the spaces or the episode's length.
 FIXED_FIELDS = ("exercise", "duration_s", "simulation.control_period_s", "controller", "stimulation.model", "gym")
@@ -36,7 +36,7 @@ class FESEnv(gym.Env):
     """The closed loop of one exercise as a gymnasium environment (see the module docstring).
 
     scenario: a TOML file, a dict of scenario data, a Scenario, or None for the exercise's default;
-    gym_fields: fields of the scenario's [gym] table (fessim.gym_spec.GymSpec), over the file's.
+    gym_fields: fields of the scenario's [gym] table (fessim.config.gym_spec.GymSpec), over the file's.
     Observations and actions: fessim.envs.observations and GymSpec.action; `observation_names`
     and `action_names` name their entries; after a reset, `episode_scenario` is the scenario of
     the episode, its drawn values written in.

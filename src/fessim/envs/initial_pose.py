@@ -12,14 +12,14 @@ import math
 import opensim as osim
 
 from fessim.exercises.cycling import CRANK_COORDINATE, crank_angle_rad
-from fessim.plant import PlantFailure
+from fessim.sim.opensim_plant import PlantFailure
 
 TURN_STEP_DEG = 10.0
 ASSEMBLY_ACCURACY = 1e-10
 
 
 def crank_turned_to(angle_deg: float):
-    """initial_pose(model, state) for fessim.stepping.build_plant: the crank at angle_deg (thesis
+    """initial_pose(model, state) for fessim.sim.stepping.build_plant: the crank at angle_deg (thesis
     convention: 0 = right pedal up, forward positive)."""
     def initial_pose(model: osim.Model, state: osim.State) -> None:
         crank = model.getCoordinateSet().get(CRANK_COORDINATE)

@@ -19,8 +19,8 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
-from fessim.gym_spec import BUILTIN_REWARD, GymSpec
-from fessim.user_code import load_user_function
+from fessim.config.gym_spec import BUILTIN_REWARD, GymSpec
+from fessim.core.user_code import load_user_function
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """What is specific to each exercise: its model, its sensors, its machine's actuators, its measures
 and its defaults.
 
-The loop (fessim.loop) is the same for every exercise; it calls the hooks of an `Exercise`
+The loop (fessim.sim.loop) is the same for every exercise; it calls the hooks of an `Exercise`
 (fessim.exercises.base), found by name with `exercise_for` (fessim.exercises.registry): fessim's
 own cycling and rowing, a package's `fessim.exercises` entry point, or a user's 'file.py:Class'.
 """

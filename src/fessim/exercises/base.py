@@ -4,7 +4,7 @@ An exercise is a subclass of `Exercise` that fessim finds by name: its own 'cycl
 a package's `fessim.exercises` entry point, or a scenario's `exercise = "file.py:Class"` (or
 'package.module:Class'). fessim makes one instance per process and calls its methods; the class
 attributes are the exercise's defaults and facts, asked for by the scenario, the tools and the
-loop (fessim.loop, fessim.stepping). OpenSim is imported by the methods that build and read the
+loop (fessim.sim.loop, fessim.sim.stepping). OpenSim is imported by the methods that build and read the
 model, never by the class body of fessim's own exercises, so reading a scenario needs no OpenSim.
 
 The closed loop, step by step (Figure 4.2 of the thesis):
@@ -38,7 +38,7 @@ class Exercise:
         get `accuracy`.
     default_controller: the controller preset a scenario runs unless it names one.
     reference: the scenario's [reference] table unless it sets it (every field of
-        fessim.scenario.ReferenceSpec: kind, initial/final_velocity_deg_s, change_time_s,
+        fessim.config.scenario.ReferenceSpec: kind, initial/final_velocity_deg_s, change_time_s,
         ramp_end_time_s); the law receives it in rad/s as reference_rad_s.
     metric_windows_s: the windows (start, end in s) the metrics average over, by label.
     energetics_window: the label of the window `fessim compare` reads the energetics over.

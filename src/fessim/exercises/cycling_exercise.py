@@ -105,11 +105,11 @@ class Cycling(Exercise):
         return {"load_torque_n_m": controls[cycling.LOAD_ACTUATOR] + cycling.bushing_torque_n_m(model, state)}
 
     def metrics(self, trace) -> dict[str, float]:
-        from fessim.metrics import cycling_metrics
+        from fessim.analysis.metrics import cycling_metrics
 
         return cycling_metrics(trace, self.metric_windows_s, self.energetics_window)
 
     def plot(self, trace, path, title: str = "") -> None:
-        from fessim.figures import plot_cycling_run
+        from fessim.analysis.figures import plot_cycling_run
 
         plot_cycling_run(trace, path, title)

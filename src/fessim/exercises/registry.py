@@ -3,7 +3,7 @@
     exercise = "cycling"                       fessim's own (cycling, rowing)
     exercise = "knee-extension"                a `fessim.exercises` entry point of an installed package
     exercise = "path/to/file.py:Class"         a user's file (relative to the working directory, or
-    exercise = "package.module:Class"          to the scenario file) or module (fessim.user_code)
+    exercise = "package.module:Class"          to the scenario file) or module (fessim.core.user_code)
 
 Each is a subclass of fessim.exercises.Exercise, made once per process; its controller presets
 become known by name as it loads (fessim.controllers.factory.register_presets).
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from fessim.controllers.factory import register_presets
 from fessim.exercises.base import Exercise
-from fessim.user_code import load_user_object
+from fessim.core.user_code import load_user_object
 
 DEFAULT_EXERCISE = "cycling"
 ENTRY_POINT_GROUP = "fessim.exercises"

@@ -91,11 +91,11 @@ class Rowing(Exercise):
                    for name, moment in knees.items()}}
 
     def metrics(self, trace) -> dict[str, float]:
-        from fessim.metrics import rowing_metrics
+        from fessim.analysis.metrics import rowing_metrics
 
         return rowing_metrics(trace, self.metric_windows_s[self.energetics_window])
 
     def plot(self, trace, path, title: str = "") -> None:
-        from fessim.figures import plot_rowing_run
+        from fessim.analysis.figures import plot_rowing_run
 
         plot_rowing_run(trace, path, title)

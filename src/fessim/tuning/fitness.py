@@ -35,8 +35,8 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from fessim.metrics import stimulation_groups, stroke_start_times_s
-from fessim.user_code import load_user_function
+from fessim.analysis.metrics import stimulation_groups, stroke_start_times_s
+from fessim.core.user_code import load_user_function
 
 CostFunction = Callable[[pd.DataFrame], float]
 

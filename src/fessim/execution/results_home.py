@@ -8,7 +8,7 @@ see the folder (e.g. a slow network disk).
 
 The client writes what comes home through ResultsFolder.write_returned: every file to a temporary
 name, then renamed, metrics.json last and only once every file matches the size and SHA-256 metrics.json
-records, so the store's resume and verification rules (fessim.results) hold. Files up to
+records, so the store's resume and verification rules (fessim.store.results_folder) hold. Files up to
 INLINE_LIMIT_BYTES travel with the task's result (a 30 s run's files are about 3 MB); a larger one
 (the states of a long run) stays on the worker and is pulled in CHUNK_BYTES pieces, then deleted.
 """
@@ -22,7 +22,7 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from fessim.results import ResultsFolder, TransferFailed
+from fessim.store.results_folder import ResultsFolder, TransferFailed
 
 TOKEN_NAME = ".fessim-shared-disk-token"
 INLINE_LIMIT_BYTES = 32 << 20
@@ -55,7 +55,7 @@ def sees_folder(runs_dir: str | Path, token: str) -> bool:
 def simulate_away(simulate_into: Callable[[Path], str], run_name: str, inline_limit_bytes: int) -> dict[str, Any]:
     """Worker side: simulate into a temporary folder; return the status, the files up to
     inline_limit_bytes by name, and where the larger ones wait (this worker, its folder, sizes)."""
-    from fessim.worker_check import this_worker_address
+    from fessim.execution.worker_check import this_worker_address
 
     scratch = Path(tempfile.mkdtemp(prefix="fessim-run-"))
     try:

@@ -16,9 +16,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from fessim.energetics import efficiency_percent  # noqa: E402
+from fessim.analysis.metrics import efficiency_percent  # noqa: E402
 from fessim.exercises import exercise_for  # noqa: E402
-from fessim.results import ResultsFolder  # noqa: E402
+from fessim.store.results_folder import ResultsFolder  # noqa: E402
 
 
 

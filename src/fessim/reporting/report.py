@@ -20,8 +20,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from fessim.exercises import exercise_for  # noqa: E402
-from fessim.figures import plot_energetics  # noqa: E402
-from fessim.results import ResultsFolder  # noqa: E402
+from fessim.analysis.figures import plot_energetics  # noqa: E402
+from fessim.store.results_folder import ResultsFolder  # noqa: E402
 
 SUMMARY_COLUMNS = ("run", "controller", "environment", "subject", "seed", "status", "reason")
 

@@ -1,4 +1,4 @@
-"""The integrators a scenario may name and the two fidelities, free of OpenSim (fessim.plant maps
+"""The integrators a scenario may name and the two fidelities, free of OpenSim (fessim.sim.opensim_plant maps
 each name to OpenSim's Manager method; each exercise owns its settings per integrator).
 
 "thesis" is OpenSim's default Runge-Kutta-Merson, as the thesis ran it; "default" is Runge-Kutta 3,

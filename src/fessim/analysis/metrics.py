@@ -15,10 +15,23 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
-from fessim.energetics import efficiency_percent
 
 RAD_S_TO = {"deg_s": 180.0 / math.pi, "rad_s": 1.0, "rpm": 60.0 / (2.0 * math.pi)}
 
+
+
+def efficiency_percent(trace: pd.DataFrame, start_s: float, end_s: float,
+                       work_column: str = "work_rate_positive_w",
+                       metabolic_column: str = "metabolic_total_w") -> float:
+    """Eq 4.5: mean total positive work rate / mean total metabolic rate x 100 % over
+    start_s <= t <= end_s (s); NaN when the window is empty or the trace ends before end_s."""
+    time_s = trace["time_s"].to_numpy()
+    inside = (time_s >= start_s - 1e-9) & (time_s <= end_s + 1e-9)
+    if not inside.any() or time_s[-1] < end_s - 1e-9:
+        return math.nan
+    metabolic = float(trace[metabolic_column].to_numpy()[inside].mean())
+    work = float(trace[work_column].to_numpy()[inside].mean())
+    return 100.0 * work / metabolic
 
 def first_crossing_time_s(time_s: np.ndarray, signal: np.ndarray, level: float) -> float:
     """First time the signal reaches `level` from below, linearly interpolated; NaN if never."""

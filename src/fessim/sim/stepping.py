@@ -2,7 +2,7 @@
 
     stimulation -> [fatigue (P)] -> [stimulator -> FES muscle model] -> OpenSim plant -> sensors (+ noise, P)
 
-`fessim.loop.closed_loop` steps it with a controller and records each step; the gymnasium
+`fessim.sim.loop.closed_loop` steps it with a controller and records each step; the gymnasium
 environments (`fessim.envs`) step it with an agent's action. Both share this code, so an
 environment step is exactly a step of `fessim run`.
 """
@@ -11,11 +11,11 @@ from __future__ import annotations
 
 from typing import Callable, Mapping
 
-from fessim.energetics import add_metabolics_probe
-from fessim.environment import Environment
+from fessim.sim.metabolics import add_metabolics_probe
+from fessim.sim.modifications import Environment
 from fessim.exercises import Exercise
-from fessim.plant import Plant, bypass_activation_dynamics
-from fessim.scenario import Scenario
+from fessim.sim.opensim_plant import Plant, bypass_activation_dynamics
+from fessim.config.scenario import Scenario
 from fessim.stimulation.layer import StimulationLayer
 
 

@@ -1,6 +1,6 @@
 """The shape of a study document, checked before any run is expanded from it.
 
-Each grid cell's scenario is validated by fessim.scenario; this checks what holds the cells: the
+Each grid cell's scenario is validated by fessim.config.scenario; this checks what holds the cells: the
 tables and arrays of `[base]` and `[[grid]]`, so a list where a table belongs (or a date where a
 seed belongs) is one error naming the field, never a crash.
 """
@@ -12,7 +12,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from fessim.documents import ScenarioError, arrays_as_tuples, one_line, plain_json
+from fessim.core.documents import ScenarioError, arrays_as_tuples, one_line, plain_json
 
 STUDY = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
@@ -51,7 +51,7 @@ class StudyFile(BaseModel):
     name: str | None = None
     base: dict[str, Any] = Field(default_factory=dict)
     grid: tuple[StudyGrid, ...] = ()
-    cluster: dict[str, Any] | None = None  # where the runs go: checked by fessim.cluster
+    cluster: dict[str, Any] | None = None  # where the runs go: checked by fessim.execution.cluster
 
     @field_validator("grid", mode="before")
     @classmethod

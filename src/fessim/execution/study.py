@@ -16,11 +16,11 @@ A study file (TOML) holds a `[base]` scenario and one or more `[[grid]]` tables:
     "1.70 m" = { height_m = 1.70 }
 
 Runs execute in parallel on Dask distributed (a local cluster, one worker per core, an
-existing scheduler, or batch jobs: fessim.cluster). Each run's folder is study_dir/runs/<scenario
+existing scheduler, or batch jobs: fessim.execution.cluster). Each run's folder is study_dir/runs/<scenario
 hash>; a run whose folder already holds a final status (completed or failed) is never computed
 again, so a study stopped at any moment resumes where it was. summary.parquet / summary.csv hold
-one row per run. A worker must run this computer's fessim (fessim.worker_check); one that cannot
-see the study folder returns each run's files to be written here (fessim.results_home).
+one row per run. A worker must run this computer's fessim (fessim.execution.worker_check); one that cannot
+see the study folder returns each run's files to be written here (fessim.execution.results_home).
 """
 
 from __future__ import annotations
@@ -34,15 +34,15 @@ from typing import Any, Callable
 
 import pandas as pd
 
-from fessim.cluster import ClusterSpec, batch_client
-from fessim.results import ResultsFolder
-from fessim.documents import read_toml
-from fessim.results_home import (CHUNK_BYTES, INLINE_LIMIT_BYTES, TransferFailed, bring_home, remove_token,
+from fessim.execution.cluster import ClusterSpec, batch_client
+from fessim.store.results_folder import ResultsFolder
+from fessim.core.documents import read_toml
+from fessim.execution.results_home import (CHUNK_BYTES, INLINE_LIMIT_BYTES, TransferFailed, bring_home, remove_token,
                                   sees_folder, simulate_away, write_token)
-from fessim.scenario import Scenario, ScenarioError, build_scenario, with_user_code_near
-from fessim.study_file import StudyGrid, parse_study
-from fessim.worker_check import WorkerMismatch, check_here, check_workers, this_worker
-from fessim.worker_check import environment as software_environment
+from fessim.config.scenario import Scenario, ScenarioError, build_scenario, with_user_code_near
+from fessim.config.study_file import StudyGrid, parse_study
+from fessim.execution.worker_check import WorkerMismatch, check_here, check_workers, this_worker
+from fessim.execution.worker_check import environment as software_environment
 
 LABELS = ("controller", "environment", "subject", "seed")
 
@@ -102,9 +102,9 @@ def load_study(path: Path) -> list[StudyRun]:
 
 def study_runs(data: dict[str, Any], base_dir: Path | None = None) -> list[StudyRun]:
     """The runs of study data (a `base` table and `grid` tables), deduplicated by hash; a
-    `cluster` table is read by fessim.cluster. base_dir: the study file's folder, where relative
+    `cluster` table is read by fessim.execution.cluster. base_dir: the study file's folder, where relative
     subject models lie and a 'file.py:Class' exercise or controller may be found
-    (fessim.scenario.with_user_code_near)."""
+    (fessim.config.scenario.with_user_code_near)."""
     study = parse_study(data)
     base = with_user_code_near(study.base, base_dir) if base_dir is not None else study.base
     runs: dict[str, StudyRun] = {}
@@ -132,7 +132,7 @@ def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, 
     Nothing runs when this worker's environment differs from the client's (`expected`) or it
     hashes the scenario differently: "stop" holds the one-line reason. The run is written in place
     when the worker sees the client's folder (the token; shared_disk "auto" or True, "files" None),
-    else in a temporary folder whose files come back (fessim.results_home.simulate_away). Anything
+    else in a temporary folder whose files come back (fessim.execution.results_home.simulate_away). Anything
     that goes wrong in the run itself becomes a failed run with its reason, so the study goes on.
     """
     stop = check_here(expected)
@@ -154,7 +154,7 @@ def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, 
 
 def _simulate_into(scenario: Scenario, folder: Path) -> str:
     """Simulate into folder (the worker builds its own OpenSim model); the final status."""
-    from fessim.loop import simulate  # imported in the worker process
+    from fessim.sim.loop import simulate  # imported in the worker process
     try:
         return simulate(scenario, out_dir=folder).status
     except Exception as error:  # noqa: BLE001 - a run's failure must not stop the study
@@ -194,7 +194,7 @@ def write_summary(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
 def dask_client(scheduler: str | None = None, workers: int | None = None, cluster: str | None = None,
                 spec: ClusterSpec | None = None):
     """A Dask client: on an existing scheduler (e.g. tcp://10.0.0.5:8786), on batch jobs (cluster
-    "slurm", "pbs", "sge" or "lsf", configured by spec: fessim.cluster), or on a local cluster of
+    "slurm", "pbs", "sge" or "lsf", configured by spec: fessim.execution.cluster), or on a local cluster of
     `workers` single-threaded worker processes (default: one per core); closed afterwards."""
     from dask.distributed import Client, LocalCluster
 
@@ -221,7 +221,7 @@ def compute_runs(client, scenarios_and_folders: list[tuple[Scenario, Path]],
 
     Every connected worker's environment is checked first (WorkerMismatch, nothing submitted);
     a worker that joins later checks itself before its first run. Files that come home are written
-    by fessim.results_home (inline_limit_bytes, chunk_bytes: as there). on_done is called with each
+    by fessim.execution.results_home (inline_limit_bytes, chunk_bytes: as there). on_done is called with each
     folder once its run is finished and its files are in place. A run whose worker is lost, even
     while its files come home, is given to another worker; one that lost three workers stays
     pending for the next resume. Ctrl-C cancels what is running.

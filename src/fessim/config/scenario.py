@@ -19,7 +19,7 @@ import tomli_w
 from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, ValidationInfo,
                       field_validator, model_validator)
 
-from fessim.documents import ScenarioError, arrays_as_tuples, cut, one_line, plain_json, read_toml
+from fessim.core.documents import ScenarioError, arrays_as_tuples, cut, one_line, plain_json, read_toml
 from fessim.controllers.contract import FiniteStateController, LowLevelController
 from fessim.controllers.factory import (ResolvedController, has_crank_windows, is_custom, preset_exercise, preset_for,
                                        resolve_controller, source_digest)
@@ -28,10 +28,10 @@ from fessim.controllers.fsc import CrankAngleFSC
 from fessim.exercises import machines
 from fessim.exercises.registry import DEFAULT_EXERCISE, exercise_for, near, source_sha256
 from fessim.exercises.machines import ARM_PULL_FORCE_N, DEFAULT_DRIVETRAIN_INERTIA_KG_M2
-from fessim.environment import CrankLoad, Environment, Fatigue, SensorNoise
-from fessim.gym_spec import GymSpec
-from fessim.integrators import FIDELITY, INTEGRATOR_NAMES
-from fessim.references import RampReference, StepReference
+from fessim.sim.modifications import CrankLoad, Environment, Fatigue, SensorNoise
+from fessim.config.gym_spec import GymSpec
+from fessim.config.integrators import FIDELITY, INTEGRATOR_NAMES
+from fessim.sim.references import RampReference, StepReference
 from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel
 from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S, StimulationLayer
 
@@ -157,7 +157,7 @@ class SimulationSpec(BaseModel):
     def _not_too_fine(cls, period_s: float) -> float:
         if period_s < MIN_CONTROL_PERIOD_S:
             raise ValueError(f"at least {MIN_CONTROL_PERIOD_S * 1000:g} ms, a limit on a run's size "
-                             "(fessim.scenario.MIN_CONTROL_PERIOD_S)")
+                             "(fessim.config.scenario.MIN_CONTROL_PERIOD_S)")
         return period_s
 
     @model_validator(mode="after")
@@ -529,7 +529,7 @@ class Scenario(BaseModel):
             raise ValueError("duration_s: must be at least one control period")
         if self.duration_s > MAX_DURATION_S:
             raise ValueError(f"duration_s: at most {MAX_DURATION_S:g} s (24 h), a limit on a run's size "
-                             "(fessim.scenario.MAX_DURATION_S); split a longer session into runs")
+                             "(fessim.config.scenario.MAX_DURATION_S); split a longer session into runs")
         return self
 
     @property

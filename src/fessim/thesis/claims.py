@@ -11,7 +11,7 @@ from typing import Callable
 
 import pandas as pd
 
-from fessim.report import ClaimResult
+from fessim.reporting.report import ClaimResult
 
 BASE = "1.80 m"
 QH = ("qh-manual", "qh-pi1", "qh-pi2")

@@ -15,10 +15,10 @@ from typing import Callable, Mapping
 import numpy as np
 import opensim as osim
 
-from fessim.integrators import INTEGRATOR_NAMES
+from fessim.config.integrators import INTEGRATOR_NAMES
 
 
-# OpenSim's Manager method of each integrator a scenario may name (fessim.integrators).
+# OpenSim's Manager method of each integrator a scenario may name (fessim.config.integrators).
 INTEGRATORS = dict(zip(INTEGRATOR_NAMES, (
     osim.Manager.IntegratorMethod_RungeKuttaMerson, osim.Manager.IntegratorMethod_RungeKutta2,
     osim.Manager.IntegratorMethod_RungeKutta3, osim.Manager.IntegratorMethod_RungeKuttaFeldberg,
@@ -116,7 +116,7 @@ class Plant:
             self.manager.setIntegratorMaximumStepSize(max_step_s)
         # The Manager's own recording keeps every integrator step and slows each step as it grows
         # (a 120 s run: 20 s of simulation took 5.7 s of wall time at the start, 7.5 s at the
-        # end); the loop records the control instants itself (fessim.states_file).
+        # end); the loop records the control instants itself (fessim.sim.states_file).
         self.manager.setWriteToStorage(False)
         self.manager.setRecordStatesTrajectory(False)
         self.manager.initialize(state)

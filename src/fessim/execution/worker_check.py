@@ -24,7 +24,7 @@ def environment() -> dict[str, str]:
     import opensim
 
     import fessim
-    from fessim.scenario import build_scenario
+    from fessim.config.scenario import build_scenario
 
     return {"fessim": fessim.__version__,
             "scenario hash scheme": "sha256 " + build_scenario(REFERENCE_SCENARIO).digest()[:12],

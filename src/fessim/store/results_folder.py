@@ -28,12 +28,12 @@ from typing import TYPE_CHECKING, Callable, Iterable
 import pandas as pd
 import pyarrow.parquet as pq
 
-from fessim.trace import read_trace
+from fessim.store.trace import read_trace
 
 if TYPE_CHECKING:
     import opensim as osim
 
-    from fessim.scenario import Scenario
+    from fessim.config.scenario import Scenario
 
 
 class TransferFailed(RuntimeError):
@@ -106,9 +106,9 @@ class ResultsFolder:
 
     def __init__(self, path: Path):
         self.path = Path(path)
-        self.trace_path = self.path / "trace.parquet"  # streamed by the loop (fessim.trace)
-        self.states_path = self.path / "states.sto"  # streamed by the loop (fessim.states_file)
-        self.log_path = self.path / "opensim.log"  # OpenSim's own messages (fessim.opensim_log)
+        self.trace_path = self.path / "trace.parquet"  # streamed by the loop (fessim.store.trace)
+        self.states_path = self.path / "states.sto"  # streamed by the loop (fessim.sim.states_file)
+        self.log_path = self.path / "opensim.log"  # OpenSim's own messages (fessim.sim.opensim_log)
         self.metrics_path = self.path / "metrics.json"
 
     def read_metrics(self) -> tuple[object, str | None]:

@@ -24,7 +24,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from fessim.documents import ScenarioError, one_line
+from fessim.core.documents import ScenarioError, one_line
 
 BATCH_SYSTEMS = {"slurm": "SLURMCluster", "pbs": "PBSCluster", "sge": "SGECluster", "lsf": "LSFCluster"}
 CLUSTER_KINDS = ("local", *BATCH_SYSTEMS)

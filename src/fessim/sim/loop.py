@@ -15,21 +15,21 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from fessim.energetics import MetabolicsReader, body_mass_kg
-from fessim.environment import Environment
+from fessim.sim.metabolics import MetabolicsReader, body_mass_kg
+from fessim.sim.modifications import Environment
 from fessim.controllers.guard import ControllerFailure, controller_errors, finite_command
 from fessim.exercises import Exercise, exercise_for
 from fessim.exercises.subjects import SubjectError
-from fessim.metrics import stimulator_metrics
-from fessim.opensim_log import opensim_log_to, quiet_opensim
-from fessim.plant import Plant, PlantFailure
-from fessim.results import ResultsFolder, Run
-from fessim.scenario import Scenario
-from fessim.states_file import StatesFile
-from fessim.stepping import ControlPeriod, build_plant, prepare_model
+from fessim.analysis.metrics import stimulator_metrics
+from fessim.sim.opensim_log import opensim_log_to, quiet_opensim
+from fessim.sim.opensim_plant import Plant, PlantFailure
+from fessim.store.results_folder import ResultsFolder, Run
+from fessim.config.scenario import Scenario
+from fessim.sim.states_file import StatesFile
+from fessim.sim.stepping import ControlPeriod, build_plant, prepare_model
 from fessim.stimulation.layer import StimulationLayer
-from fessim.stopping import stop_name
-from fessim.trace import TraceRecorder
+from fessim.core.stopping import stop_name
+from fessim.store.trace import TraceRecorder
 
 quiet_opensim()
 

@@ -1,7 +1,7 @@
 """Each thesis claim checked on a study's summary, with the measured reason of one that fails.
 
-The claims and their checks are fessim.claims; the reasons, which build on those checks and may
-read the runs' traces, are fessim.claim_reasons.
+The claims and their checks are fessim.thesis.claims; the reasons, which build on those checks and may
+read the runs' traces, are fessim.thesis.claim_reasons.
 """
 
 from __future__ import annotations
@@ -11,15 +11,15 @@ from typing import Callable
 
 import pandas as pd
 
-from fessim.claim_reasons import EXPLANATIONS
-from fessim.claims import CLAIMS, Missing
-from fessim.report import ClaimResult
+from fessim.thesis.claim_reasons import EXPLANATIONS
+from fessim.thesis.claims import CLAIMS, Missing
+from fessim.reporting.report import ClaimResult
 
 
 def check_claims(table: pd.DataFrame, claims: list[tuple[str, str, Callable]] = CLAIMS,
                  study_dir: Path | None = None) -> list[ClaimResult]:
     """Every claim of a claim list (the cycling one by default) evaluated on a study summary; a
-    claim that fails carries its measured reason (fessim.claim_reasons, which may read the runs'
+    claim that fails carries its measured reason (fessim.thesis.claim_reasons, which may read the runs'
     traces in study_dir)."""
     results = []
     for figures, claim, check in claims:

@@ -2,7 +2,7 @@
 
 Each reason reads the same study summary (and, where it needs a signal, the runs' traces) and
 says with numbers why the claim fails, or under which measured condition it would hold. Keyed by
-the check function's name in fessim.claims.
+the check function's name in fessim.thesis.claims.
 """
 
 from __future__ import annotations
@@ -13,11 +13,11 @@ from typing import Callable
 
 import pandas as pd
 
-from fessim.claims import (ATTRACTORS, BASE, BUSHINGS, CONSTANTS, ENVIRONMENTS, QH, QHG, Missing, _increasing,
+from fessim.thesis.claims import (ATTRACTORS, BASE, BUSHINGS, CONSTANTS, ENVIRONMENTS, QH, QHG, Missing, _increasing,
                            error_pairs, rowing_value, value)
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
-from fessim.results import ResultsFolder
+from fessim.store.results_folder import ResultsFolder
 
 PRESETS_ROWING_OMEGA = {name: ROWING_PRESETS[f"{name}@thesis"].parameters["omega_ref_rad_s"] for name in ("att", "att-osc")}
 

@@ -17,10 +17,10 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from fessim.claim_check import check_claims
-from fessim.claims import CLAIMS, REPRODUCE_EQUIPMENT, ROWING_CLAIMS, claims_markdown, claims_side_by_side_markdown
-from fessim.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
-from fessim.compare import CompareError, compare_runs
+from fessim.thesis.claim_check import check_claims
+from fessim.thesis.claims import CLAIMS, REPRODUCE_EQUIPMENT, ROWING_CLAIMS, claims_markdown, claims_side_by_side_markdown
+from fessim.execution.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
+from fessim.reporting.compare import CompareError, compare_runs
 from fessim.controllers.aliases import distinct_presets
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
@@ -28,17 +28,17 @@ from fessim.exercises import Exercise, exercise_for, exercise_names
 from fessim.exercises.registry import BUILT_IN
 from fessim.exercises.cycling import TRICYCLES
 from fessim.exercises.subjects import SubjectError
-from fessim.loop import simulate
-from fessim.documents import read_toml
-from fessim.report import ReportError, read_summary, write_claims_page, write_report
-from fessim.results import ResultsFolder, folder_problem
-from fessim.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, with_user_code_near
+from fessim.sim.loop import simulate
+from fessim.core.documents import read_toml
+from fessim.reporting.report import ReportError, read_summary, write_claims_page, write_report
+from fessim.store.results_folder import ResultsFolder, folder_problem
+from fessim.config.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, with_user_code_near
 from fessim.stimulation import MODELS
-from fessim.stopping import stop_signals_interrupt
-from fessim.stimulation.cli import stimulation_app
-from fessim.study import run_study, study_runs
-from fessim.tune import tune, tuning_space
-from fessim.worker_check import WorkerMismatch
+from fessim.core.stopping import stop_signals_interrupt
+from fessim.cli.stimulation import stimulation_app
+from fessim.execution.study import run_study, study_runs
+from fessim.execution.tuning_run import tune, tuning_space
+from fessim.execution.worker_check import WorkerMismatch
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Design, tune and test FES cycling and rowing controllers on OpenSim models. "
@@ -47,7 +47,7 @@ app.add_typer(stimulation_app, name="stimulation", help="Stimulator channels and
 console = Console()
 
 THESIS_STUDIES = {"cycling": ("cycling_thesis.toml", CLAIMS), "rowing": ("rowing_thesis.toml", ROWING_CLAIMS)}
-EXIT_FAILED, EXIT_BAD_INPUT = 1, 2  # a stop's exit code comes from fessim.stopping
+EXIT_FAILED, EXIT_BAD_INPUT = 1, 2  # a stop's exit code comes from fessim.core.stopping
 # Options of the commands that run on Dask.
 SchedulerAddress = Annotated[Optional[str], typer.Option(help="Address of a running Dask scheduler.")]
 LocalWorkers = Annotated[Optional[int], typer.Option(help="Local Dask workers \\[default: one per core].")]
@@ -316,7 +316,7 @@ def reproduce(
     started = time.perf_counter()
     by_preset = {}
     for preset in presets:
-        data = tomllib.loads(resources.files("fessim.studies").joinpath(study_file).read_text())
+        data = tomllib.loads(resources.files("fessim.thesis.studies").joinpath(study_file).read_text())
         if duration is not None:
             data["base"]["duration_s"] = duration
         data["base"]["simulation"] = {**data["base"].get("simulation", {}), "integrator": FIDELITY[fidelity]}

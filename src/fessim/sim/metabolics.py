@@ -33,12 +33,10 @@ state must be read with the excitation that drove it: read before applying the n
 
 from __future__ import annotations
 
-import math
 from typing import Mapping
 
 import numpy as np
 import opensim as osim
-import pandas as pd
 
 SLOW_TWITCH_FRACTION: dict[str, float] = {
     # gait10dof18musc (cycling)
@@ -160,17 +158,3 @@ class MetabolicsReader:
         row["work_rate_positive_w"] = power_w["work_rate"]
         row["work_rate_negative_w"] = float(sum(min(p, 0.0) for p in fibre_power_w))
         return row
-
-
-def efficiency_percent(trace: pd.DataFrame, start_s: float, end_s: float,
-                       work_column: str = "work_rate_positive_w",
-                       metabolic_column: str = "metabolic_total_w") -> float:
-    """Eq 4.5: mean total positive work rate / mean total metabolic rate x 100 % over
-    start_s <= t <= end_s (s); NaN when the window is empty or the trace ends before end_s."""
-    time_s = trace["time_s"].to_numpy()
-    inside = (time_s >= start_s - 1e-9) & (time_s <= end_s + 1e-9)
-    if not inside.any() or time_s[-1] < end_s - 1e-9:
-        return math.nan
-    metabolic = float(trace[metabolic_column].to_numpy()[inside].mean())
-    work = float(trace[work_column].to_numpy()[inside].mean())
-    return 100.0 * work / metabolic

@@ -25,13 +25,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from fessim.cluster import ClusterSpec  # noqa: E402
+from fessim.execution.cluster import ClusterSpec  # noqa: E402
 from fessim.controllers.factory import is_custom, preset_for  # noqa: E402
 from fessim.controllers.fsc import CrankAngleFSC  # noqa: E402
 from fessim.controllers.law_and_fsc import LawAndFSC  # noqa: E402
-from fessim.results import ResultsFolder  # noqa: E402
-from fessim.scenario import Scenario, ScenarioError, TuningSpec  # noqa: E402
-from fessim.study import compute_runs, dask_client, final_status  # noqa: E402
+from fessim.store.results_folder import ResultsFolder  # noqa: E402
+from fessim.config.scenario import Scenario, ScenarioError, TuningSpec  # noqa: E402
+from fessim.execution.study import compute_runs, dask_client, final_status  # noqa: E402
 from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, fitness_function, run_tuning  # noqa: E402
 from fessim.tuning.fitness import reads_energetics  # noqa: E402
 from fessim.tuning.space import parse_window_bound, window_bound_name  # noqa: E402
@@ -133,7 +133,7 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
          cluster: str | None = None, spec: ClusterSpec | None = None):
     """Run the tuning the scenario's [tuning] section describes; write the tuning folder.
 
-    scheduler / workers / cluster / spec: where the individuals run (fessim.study.dask_client)."""
+    scheduler / workers / cluster / spec: where the individuals run (fessim.execution.study.dask_client)."""
     tuning = scenario.tuning or TuningSpec()
     space = tuning_space(scenario, tuning)
     cost_of = fitness_function(tuning.fitness, stimulation_weight=tuning.stimulation_weight,

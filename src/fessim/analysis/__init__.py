@@ -1,0 +1,1 @@
+"""What is read from a run's trace: the section 5.3 metrics, energetics measures, costs and figures."""

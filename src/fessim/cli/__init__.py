@@ -1,0 +1,1 @@
+"""The `fessim` command line: one Typer app over the layers below."""

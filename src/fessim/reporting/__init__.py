@@ -1,0 +1,1 @@
+"""Reports and comparisons of finished runs and studies: figures, HTML, energetics side by side."""
