@@ -26,7 +26,7 @@ import opensim as osim
 import fessim
 from fessim.sim.metabolics import MetabolicsReader, add_metabolics_probe
 from fessim.exercises import cycling
-from fessim.sim.opensim_plant import Plant
+from fessim.sim.opensim_plant import OpenSimPlant
 from fessim.config.scenario import FIDELITY
 from profile_split import print_profile
 
@@ -74,7 +74,7 @@ def plain_opensim(duration_s: float, period_s: float | None = None) -> Timing:
     period_s None: one Manager.integrate call; else one call per period, as the loop does.
     """
     with Stopwatch() as clock:
-        plant = Plant(cycling.build_tricycle(), {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS},
+        plant = OpenSimPlant(cycling.build_tricycle(), {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS},
                       DEFAULT.accuracy, cycling.pedal_gap_m, method=DEFAULT.integrator,
                       min_step_s=DEFAULT.min_step_s, max_step_s=DEFAULT.max_step_s)
         plant.apply({g: 0.2 for g in cycling.ALL_GROUPS})
@@ -100,7 +100,7 @@ def replayed_opensim(run, read_probes: bool = False) -> Timing:
         if run.scenario.simulation.energetics:
             add_metabolics_probe(model, driven_muscles)
         settings = run.scenario.simulation
-        plant = Plant(model, {g: cycling.group_muscles(g) for g in groups}, settings.accuracy, cycling.pedal_gap_m,
+        plant = OpenSimPlant(model, {g: cycling.group_muscles(g) for g in groups}, settings.accuracy, cycling.pedal_gap_m,
                       extra_actuators=(cycling.LOAD_ACTUATOR,), method=settings.integrator,
                       min_step_s=settings.min_step_s, max_step_s=settings.max_step_s)
         reader = MetabolicsReader(plant.model, driven_muscles) if read_probes else None

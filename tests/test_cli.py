@@ -99,12 +99,13 @@ def test_model_command_writes_an_osim_file(tmp_path):
 
 
 def test_failed_simulation_exits_1_with_one_line(tmp_path, monkeypatch):
-    from fessim.sim.opensim_plant import Plant, PlantFailure
+    from fessim.sim.opensim_plant import OpenSimPlant
+    from fessim.sim.plant import PlantFailure
 
     def fail(self, t_end_s):
         raise PlantFailure("state became NaN or infinite at t=0.020 s")
 
-    monkeypatch.setattr(Plant, "advance", fail)
+    monkeypatch.setattr(OpenSimPlant, "advance", fail)
     result = runner.invoke(app, ["run", "cycling", "--duration", "1", "--out", str(tmp_path),
                                  "--no-progress"])
     assert result.exit_code == 1

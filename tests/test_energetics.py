@@ -11,7 +11,7 @@ import pytest
 from fessim.analysis.metrics import efficiency_percent
 from fessim.sim import metabolics as energetics
 from fessim.exercises import cycling
-from fessim.sim.opensim_plant import Plant
+from fessim.sim.opensim_plant import OpenSimPlant
 
 CONTROL_PERIOD_S = 0.02
 STEPS = 30
@@ -30,7 +30,7 @@ def run():
     model = cycling.build_tricycle()
     energetics.add_metabolics_probe(model, cycling.DRIVEN_MUSCLES)
     groups = {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS}
-    plant = Plant(model, groups, accuracy=1e-4, constraint_gap_m=cycling.pedal_gap_m,
+    plant = OpenSimPlant(model, groups, accuracy=1e-4, constraint_gap_m=cycling.pedal_gap_m,
                   extra_actuators=(cycling.LOAD_ACTUATOR,))
     reader = energetics.MetabolicsReader(model, cycling.DRIVEN_MUSCLES)
     muscles = {m: model.getMuscles().get(m) for m in cycling.DRIVEN_MUSCLES}

@@ -99,10 +99,10 @@ def test_load_opposes_the_crank_in_proportion_to_its_velocity(kind):
 
 
 def test_viscous_load_brakes_the_crank_in_open_loop():
-    from fessim.sim.opensim_plant import Plant
+    from fessim.sim.opensim_plant import OpenSimPlant
 
     def coast(torque_n_m):
-        plant = Plant(cycling.build_tricycle(), {}, 1e-4, cycling.pedal_gap_m,
+        plant = OpenSimPlant(cycling.build_tricycle(), {}, 1e-4, cycling.pedal_gap_m,
                       extra_actuators=(cycling.LOAD_ACTUATOR,))
         plant.apply({}, {cycling.LOAD_ACTUATOR: torque_n_m})
         plant.advance(0.2)

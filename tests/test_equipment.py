@@ -3,6 +3,7 @@
 import pytest
 
 from fessim.controllers.contract import Observation
+from fessim.sim import build
 from fessim.sim.modifications import Environment
 from fessim.exercises import cycling, exercise_for
 from fessim.config.scenario import ScenarioError, build_scenario
@@ -60,7 +61,7 @@ def test_trike_resistance_is_rolling_resistance_and_chain_loss_at_the_crank():
     scenario = build_scenario({"equipment": {"resistance": "trike"},
                                "environment": {"load": {"kind": "viscous", "damping_n_m_s_rad": 2.0}}})
     truth = Observation(time_s=0.0, crank_angle_rad=0.0, crank_velocity_rad_s=3.0)
-    torque = exercise_for("cycling").actuator_controls(truth, None, Environment(load=scenario.environment.load.build()), scenario)
+    torque = exercise_for("cycling").actuator_controls(truth, None, Environment(load=build.crank_load(scenario.environment.load)), scenario)
     assert torque[cycling.LOAD_ACTUATOR] == pytest.approx(-2.0 * 3.0 - expected)
     assert build_scenario({}).equipment.resistance is None
 

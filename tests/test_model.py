@@ -6,14 +6,14 @@ import opensim as osim
 import pytest
 
 from fessim.exercises import cycling
-from fessim.sim.opensim_plant import Plant
+from fessim.sim.opensim_plant import OpenSimPlant
 
 
 @pytest.fixture(scope="module")
 def plant():
     model = cycling.build_tricycle()
     groups = {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS}
-    return Plant(model, groups, accuracy=1e-4, constraint_gap_m=cycling.pedal_gap_m,
+    return OpenSimPlant(model, groups, accuracy=1e-4, constraint_gap_m=cycling.pedal_gap_m,
                  extra_actuators=(cycling.LOAD_ACTUATOR,))
 
 

@@ -6,7 +6,7 @@ import opensim as osim
 import pytest
 
 from fessim.exercises import machines, rowing
-from fessim.sim.opensim_plant import Plant
+from fessim.sim.opensim_plant import OpenSimPlant
 
 osim.Logger.setLevelString("error")
 
@@ -15,7 +15,7 @@ CONTROL_PERIOD_S = 0.02
 
 
 def make_plant() -> Plant:
-    return Plant(rowing.build_ergometer(), {g: rowing.group_muscles(g) for g in rowing.ALL_GROUPS},
+    return OpenSimPlant(rowing.build_ergometer(), {g: rowing.group_muscles(g) for g in rowing.ALL_GROUPS},
                  ACCURACY, rowing.constraint_gap_m,
                  extra_actuators=(rowing.CHAIN_MUSCLE, rowing.ARM_PULL_ACTUATOR))
 

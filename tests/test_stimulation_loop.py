@@ -9,7 +9,7 @@ import pytest
 import fessim
 from fessim.exercises import cycling
 from fessim.analysis.metrics import stimulator_metrics
-from fessim.sim.opensim_plant import Plant, bypass_activation_dynamics
+from fessim.sim.opensim_plant import OpenSimPlant, bypass_activation_dynamics
 from fessim.config.scenario import ScenarioError
 from fessim.stimulation import MODELS
 
@@ -46,7 +46,7 @@ def test_a_drive_profile_is_the_activation_linearly_between_its_points():
     groups = {g: cycling.group_muscles(g) for g in ("RQ", "RH")}
     model = cycling.build_tricycle()
     bypass_activation_dynamics(model, [m for muscles in groups.values() for m in muscles])
-    plant = Plant(model, groups, 1e-4, cycling.pedal_gap_m, drive_points=3)
+    plant = OpenSimPlant(model, groups, 1e-4, cycling.pedal_gap_m, drive_points=3)
     plant.apply_profile([0.0, 0.01, 0.02], {"RQ": [0.0, 0.4, 0.4], "RH": [0.0, 0.0, 0.0]})
     plant.advance(0.005)
     assert plant.activations()["vasti_r"] == pytest.approx(0.2, abs=1e-12)  # halfway up the first segment

@@ -28,12 +28,10 @@ from fessim.controllers.fsc import CrankAngleFSC
 from fessim.exercises import machines
 from fessim.exercises.registry import DEFAULT_EXERCISE, exercise_for, near, source_sha256
 from fessim.exercises.machines import ARM_PULL_FORCE_N, DEFAULT_DRIVETRAIN_INERTIA_KG_M2
-from fessim.sim.modifications import CrankLoad, Environment, Fatigue, SensorNoise
 from fessim.config.gym_spec import GymSpec
 from fessim.config.integrators import FIDELITY, INTEGRATOR_NAMES
-from fessim.sim.references import RampReference, StepReference
 from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel
-from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S, StimulationLayer
+from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S
 
 STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)  # inf and NaN are never a setting
 # A run's size limits: a typo must not start a run that fills the disk or never ends. An hour of
@@ -65,14 +63,6 @@ class ReferenceSpec(BaseModel):
         if self.kind == "ramp" and self.ramp_end_time_s <= self.change_time_s:
             raise ValueError("ramp_end_time_s must be after change_time_s")
         return self
-
-    def build(self) -> StepReference | RampReference:
-        """The reference as a function of time returning rad/s."""
-        initial = math.radians(self.initial_velocity_deg_s)
-        final = math.radians(self.final_velocity_deg_s)
-        if self.kind == "step":
-            return StepReference(initial, final, self.change_time_s)
-        return RampReference(initial, final, self.change_time_s, self.ramp_end_time_s)
 
 
 class ControllerSpec(BaseModel):
@@ -217,14 +207,6 @@ class NoiseSpec(BaseModel):
     linear_velocity_amplitude_m_s: float = Field(0.02, ge=0.0, le=10.0)
 
 
-    def build(self, seed: int) -> SensorNoise | None:
-        if not self.enabled:
-            return None
-        return SensorNoise(angle_rad=math.radians(self.angle_amplitude_deg),
-                           angular_velocity_rad_s=math.radians(self.velocity_amplitude_deg_s),
-                           position_m=self.position_amplitude_m,
-                           linear_velocity_m_s=self.linear_velocity_amplitude_m_s, seed=seed)
-
 
 class LoadSpec(BaseModel):
     """Crank load: 'viscous' torque -c w (section 5.1.4), damping 'bushing' (5.3.5), or a
@@ -235,10 +217,6 @@ class LoadSpec(BaseModel):
     damping_n_m_s_rad: float = Field(2.0, ge=0.0, le=MAX_TORQUE_N_M)
     torque_n_m: float = Field(5.0, ge=0.0, le=MAX_TORQUE_N_M)
     still_below_deg_s: float = Field(1.0, ge=0.0, le=MAX_VELOCITY_DEG_S)
-
-    def build(self) -> CrankLoad:
-        return CrankLoad(kind=self.kind, damping_n_m_s_rad=self.damping_n_m_s_rad,
-                         torque_n_m=self.torque_n_m, still_below_rad_s=math.radians(self.still_below_deg_s))
 
     @property
     def bushing_damping_n_m_s_rad(self) -> float:
@@ -254,9 +232,6 @@ class FatigueSpec(BaseModel):
     fatigue_time_constant_s: float = Field(30.0, gt=0.0, le=MAX_TIME_CONSTANT_S)
     rest_time_constant_s: float = Field(30.0, gt=0.0, le=MAX_TIME_CONSTANT_S)
 
-    def build(self) -> Fatigue | None:
-        return Fatigue(self.fatigue_time_constant_s, self.rest_time_constant_s) if self.enabled else None
-
 
 class EnvironmentSpec(BaseModel):
     """The P input of Figure 4.2."""
@@ -265,10 +240,6 @@ class EnvironmentSpec(BaseModel):
     noise: NoiseSpec = Field(default_factory=NoiseSpec)
     load: LoadSpec = Field(default_factory=LoadSpec)
     fatigue: FatigueSpec = Field(default_factory=FatigueSpec)
-
-    def build(self, seed: int) -> Environment:
-        return Environment(noise=self.noise.build(seed), fatigue=self.fatigue.build(),
-                           load=self.load.build())
 
 
 class SubjectSpec(BaseModel):
@@ -390,13 +361,6 @@ class StimulationSpec(BaseModel):
         """The channel that stimulates a group."""
         channel = self.channel.applied_to(DEFAULT_CHANNEL_BY_MODEL[self.model])
         return self.channels[group].applied_to(channel) if group in self.channels else channel
-
-    def build(self, groups, control_period_s: float) -> StimulationLayer | None:
-        """The stimulation layer for these groups, or None for the excitation model."""
-        if self.model == "excitation":
-            return None
-        return StimulationLayer(self.model, {g: self.channel_for(g) for g in groups}, control_period_s,
-                                self.update_period_s)
 
 
 class TuningSpec(BaseModel):

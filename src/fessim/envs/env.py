@@ -21,8 +21,9 @@ from fessim.envs.observations import observation_bounds, observation_names, obse
 from fessim.envs.rewards import Transition, reward_function
 from fessim.config.gym_spec import GymSpec
 from fessim.exercises import exercise_for
+from fessim.sim import build
 from fessim.sim.opensim_log import quiet_opensim
-from fessim.sim.opensim_plant import PlantFailure
+from fessim.sim.plant import PlantFailure
 from fessim.config.scenario import Scenario, ScenarioError, build_scenario, load_scenario
 from fessim.sim.stepping import ControlPeriod, build_plant, prepare_model
 
@@ -140,17 +141,17 @@ class FESEnv(gym.Env):
         self.episode_scenario = scenario
         exercise = exercise_for(scenario.exercise)
         _, fsc = scenario.controller.build(self.control_period_s)
-        fes_layer = scenario.stimulation.build(fsc.groups, self.control_period_s) if scenario.stimulation else None
+        fes_layer = build.stimulation_layer(scenario.stimulation, fsc.groups, self.control_period_s)
         model, _ = prepare_model(scenario, exercise, fsc.groups, fes_layer, energetics=False)
         plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer, initial_pose)
-        environment = scenario.environment.build(scenario.seed)
+        environment = build.environment(scenario.environment, scenario.seed)
         self._period = ControlPeriod(
             plant, exercise, environment, fsc,
             lambda truth, fsc: exercise.actuator_controls(truth, fsc, environment, scenario),
             self.control_period_s, fes_layer)
         self._fsc = fsc
         fsc.reset(self._period.observation)
-        self._reference = scenario.reference.build()
+        self._reference = build.reference(scenario.reference)
         self._k = 0
         self._previous_action = np.zeros(len(self.action_names))
         self._done = False

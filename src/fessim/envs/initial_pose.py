@@ -12,7 +12,7 @@ import math
 import opensim as osim
 
 from fessim.exercises.cycling import CRANK_COORDINATE, crank_angle_rad
-from fessim.sim.opensim_plant import PlantFailure
+from fessim.sim.plant import PlantFailure
 
 TURN_STEP_DEG = 10.0
 ASSEMBLY_ACCURACY = 1e-10

@@ -15,14 +15,14 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from fessim.sim.metabolics import MetabolicsReader, body_mass_kg
 from fessim.sim.modifications import Environment
 from fessim.controllers.guard import ControllerFailure, controller_errors, finite_command
 from fessim.exercises import Exercise, exercise_for
 from fessim.exercises.subjects import SubjectError
 from fessim.analysis.metrics import stimulator_metrics
+from fessim.sim import build
 from fessim.sim.opensim_log import opensim_log_to, quiet_opensim
-from fessim.sim.opensim_plant import Plant, PlantFailure
+from fessim.sim.plant import Plant, PlantFailure
 from fessim.store.results_folder import ResultsFolder, Run
 from fessim.config.scenario import Scenario
 from fessim.sim.states_file import StatesFile
@@ -37,8 +37,7 @@ quiet_opensim()
 def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environment: Environment,
                 actuator_controls: Callable, duration_s: float, control_period_s: float,
                 on_step: Callable[[float], None], recorder: TraceRecorder,
-                states: StatesFile | None = None, energetics: MetabolicsReader | None = None,
-                fes_layer: StimulationLayer | None = None) -> tuple[str, str | None]:
+                states: StatesFile | None = None, fes_layer: StimulationLayer | None = None) -> tuple[str, str | None]:
     """Run Figure 4.2 step by step into `recorder` (and `states`); return the status and the failure reason.
 
     actuator_controls(truth, fsc): the machine's actuators for the next step (crank load,
@@ -49,7 +48,7 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
     truth, observation = period.truth, period.observation
     signals = getattr(law, "signals", dict)  # optional: a law's internal signals for the trace
     if states:
-        states.append(plant.state.getTime(), plant.state_values())
+        states.append(plant.time_s, plant.state_values())
     try:
         with controller_errors(0.0):
             law.reset(observation)
@@ -64,8 +63,8 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
                 stimulation = fsc.step(observation, command)
                 law_signals = signals()
             applied, controls = period.send(t_s, stimulation)
-            energy = energetics.read(plant.state) if energetics else {}  # before apply: state's inputs
-            machine = exercise.record(plant.model, plant.state, controls)
+            energy = plant.energetics()  # before apply: the state's own inputs
+            machine = plant.record(controls)
             recorder.append({
                 "time_s": t_s,
                 "reference_velocity_rad_s": reference_rad_s,
@@ -87,14 +86,14 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
             })
             period.advance(k)
             if states:
-                states.append(plant.state.getTime(), plant.state_values())
+                states.append(plant.time_s, plant.state_values())
             truth, observation = period.truth, period.observation
             ideal_phase_rad += reference_rad_s * control_period_s
-            on_step(plant.state.getTime())
+            on_step(plant.time_s)
     except (PlantFailure, ControllerFailure) as failure:
         return "failed", str(failure)
     except KeyboardInterrupt as stop:
-        return "interrupted", f"stopped by {stop_name(stop)} at t={plant.state.getTime():.2f} s"
+        return "interrupted", f"stopped by {stop_name(stop)} at t={plant.time_s:.2f} s"
     return "completed", None
 
 
@@ -114,8 +113,7 @@ def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_st
     started = time.perf_counter()
     exercise = exercise_for(scenario.exercise)
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
-    fes_layer = (scenario.stimulation.build(fsc.groups, scenario.simulation.control_period_s)
-                 if scenario.stimulation else None)
+    fes_layer = build.stimulation_layer(scenario.stimulation, fsc.groups, scenario.simulation.control_period_s)
     # before model.osim is written, so the file is the model that ran
     model, driven_muscles = prepare_model(scenario, exercise, fsc.groups, fes_layer, scenario.simulation.energetics)
     if folder:
@@ -124,19 +122,16 @@ def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_st
     plant, states, misfit, masses = None, None, None, {}
     status, reason = "failed", "stopped by an error outside OpenSim"  # until the loop says otherwise
     try:
-        plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer)
+        plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer,
+                            metabolics_muscles=tuple(driven_muscles) if scenario.simulation.energetics else ())
         if folder:
-            states = StatesFile(folder.states_path, plant.model.getName(), plant.state_labels)
-        reader = MetabolicsReader(plant.model, driven_muscles) if scenario.simulation.energetics else None
-        if reader:
-            masses = {"muscle_masses_kg": reader.masses_kg,
-                      "body_mass_kg": body_mass_kg(plant.model, exercise.equipment_bodies)}
-        environment = scenario.environment.build(scenario.seed)
+            states = StatesFile(folder.states_path, plant.model_name, plant.state_labels)
+        masses = plant.masses
+        environment = build.environment(scenario.environment, scenario.seed)
         status, reason = closed_loop(
-            plant, exercise, law, fsc, scenario.reference.build(), environment,
+            plant, exercise, law, fsc, build.reference(scenario.reference), environment,
             lambda truth, fsc: exercise.actuator_controls(truth, fsc, environment, scenario),
-            scenario.duration_s, scenario.simulation.control_period_s, on_step, recorder, states, reader,
-            fes_layer)
+            scenario.duration_s, scenario.simulation.control_period_s, on_step, recorder, states, fes_layer)
     except SubjectError as error:
         status, reason, misfit = "failed", str(error), error
     except PlantFailure as failure:

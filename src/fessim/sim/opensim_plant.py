@@ -1,4 +1,4 @@
-"""The OpenSim plant: the only place that steps OpenSim.
+"""The OpenSim engine behind the plant seam (fessim.sim.plant): the only place that steps OpenSim.
 
 It owns the model, the state and the integrator. Each control period it takes one stimulation per
 muscle group and holds it constant on the group's muscles (one PrescribedController, one Constant per
@@ -16,6 +16,8 @@ import numpy as np
 import opensim as osim
 
 from fessim.config.integrators import INTEGRATOR_NAMES
+from fessim.sim.metabolics import MetabolicsReader, body_mass_kg
+from fessim.sim.plant import PlantFailure
 
 
 # OpenSim's Manager method of each integrator a scenario may name (fessim.config.integrators).
@@ -28,11 +30,7 @@ INTEGRATORS = dict(zip(INTEGRATOR_NAMES, (
 _DYNAMICS = osim.Stage(osim.Stage.Dynamics)
 
 
-class PlantFailure(RuntimeError):
-    """OpenSim could not go on: assembly, integrator, NaN state or a broken constraint."""
-
-
-class Plant:
+class OpenSimPlant:
     """Forward dynamics of an exercise model under excitations held over each control period, or
     following a piecewise-linear drive profile (an FES model's force).
 
@@ -48,6 +46,10 @@ class Plant:
     drive_points: None holds each muscle's input constant over a control period (apply); a number
         makes it a piecewise-linear function of time through that many points (apply_profile),
         for an FES model's force (with bypass_activation_dynamics applied to the model first).
+    observe(model, state), record(model, state, controls): the exercise's sensors and machine
+        signals (fessim.exercises.Exercise), for the seam's observe() and record().
+    metabolics_muscles: the muscles whose Umberger probes (fessim.sim.metabolics, added to the
+        model first) energetics() reads; equipment_bodies are left out of the body mass.
 
     After construction and each advance, `constraint_gap_m` holds the current state's gap (m).
     """
@@ -65,6 +67,10 @@ class Plant:
         method: str = "runge-kutta-merson",
         min_step_s: float | None = None,
         max_step_s: float | None = None,
+        observe: Callable[[osim.Model, osim.State], object] | None = None,
+        record: Callable[[osim.Model, osim.State, Mapping[str, float]], dict[str, float]] | None = None,
+        metabolics_muscles: tuple[str, ...] = (),
+        equipment_bodies: tuple[str, ...] = (),
     ):
         self.model = model
         self.group_muscles = dict(group_muscles)
@@ -123,10 +129,33 @@ class Plant:
         names = model.getStateVariableNames()
         self.state_labels = [names.get(i) for i in range(names.getSize())]
         self.constraint_gap_m = constraint_gap_m(model, state)
+        self.model_name = model.getName()
+        self._observe = observe
+        self._record = record
+        self._metabolics = MetabolicsReader(model, metabolics_muscles) if metabolics_muscles else None
+        self.masses = ({"muscle_masses_kg": self._metabolics.masses_kg,
+                        "body_mass_kg": body_mass_kg(model, equipment_bodies)} if self._metabolics else {})
 
     @property
     def state(self) -> osim.State:
         return self.manager.getState()
+
+    @property
+    def time_s(self) -> float:
+        return self.state.getTime()
+
+    def observe(self):
+        """The exercise's sensors on the current state."""
+        return self._observe(self.model, self.state)
+
+    def record(self, controls: Mapping[str, float]) -> dict[str, float]:
+        """The exercise's machine signals in the current state ({} without a record hook)."""
+        return self._record(self.model, self.state, controls) if self._record else {}
+
+    def energetics(self) -> dict[str, float]:
+        """The Umberger probes' rates of the current state ({} without metabolics_muscles); read it
+        before applying the next period's inputs (fessim.sim.metabolics)."""
+        return self._metabolics.read(self.state) if self._metabolics else {}
 
     def apply(self, stimulation: Mapping[str, float],
               actuator_controls: Mapping[str, float] | None = None) -> None:

@@ -14,7 +14,8 @@ from typing import Callable, Mapping
 from fessim.sim.metabolics import add_metabolics_probe
 from fessim.sim.modifications import Environment
 from fessim.exercises import Exercise
-from fessim.sim.opensim_plant import Plant, bypass_activation_dynamics
+from fessim.sim.opensim_plant import OpenSimPlant, bypass_activation_dynamics
+from fessim.sim.plant import Plant
 from fessim.config.scenario import Scenario
 from fessim.stimulation.layer import StimulationLayer
 
@@ -33,19 +34,22 @@ def prepare_model(scenario: Scenario, exercise: Exercise, groups, fes_layer: Sti
 
 
 def build_plant(scenario: Scenario, exercise: Exercise, model, groups, fes_layer: StimulationLayer | None,
-                initial_pose: Callable | None = None) -> Plant:
+                initial_pose: Callable | None = None, metabolics_muscles: tuple[str, ...] = ()) -> Plant:
     """The plant of a prepared model, with the scenario's integrator settings.
+
+    metabolics_muscles: the muscles whose energetics the plant reports (probes added by prepare_model).
 
     initial_pose(model, state): moves the assembled state before it is checked and equilibrated
     (e.g. the environments' random initial crank angle).
     """
     check_fits = _posed(initial_pose, exercise.check_fits) if initial_pose else exercise.check_fits
-    return Plant(model, {g: exercise.group_muscles(g) for g in groups},
+    return OpenSimPlant(model, {g: exercise.group_muscles(g) for g in groups},
                  scenario.simulation.accuracy, exercise.constraint_gap_m,
                  extra_actuators=exercise.extra_actuators, check_fits=check_fits,
                  drive_points=fes_layer.drive_points if fes_layer else None,
                  method=scenario.simulation.integrator, min_step_s=scenario.simulation.min_step_s,
-                 max_step_s=scenario.simulation.max_step_s)
+                 max_step_s=scenario.simulation.max_step_s, observe=exercise.observe, record=exercise.record,
+                 metabolics_muscles=tuple(metabolics_muscles), equipment_bodies=tuple(exercise.equipment_bodies))
 
 
 def _posed(initial_pose: Callable, check_fits: Callable | None) -> Callable:
@@ -83,7 +87,7 @@ class ControlPeriod:
 
     def sense(self) -> None:
         """Read the plant's state as the true and the measured observation."""
-        self.truth = self.exercise.observe(self.plant.model, self.plant.state)
+        self.truth = self.plant.observe()
         noise = self.environment.noise
         self.observation = noise.measure(self.truth) if noise else self.truth
 

@@ -1,0 +1,48 @@
+"""Simulation objects from a scenario's data (fessim.config holds values only): the reference, the
+environment modifications (noise, fatigue, load) and the stimulation layer."""
+
+from __future__ import annotations
+
+import math
+
+from fessim.config.scenario import EnvironmentSpec, LoadSpec, ReferenceSpec, StimulationSpec
+from fessim.sim.modifications import CrankLoad, Environment, Fatigue, SensorNoise
+from fessim.sim.references import RampReference, StepReference
+from fessim.stimulation.layer import StimulationLayer
+
+
+def reference(spec: ReferenceSpec) -> StepReference | RampReference:
+    """The reference as a function of time returning rad/s (eq 4.1)."""
+    initial = math.radians(spec.initial_velocity_deg_s)
+    final = math.radians(spec.final_velocity_deg_s)
+    if spec.kind == "step":
+        return StepReference(initial, final, spec.change_time_s)
+    return RampReference(initial, final, spec.change_time_s, spec.ramp_end_time_s)
+
+
+def crank_load(spec: LoadSpec) -> CrankLoad:
+    """The crank load of section 5.1.4 / 5.3.5 (torques in N m)."""
+    return CrankLoad(kind=spec.kind, damping_n_m_s_rad=spec.damping_n_m_s_rad, torque_n_m=spec.torque_n_m,
+                     still_below_rad_s=math.radians(spec.still_below_deg_s))
+
+
+def environment(spec: EnvironmentSpec, seed: int) -> Environment:
+    """The P input of Figure 4.2: sensor noise drawn from `seed`, fatigue and crank load."""
+    noise = spec.noise
+    sensor_noise = SensorNoise(angle_rad=math.radians(noise.angle_amplitude_deg),
+                               angular_velocity_rad_s=math.radians(noise.velocity_amplitude_deg_s),
+                               position_m=noise.position_amplitude_m,
+                               linear_velocity_m_s=noise.linear_velocity_amplitude_m_s, seed=seed)
+    fatigue = spec.fatigue
+    return Environment(noise=sensor_noise if noise.enabled else None,
+                       fatigue=Fatigue(fatigue.fatigue_time_constant_s, fatigue.rest_time_constant_s)
+                       if fatigue.enabled else None,
+                       load=crank_load(spec.load))
+
+
+def stimulation_layer(spec: StimulationSpec | None, groups, control_period_s: float) -> StimulationLayer | None:
+    """The stimulator and FES muscle models for these groups; None for the excitation model (or none)."""
+    if spec is None or spec.model == "excitation":
+        return None
+    return StimulationLayer(spec.model, {g: spec.channel_for(g) for g in groups}, control_period_s,
+                            spec.update_period_s)
