@@ -14,7 +14,7 @@ ACCURACY = 1e-5  # tighter is faster on this model (see rowing's module docstrin
 CONTROL_PERIOD_S = 0.02
 
 
-def make_plant() -> Plant:
+def make_plant() -> OpenSimPlant:
     return OpenSimPlant(rowing.build_ergometer(), {g: rowing.group_muscles(g) for g in rowing.ALL_GROUPS},
                  ACCURACY, rowing.constraint_gap_m,
                  extra_actuators=(rowing.CHAIN_MUSCLE, rowing.ARM_PULL_ACTUATOR))

@@ -9,7 +9,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
 import xml.etree.ElementTree as ElementTree
 from functools import lru_cache
 from pathlib import Path

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from fessim.store.results_folder import ResultsFolder, TransferFailed
+from fessim.core.atomic import write_text_atomically
 
 TOKEN_NAME = ".fessim-shared-disk-token"
 INLINE_LIMIT_BYTES = 32 << 20
@@ -32,9 +33,7 @@ CHUNK_BYTES = 16 << 20
 def write_token(runs_dir: Path) -> str:
     """Write a fresh random token into runs_dir (atomically) and return it."""
     token = secrets.token_hex(16)
-    temporary = Path(runs_dir) / f"{TOKEN_NAME}.tmp"
-    temporary.write_text(token)
-    os.replace(temporary, Path(runs_dir) / TOKEN_NAME)
+    write_text_atomically(Path(runs_dir) / TOKEN_NAME, token)
     return token
 
 

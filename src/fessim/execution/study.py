@@ -43,6 +43,7 @@ from fessim.config.scenario import Scenario, ScenarioError, build_scenario, with
 from fessim.config.study_file import StudyGrid, parse_study
 from fessim.execution.worker_check import WorkerMismatch, check_here, check_workers, this_worker
 from fessim.execution.worker_check import environment as software_environment
+from fessim.core.atomic import atomic_path
 
 LABELS = ("controller", "environment", "subject", "seed")
 
@@ -184,9 +185,8 @@ def write_summary(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
     """Write summary.parquet and summary.csv (atomically) and return the table."""
     table = summary_table(study_dir, runs)
     for name, write in (("summary.parquet", table.to_parquet), ("summary.csv", lambda p: table.to_csv(p, index=False))):
-        temporary = Path(study_dir) / f".{name}.tmp"
-        write(temporary)
-        os.replace(temporary, Path(study_dir) / name)
+        with atomic_path(Path(study_dir) / name) as temporary:
+            write(temporary)
     return table
 
 

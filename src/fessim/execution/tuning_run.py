@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import inspect
 import json
-import os
 from pathlib import Path
 from typing import Callable
 
@@ -35,6 +34,7 @@ from fessim.execution.study import compute_runs, dask_client, final_status  # no
 from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, fitness_function, run_tuning  # noqa: E402
 from fessim.tuning.fitness import reads_energetics  # noqa: E402
 from fessim.tuning.space import parse_window_bound, window_bound_name  # noqa: E402
+from fessim.core.atomic import write_text_atomically
 
 
 
@@ -198,6 +198,4 @@ def _write_outputs(tuning_dir: Path, scenario: Scenario, result) -> None:
     plt.close(figure)
     summary = {"best_cost": result.best_cost, "best_parameters": result.best_params,
                "evaluations": len(evaluations)}
-    temporary = tuning_dir / ".best.json.tmp"
-    temporary.write_text(json.dumps(summary, indent=2) + "\n")
-    os.replace(temporary, tuning_dir / "best.json")
+    write_text_atomically(tuning_dir / "best.json", json.dumps(summary, indent=2) + "\n")

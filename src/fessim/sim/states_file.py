@@ -8,13 +8,13 @@ writes the header (which holds the row count) and the body into the .sto file.
 
 from __future__ import annotations
 
-import os
 import shutil
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 import opensim as osim
+from fessim.core.atomic import atomic_path
 
 CHUNK_ROWS = 1000
 
@@ -50,14 +50,12 @@ class StatesFile:
         self._flush()
         self._body.close()
         if self.rows:
-            partial = self.path.with_name(f".{self.path.name}.partial")
-            with open(partial, "w") as out, open(self._body_path) as body:
+            with atomic_path(self.path) as partial, open(partial, "w") as out, open(self._body_path) as body:
                 out.write(f"{self.model_name}\ninDegrees=no\nnColumns={len(self.labels) + 1}\n"
                           f"nRows={self.rows}\nDataType=double\nversion=3\n"
                           f"OpenSimVersion={osim.GetVersionAndDate()}\nendheader\n")
                 out.write("\t".join(["time", *self.labels]) + "\n")
                 shutil.copyfileobj(body, out)
-            os.replace(partial, self.path)
         self._body_path.unlink()
 
     def _flush(self) -> None:

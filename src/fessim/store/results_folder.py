@@ -19,7 +19,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +28,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 
 from fessim.store.trace import read_trace
+from fessim.core.atomic import atomic_path, write_text_atomically
 
 if TYPE_CHECKING:
     import opensim as osim
@@ -225,21 +225,17 @@ class ResultsFolder:
             if stale.is_file() and stale.name not in names:
                 stale.unlink()
         for name in sorted(names, key=lambda n: n == "metrics.json"):
-            temporary = folder / f".{name}.tmp"
             digest, size = hashlib.sha256(), 0
-            with open(temporary, "wb") as stream:
-                for chunk in streams[name] if name in streams else [files[name]]:
-                    stream.write(chunk)
-                    digest.update(chunk)
-                    size += len(chunk)
-            recorded = records.get(name)
-            if recorded is not None and recorded != {"bytes": size, "sha256": digest.hexdigest()}:
-                temporary.unlink()
-                raise TransferFailed(f"{name} came home with {size} bytes and another checksum than the run recorded")
-            os.replace(temporary, folder / name)
+            with atomic_path(folder / name) as temporary:
+                with open(temporary, "wb") as stream:
+                    for chunk in streams[name] if name in streams else [files[name]]:
+                        stream.write(chunk)
+                        digest.update(chunk)
+                        size += len(chunk)
+                recorded = records.get(name)
+                if recorded is not None and recorded != {"bytes": size, "sha256": digest.hexdigest()}:
+                    raise TransferFailed(f"{name} came home with {size} bytes and another checksum than the run recorded")
 
     def _write_json(self, content: dict) -> None:
         """Write metrics.json atomically: a killed process never leaves half a file."""
-        temporary = self.path / ".metrics.json.tmp"
-        temporary.write_text(json.dumps(content, indent=2) + "\n")
-        os.replace(temporary, self.path / "metrics.json")
+        write_text_atomically(self.path / "metrics.json", json.dumps(content, indent=2) + "\n")

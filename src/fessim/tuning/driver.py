@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from fessim.tuning.optimizer import AskTellOptimizer
+from fessim.core.atomic import atomic_path
 
 CHECKPOINT_FORMAT = "fessim-tuning-checkpoint/1"
 
@@ -89,14 +90,12 @@ def evaluation_row(generation: int, individual: int, params: Mapping[str, float]
 
 
 def write_checkpoint(path: Path, optimizer: AskTellOptimizer, rows: list[dict[str, Any]]) -> None:
-    """Write the checkpoint atomically: a temporary file beside it, then os.replace."""
+    """Write the checkpoint atomically (fessim.core.atomic), flushed to the disk before the rename."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(path.name + ".tmp")
-    with open(temporary, "w", encoding="utf-8") as stream:
+    with atomic_path(path) as temporary, open(temporary, "w", encoding="utf-8") as stream:
         json.dump({"format": CHECKPOINT_FORMAT, "optimizer": optimizer.state_dict(), "evaluations": rows}, stream)
         stream.flush()
         os.fsync(stream.fileno())
-    os.replace(temporary, path)
 
 
 def resume(optimizer: AskTellOptimizer, path: Path) -> tuple[AskTellOptimizer, list[dict[str, Any]]]:
