@@ -5,12 +5,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+from matplotlib.figure import Figure
+import numpy as np
+import pandas as pd
 
 GROUP_NAMES = {"Q": "quadriceps", "H": "hamstrings", "G": "gluteus"}
 SIDE_COLOURS = {"R": "tab:blue", "L": "tab:red"}
@@ -56,7 +53,8 @@ def plot_cycling_session(trace: pd.DataFrame, path: Path, title: str = "") -> No
     time_s = trace["time_s"].to_numpy()[::every]
     fes = capacity_groups(trace)
     panels = 2 + (2 if fes else 0)
-    figure, axes = plt.subplots(panels, 1, sharex=True, figsize=(9, 2.3 * panels))
+    figure = Figure(figsize=(9, 2.3 * panels))
+    axes = figure.subplots(panels, 1, sharex=True)
     velocity_deg_s = trace["crank_velocity_rad_s"] * 180 / math.pi
     axes[0].fill_between(time_s, windowed(velocity_deg_s, "min"), windowed(velocity_deg_s, "max"),
                          color="tab:blue", alpha=0.2, lw=0, label="range in the window")
@@ -84,7 +82,6 @@ def plot_cycling_session(trace: pd.DataFrame, path: Path, title: str = "") -> No
         axes[0].set_title(title)
     figure.tight_layout()
     figure.savefig(path, dpi=120)
-    plt.close(figure)
 
 
 def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
@@ -97,7 +94,8 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     kinds = [k for k in "QHG" if any(c == f"stim_{s}{k}" for c in trace.columns for s in "RL")]
     fes = bool(capacity_groups(trace))
     panels = len(kinds) + 2 + (1 if fes else 0)
-    figure, axes = plt.subplots(panels, 1, sharex=True, figsize=(9, 2.0 * panels))
+    figure = Figure(figsize=(9, 2.0 * panels))
+    axes = figure.subplots(panels, 1, sharex=True)
     axes[-1].set_xlabel("time (s)")
     if fes:
         plot_force_capacity(axes[-1], trace)
@@ -135,7 +133,6 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
         axes[0].set_title(title)
     figure.tight_layout()
     figure.savefig(path, dpi=120)
-    plt.close(figure)
 
 
 def plot_energetics(traces: dict[str, pd.DataFrame], path: Path, window_s: float = 1.0) -> bool:
@@ -147,7 +144,8 @@ def plot_energetics(traces: dict[str, pd.DataFrame], path: Path, window_s: float
     traces = {label: t for label, t in traces.items() if "metabolic_total_w" in t and len(t)}
     if not traces:
         return False
-    figure, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7.5))
+    figure = Figure(figsize=(9, 7.5))
+    axes = figure.subplots(3, 1, sharex=True)
     for label, trace in traces.items():
         samples = max(1, round(window_s / float(trace["time_s"].diff().median())))
         metabolic = trace["metabolic_total_w"].rolling(samples, min_periods=samples).mean()
@@ -162,7 +160,6 @@ def plot_energetics(traces: dict[str, pd.DataFrame], path: Path, window_s: float
     axes[0].legend(fontsize="small", ncols=min(len(traces), 4))
     figure.tight_layout()
     figure.savefig(path, dpi=110)
-    plt.close(figure)
     return True
 
 
@@ -171,7 +168,8 @@ def plot_rowing_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     and velocity; (b) handle force, position and velocity; under an FES model, a row below with
     each group's force capacity."""
     fes = bool(capacity_groups(trace))
-    figure, axes = plt.subplots(6 if fes else 5, 2, sharex=True, figsize=(13, 12 if fes else 10))
+    figure = Figure(figsize=(13, 12 if fes else 10))
+    axes = figure.subplots(6 if fes else 5, 2, sharex=True)
     if fes:
         plot_force_capacity(axes[5, 0], trace)
         for group in capacity_groups(trace):
@@ -221,4 +219,3 @@ def plot_rowing_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     axes[0, 1].set_title("(b) handle")
     figure.tight_layout()
     figure.savefig(path, dpi=110)
-    plt.close(figure)

@@ -19,7 +19,7 @@ from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
                       field_validator, model_validator)
 
 from fessim.core.documents import ScenarioError, arrays_as_tuples, cut, one_line, plain_json, read_toml
-from fessim.controllers.contract import FiniteStateController, LowLevelController
+from fessim.controllers.contract import CONTROL_PERIOD_S, FiniteStateController, LowLevelController
 from fessim.controllers.factory import (ResolvedController, has_crank_windows, is_custom, preset_exercise, preset_for,
                                        resolve_controller, source_digest)
 from fessim.controllers.laws import build_law
@@ -107,7 +107,7 @@ class ControllerSpec(BaseModel):
     def _parameters_build(cls, parameters, info: ValidationInfo):
         if "name" in info.data and has_crank_windows(info.data["name"]):
             full = resolve_controller(info.data["name"], parameters)
-            build_law(full.preset.law, full.parameters, control_period_s=0.02)
+            build_law(full.preset.law, full.parameters, control_period_s=CONTROL_PERIOD_S)
         return parameters
 
     @field_validator("windows_deg")
@@ -123,7 +123,7 @@ class ControllerSpec(BaseModel):
     def _fsc_builds(self) -> "ControllerSpec":
         if not has_crank_windows(self.name) and (self.windows_deg or self.opposing_gain or self.opposing_groups):
             raise ValueError(f"the {preset_exercise(self.name)} FSC has no crank windows or opposing muscles")
-        self.build(control_period_s=0.02)
+        self.build(control_period_s=CONTROL_PERIOD_S)
         return self
 
 
@@ -132,7 +132,7 @@ class SimulationSpec(BaseModel):
     tendon model, and whether to record the muscles' metabolic and work rates (Umberger probe)."""
 
     model_config = STRICT
-    control_period_s: float = Field(0.02, gt=0.0, le=1.0)
+    control_period_s: float = Field(CONTROL_PERIOD_S, gt=0.0, le=1.0)
     accuracy: float = Field(ge=MIN_ACCURACY, le=1e-1)  # a scenario's unset accuracy is its exercise's
     integrator: Literal[INTEGRATOR_NAMES] = FIDELITY["default"]  # type: ignore[valid-type]
     min_step_s: float | None = Field(None, gt=0.0, le=1.0)

@@ -38,7 +38,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable
 
-from fessim.controllers.contract import RowingObservation
+from fessim.controllers.contract import CONTROL_PERIOD_S, RowingObservation
 from fessim.controllers.rowing_fsc import RowingFSC
 
 INPUT_FORMS = ("seat", "normalized")
@@ -211,7 +211,7 @@ class _AttractorLaw:
     amplitude_control: bool = False
     inputs: str = "seat"
     substeps: int = 4
-    control_period_s: float = 0.02
+    control_period_s: float = CONTROL_PERIOD_S
     dynamics: AttractorDynamics = field(init=False)
     fsc: RowingFSC | None = field(default=None, init=False, repr=False)
     motion_rate_rad_s: float = field(init=False)

@@ -10,6 +10,10 @@ from dataclasses import dataclass
 from typing import Mapping, Protocol
 
 
+CONTROL_PERIOD_S = 0.02
+"""The control period (s): the thesis's 50 Hz loop, and every controller's and scenario's default."""
+
+
 @dataclass(frozen=True)
 class Observation:
     """What the sensors report at one control step, in the thesis's crank convention.

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import skfuzzy
 
-from fessim.controllers.contract import Observation
+from fessim.controllers.contract import CONTROL_PERIOD_S, Observation
 
 LABELS = ("NB", "NS", "Z", "PS", "PB")
 CENTRES = np.linspace(-1.0, 1.0, len(LABELS))
@@ -103,7 +103,7 @@ class FuzzyController:
     rule_table: str = "antisymmetric"
     sigma: float = LAB_SIGMA
     out_of_range: str = "saturate"
-    control_period_s: float = 0.02
+    control_period_s: float = CONTROL_PERIOD_S
     previous_error_rad_s: float | None = field(default=None, init=False)
 
     def __post_init__(self) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+from fessim.controllers.contract import CONTROL_PERIOD_S
 from fessim.controllers.laws import build_law, law_parameter_names
 
 
@@ -29,7 +30,7 @@ class LawAndFSC:
 
 
 def build_law_and_fsc(name: str, preset: LawAndFSC, parameters: Mapping[str, Any],
-                      control_period_s: float = 0.02) -> tuple[Any, Any]:
+                      control_period_s: float = CONTROL_PERIOD_S) -> tuple[Any, Any]:
     """The (law, FSC) pair of a preset from resolved parameters (the law's, already over the preset's,
     and FSC overrides: fessim.controllers.factory.resolve_controller), each going to the one that
     takes it; the FSC's other values are the preset's.

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from fessim.controllers.contract import Observation
+from fessim.controllers.contract import CONTROL_PERIOD_S, Observation
 from fessim.controllers.pid import PIDController
 
 
@@ -74,7 +74,7 @@ class OscillatorPIController:
     a_c1: float = 1.42
     u_min: float = -1.0
     u_max: float = 1.0
-    control_period_s: float = 0.02
+    control_period_s: float = CONTROL_PERIOD_S
     pid: PIDController = field(init=False)
     oscillators: CoupledOscillators = field(init=False)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from fessim.controllers.contract import Observation
+from fessim.controllers.contract import CONTROL_PERIOD_S, Observation
 
 
 @dataclass
@@ -29,7 +29,7 @@ class PIDController:
     kd: float = 0.0
     u_min: float = 0.0
     u_max: float = 1.0
-    control_period_s: float = 0.02
+    control_period_s: float = CONTROL_PERIOD_S
     integral_rad: float = field(default=0.0, init=False)
     previous_error_rad_s: float | None = field(default=None, init=False)
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from fessim.controllers.contract import CONTROL_PERIOD_S
 from fessim.controllers.aliases import with_thesis_aliases
 from fessim.controllers.attractor import AttractorController, CoupledAttractorController
 from fessim.controllers.constant import ConstantLevel
@@ -80,7 +81,7 @@ ROWING_PRESETS: dict[str, LawAndFSC] = with_thesis_aliases(_THESIS_ROWING_PRESET
 
 
 def build_rowing_controller(name: str, parameters_override: Mapping[str, Any] | None = None,
-                            control_period_s: float = 0.02) -> tuple[Any, RowingFSC]:
+                            control_period_s: float = CONTROL_PERIOD_S) -> tuple[Any, RowingFSC]:
     """The (law, FSC) pair of a rowing preset (fessim.controllers.law_and_fsc.build_law_and_fsc):
     a law that reads the stroke state (the attractor laws) follows the FSC. ValueError names an
     unknown preset or parameter, or a bad value."""

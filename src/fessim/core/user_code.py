@@ -1,34 +1,69 @@
 """A user's code named 'package.module:name' or 'path/file.py:name': controllers, costs, rewards.
 
 Importing a user's module may fail in any way, even by calling sys.exit: every failure is one
-ValueError line, so the caller reports it as bad input naming its field.
+ValueError line, so the caller reports it as bad input naming its field. A file is executed once per
+process for each content it has (cached by its SHA-256, so an edited file is read anew), and a
+module is looked for in the working directory after sys.path, without adding it to sys.path.
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib
+import importlib.machinery
 import importlib.util
+import os
 import sys
 from pathlib import Path
+from types import ModuleType
 from typing import Callable
+
+_FILE_MODULES: dict[tuple[Path, str], ModuleType] = {}
+
+
+def _file_module(file_name: str) -> ModuleType:
+    """The module of a .py file, executed the first time its path and content are seen."""
+    path = Path(file_name).resolve()
+    if not path.is_file():
+        raise ImportError(f"no file {file_name}")
+    key = (path, hashlib.sha256(path.read_bytes()).hexdigest())
+    if key not in _FILE_MODULES:
+        spec = importlib.util.spec_from_file_location(f"fessim_user_{path.stem}_{key[1][:12]}", path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module  # dataclasses and pickling look a class's module up here
+        try:
+            spec.loader.exec_module(module)
+        except BaseException:
+            del sys.modules[spec.name]
+            raise
+        _FILE_MODULES[key] = module
+    return _FILE_MODULES[key]
+
+
+def _named_module(module_name: str) -> ModuleType:
+    """An importable module, or one whose top package sits in the working directory (as `python -m` finds it)."""
+    try:
+        return importlib.import_module(module_name)
+    except ModuleNotFoundError as error:
+        top = module_name.partition(".")[0]
+        spec = importlib.machinery.PathFinder.find_spec(top, [os.getcwd()]) if error.name == top else None
+        if spec is None:
+            raise
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[top] = module
+        try:
+            spec.loader.exec_module(module)
+        except BaseException:
+            del sys.modules[top]
+            raise
+        return importlib.import_module(module_name)
 
 
 def load_user_object(name: str) -> object:
     """The object `name` points at; ValueError (one line) when the module cannot be imported or lacks it."""
     module_name, _, attribute = name.rpartition(":")
     try:
-        if module_name.endswith(".py"):
-            path = Path(module_name).resolve()
-            spec = importlib.util.spec_from_file_location(f"fessim_user_{path.stem}", path)
-            if spec is None or not path.exists():
-                raise ImportError(f"no file {module_name}")
-            module = importlib.util.module_from_spec(spec)
-            sys.modules[spec.name] = module
-            spec.loader.exec_module(module)
-        else:
-            if "" not in sys.path:
-                sys.path.insert(0, "")  # the working directory, as `python -m` would
-            module = importlib.import_module(module_name)
+        module = _file_module(module_name) if module_name.endswith(".py") else _named_module(module_name)
     except SystemExit as stop:  # reported, not obeyed
         raise ValueError(f"cannot import {module_name!r}: it called sys.exit({stop.code!r})") from None
     except Exception as error:  # noqa: BLE001 - a user's module may fail in any way

@@ -19,21 +19,18 @@ import json
 from pathlib import Path
 from typing import Callable
 
-import matplotlib
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from fessim.execution.cluster import ClusterSpec  # noqa: E402
-from fessim.controllers.factory import is_custom, preset_for  # noqa: E402
-from fessim.controllers.fsc import CrankAngleFSC  # noqa: E402
-from fessim.controllers.law_and_fsc import LawAndFSC  # noqa: E402
-from fessim.store.results_folder import ResultsFolder  # noqa: E402
-from fessim.config.scenario import Scenario, ScenarioError, TuningSpec  # noqa: E402
-from fessim.execution.study import compute_runs, dask_client, final_status  # noqa: E402
-from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, fitness_function, run_tuning  # noqa: E402
-from fessim.tuning.fitness import reads_energetics  # noqa: E402
-from fessim.tuning.space import parse_window_bound, window_bound_name  # noqa: E402
+from fessim.execution.cluster import ClusterSpec
+from fessim.controllers.factory import is_custom, preset_for
+from fessim.controllers.fsc import CrankAngleFSC
+from fessim.controllers.law_and_fsc import LawAndFSC
+from fessim.store.results_folder import ResultsFolder
+from fessim.config.scenario import Scenario, ScenarioError, TuningSpec
+from fessim.execution.study import compute_runs, dask_client, final_status
+from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, fitness_function, run_tuning
+from fessim.tuning.fitness import reads_energetics
+from fessim.tuning.space import parse_window_bound, window_bound_name
 from fessim.core.atomic import write_text_atomically
 
 
@@ -187,7 +184,8 @@ def _write_outputs(tuning_dir: Path, scenario: Scenario, result) -> None:
     evaluations.to_csv(tuning_dir / "evaluations.csv", index=False)
     with_parameters(scenario, result.best_params).write_toml(tuning_dir / "best.toml")
     history = result.history
-    figure, axis = plt.subplots(figsize=(7, 4))
+    figure = Figure(figsize=(7, 4))
+    axis = figure.subplots()
     axis.plot(history.generation + 1, history.best_cost, "o-", label="best")
     axis.plot(history.generation + 1, history.mean_cost, "s--", label="mean")
     axis.set_xlabel("generation")
@@ -195,7 +193,6 @@ def _write_outputs(tuning_dir: Path, scenario: Scenario, result) -> None:
     axis.legend()
     figure.tight_layout()
     figure.savefig(tuning_dir / "convergence.png", dpi=110)
-    plt.close(figure)
     summary = {"best_cost": result.best_cost, "best_parameters": result.best_params,
                "evaluations": len(evaluations)}
     write_text_atomically(tuning_dir / "best.json", json.dumps(summary, indent=2) + "\n")

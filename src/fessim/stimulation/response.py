@@ -15,18 +15,15 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from fessim.stimulation.device import (  # noqa: E402
+from fessim.stimulation.device import (
     CURRENT_LIMITS_MA, DEFAULT_CHANNEL_BY_MODEL, FREQUENCY_LIMITS_HZ, PULSE_WIDTH_LIMITS_US, Channel,
     StimulationError, check_pulse)
-from fessim.stimulation.ding import DingModel  # noqa: E402
-from fessim.stimulation.registry import make_model  # noqa: E402
-from fessim.stimulation.veltink_riener import VeltinkRiener  # noqa: E402
+from fessim.stimulation.ding import DingModel
+from fessim.stimulation.registry import make_model
+from fessim.stimulation.veltink_riener import VeltinkRiener
 
 SAMPLE_STEP_S = 1e-4
 SWEEP_RANGE = {"frequency": FREQUENCY_LIMITS_HZ, "pulse_width": PULSE_WIDTH_LIMITS_US, "current": CURRENT_LIMITS_MA}
@@ -192,7 +189,8 @@ def _force_label(unit: str) -> str:
 
 def plot_train(response: TrainResponse, path: Path) -> Path:
     """The force against time, with the plateau and the 90 % level; written to path (PNG)."""
-    figure, axes = plt.subplots(figsize=(7, 4))
+    figure = Figure(figsize=(7, 4))
+    axes = figure.subplots()
     axes.plot(response.times_s, response.force, color="C0")
     axes.axhline(response.plateau, color="0.5", linestyle="--", linewidth=0.8, label="plateau")
     axes.axhline(0.9 * response.plateau, color="0.7", linestyle=":", linewidth=0.8, label="90 % of plateau")
@@ -204,13 +202,13 @@ def plot_train(response: TrainResponse, path: Path) -> Path:
     axes.legend(loc="upper right", fontsize="small")
     figure.tight_layout()
     figure.savefig(path, dpi=120)
-    plt.close(figure)
     return path
 
 
 def plot_sweep(curve: Sweep, path: Path) -> Path:
     """The plateau force against the swept parameter; written to path (PNG)."""
-    figure, axes = plt.subplots(figsize=(7, 4))
+    figure = Figure(figsize=(7, 4))
+    axes = figure.subplots()
     axes.plot(curve.values, curve.plateau, marker="o", markersize=3)
     axes.set_xlabel(AXIS_LABEL[curve.over])
     axes.set_ylabel(f"plateau {_force_label(curve.unit)}")
@@ -219,5 +217,4 @@ def plot_sweep(curve: Sweep, path: Path) -> Path:
     axes.set_title(f"{curve.model}: " + ", ".join(v for k, v in fixed.items() if k != curve.over))
     figure.tight_layout()
     figure.savefig(path, dpi=120)
-    plt.close(figure)
     return path
