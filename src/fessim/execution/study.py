@@ -35,6 +35,7 @@ from typing import Any, Callable
 import pandas as pd
 
 from fessim.execution.cluster import ClusterSpec, batch_client
+from fessim.store.study_folder import StudyFolder, run_key
 from fessim.store.results_folder import ResultsFolder
 from fessim.core.documents import read_toml
 from fessim.execution.results_home import (CHUNK_BYTES, INLINE_LIMIT_BYTES, TransferFailed, bring_home, remove_token,
@@ -61,7 +62,7 @@ class StudyRun:
     @property
     def key(self) -> str:
         """The scenario hash that names the run's folder."""
-        return self.scenario.digest()[:16]
+        return run_key(self.scenario)
 
 
 def _merge(base: dict, extra: dict) -> dict:
@@ -116,7 +117,7 @@ def study_runs(data: dict[str, Any], base_dir: Path | None = None) -> list[Study
 
 
 def run_folder(study_dir: Path, run: StudyRun) -> Path:
-    return Path(study_dir) / "runs" / run.key
+    return StudyFolder(study_dir).run_path(run.key)
 
 
 def final_status(folder: Path) -> str | None:
@@ -184,8 +185,9 @@ def summary_table(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
 def write_summary(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
     """Write summary.parquet and summary.csv (atomically) and return the table."""
     table = summary_table(study_dir, runs)
-    for name, write in (("summary.parquet", table.to_parquet), ("summary.csv", lambda p: table.to_csv(p, index=False))):
-        with atomic_path(Path(study_dir) / name) as temporary:
+    folder = StudyFolder(study_dir)
+    for suffix, write in (("parquet", table.to_parquet), ("csv", lambda p: table.to_csv(p, index=False))):
+        with atomic_path(folder.summary_path(suffix)) as temporary:
             write(temporary)
     return table
 
@@ -281,7 +283,7 @@ def run_study(runs: list[StudyRun], study_dir: Path, scheduler: str | None = Non
     Ctrl-C cancels what is running; finished runs are kept.
     """
     study_dir = Path(study_dir)
-    (study_dir / "runs").mkdir(parents=True, exist_ok=True)
+    StudyFolder(study_dir).create()
     items = [(run.scenario, run_folder(study_dir, run)) for run in runs]
     done = sum(final_status(folder) is not None for _, folder in items)
     on_progress(done, len(runs))

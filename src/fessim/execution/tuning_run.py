@@ -25,6 +25,7 @@ from fessim.execution.cluster import ClusterSpec
 from fessim.controllers.factory import is_custom, preset_for
 from fessim.controllers.fsc import CrankAngleFSC
 from fessim.controllers.law_and_fsc import LawAndFSC
+from fessim.store.study_folder import StudyFolder
 from fessim.store.results_folder import ResultsFolder
 from fessim.config.scenario import Scenario, ScenarioError, TuningSpec
 from fessim.execution.study import compute_runs, dask_client, final_status
@@ -138,7 +139,7 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
     optimizer = OPTIMIZERS[tuning.optimizer](space, seed=tuning.seed, population_size=tuning.population,
                                              initial_params=initial_parameters(scenario, space))
     tuning_dir = Path(tuning_dir)
-    (tuning_dir / "runs").mkdir(parents=True, exist_ok=True)
+    StudyFolder(tuning_dir).create()
     total = tuning.population * tuning.generations
     done = 0
 
@@ -147,7 +148,7 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
     def evaluate(population: list[dict[str, float]]) -> list[Evaluation]:
         nonlocal done
         scenarios = [with_parameters(evaluated, params) for params in population]
-        folders = [tuning_dir / "runs" / s.digest()[:16] for s in scenarios]
+        folders = [StudyFolder(tuning_dir).run_of(s).path for s in scenarios]
 
         def finished(folder: Path) -> None:
             nonlocal done
