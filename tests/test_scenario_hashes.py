@@ -72,3 +72,22 @@ def test_thesis_studies_keep_every_run_hash(name):
     count, digest = PINNED_STUDIES[name]
     assert len(runs) == count
     assert hashlib.sha256("".join(run.key for run in runs).encode()).hexdigest() == digest
+
+
+def test_the_opensim_engine_named_keeps_the_hash_and_the_reduced_one_has_its_own():
+    unnamed = build_scenario({}).digest()
+    assert build_scenario({"simulation": {"engine": "opensim"}}).digest() == unnamed == PINNED["cycling"][1]
+    assert build_scenario({"simulation": {"engine": "reduced"}}).digest() != unnamed
+
+
+def test_a_short_run_keeps_its_trace():
+    """The trace of 0.5 s of QHG-PI with sensor noise, as main computed it before the structure move
+    (issue 22): the move changed no number. Relative 1e-9, not bits, so a rebuilt wheel may round."""
+    trace = fessim.simulate(build_scenario({"duration_s": 0.5, "controller": {"name": "qhg-pi"},
+                                            "environment": {"noise": {"enabled": True}}})).trace
+    last = trace.iloc[-1]
+    assert len(trace) == 25
+    assert last.crank_angle_rad == pytest.approx(1.2624133942377476, rel=1e-9)
+    assert last.crank_velocity_rad_s == pytest.approx(3.3775237689684707, rel=1e-9)
+    assert last.metabolic_total_w == pytest.approx(246.76588263955162, rel=1e-9)
+    assert trace.stim_RH.max() == pytest.approx(0.2851896747802529, rel=1e-9)

@@ -127,11 +127,19 @@ class ControllerSpec(BaseModel):
         return self
 
 
+ENGINES = ("opensim", "reduced")  # fessim.sim.plant: OpenSim itself (the referee), or the exact 1-DOF reduction
+
+
 class SimulationSpec(BaseModel):
-    """Numerical settings: control period, integrator (method, accuracy, step size bounds in s),
-    tendon model, and whether to record the muscles' metabolic and work rates (Umberger probe)."""
+    """Numerical settings: the engine, control period, integrator (method, accuracy, step size bounds
+    in s), tendon model, and whether to record the muscles' metabolic and work rates (Umberger probe).
+
+    engine: "opensim" (the default and the referee) or "reduced", the exact reduction of a machine
+    with one degree of freedom to its crank (fessim.sim.reduced); left out of the hash when "opensim".
+    """
 
     model_config = STRICT
+    engine: Literal[ENGINES] = "opensim"  # type: ignore[valid-type]
     control_period_s: float = Field(CONTROL_PERIOD_S, gt=0.0, le=1.0)
     accuracy: float = Field(ge=MIN_ACCURACY, le=1e-1)  # a scenario's unset accuracy is its exercise's
     integrator: Literal[INTEGRATOR_NAMES] = FIDELITY["default"]  # type: ignore[valid-type]
@@ -521,6 +529,8 @@ class Scenario(BaseModel):
 
         content = {"fessim": __version__,
                    "scenario": {k: v for k, v in self.to_dict().items() if k not in ("tuning", "gym")}}
+        if content["scenario"]["simulation"]["engine"] == "opensim":  # the hash of every scenario before engines
+            del content["scenario"]["simulation"]["engine"]
         if self.subject.model is not None:  # the file's content, wherever it lies
             content["scenario"]["subject"]["model"] = "sha256:" + self.subject.model_sha256
         if is_custom(self.controller.name):
