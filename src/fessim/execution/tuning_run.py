@@ -19,6 +19,7 @@ import json
 from pathlib import Path
 from typing import Callable
 
+import pandas as pd
 from matplotlib.figure import Figure
 
 from fessim.execution.cluster import ClusterSpec
@@ -163,8 +164,31 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
 
     with dask_client(scheduler, workers, cluster, spec) as client:
         result = run_tuning(optimizer, evaluate, tuning.generations, tuning_dir / "checkpoint.json")
-    _write_outputs(tuning_dir, scenario, result)
+        refereed = (_referee(client, tuning_dir, evaluated, result, cost_of, (spec or ClusterSpec()).shared_disk)
+                    if scenario.simulation.engine != "opensim" else None)
+    _write_outputs(tuning_dir, scenario, result, refereed)
     return result
+
+
+REFEREED_INDIVIDUALS = 3  # the best individuals of a tuning on a fast engine re-run on OpenSim
+
+
+def _referee(client, tuning_dir: Path, evaluated: Scenario, result, cost_of, shared_disk: bool) -> pd.DataFrame:
+    """The best REFEREED_INDIVIDUALS distinct individuals run again on OpenSim, the referee: their
+    parameters, the tuning engine's cost and OpenSim's (written as referee.csv)."""
+    ok = result.evaluations[result.evaluations.status == "ok"].sort_values("cost")
+    names = list(result.best_params)
+    best = ok.drop_duplicates(subset=names).head(REFEREED_INDIVIDUALS)
+    on_opensim = evaluated.model_copy(update={"simulation": evaluated.simulation.model_copy(update={"engine": "opensim"})})
+    rows = [{name: float(row[name]) for name in names} for _, row in best.iterrows()]
+    scenarios = [with_parameters(on_opensim, params) for params in rows]
+    folders = [StudyFolder(tuning_dir).run_of(s).path for s in scenarios]
+    compute_runs(client, list(zip(scenarios, folders)), lambda folder: None, shared_disk)
+    table = pd.DataFrame([{**params, f"cost_{evaluated.simulation.engine}": float(cost),
+                           "cost_opensim": _evaluation(folder, cost_of).cost, "opensim_run_folder": str(folder)}
+                          for params, cost, folder in zip(rows, best.cost, folders)])
+    table.to_csv(tuning_dir / "referee.csv", index=False)
+    return table
 
 
 def _evaluation(folder: Path, cost_of) -> Evaluation:
@@ -179,7 +203,7 @@ def _evaluation(folder: Path, cost_of) -> Evaluation:
                       run_folder=str(folder))
 
 
-def _write_outputs(tuning_dir: Path, scenario: Scenario, result) -> None:
+def _write_outputs(tuning_dir: Path, scenario: Scenario, result, refereed: pd.DataFrame | None = None) -> None:
     evaluations = result.evaluations
     evaluations.to_parquet(tuning_dir / "evaluations.parquet")
     evaluations.to_csv(tuning_dir / "evaluations.csv", index=False)
@@ -195,5 +219,7 @@ def _write_outputs(tuning_dir: Path, scenario: Scenario, result) -> None:
     figure.tight_layout()
     figure.savefig(tuning_dir / "convergence.png", dpi=110)
     summary = {"best_cost": result.best_cost, "best_parameters": result.best_params,
-               "evaluations": len(evaluations)}
+               "evaluations": len(evaluations), "engine": scenario.simulation.engine}
+    if refereed is not None and len(refereed):
+        summary["best_cost_opensim"] = refereed.cost_opensim.iloc[0]
     write_text_atomically(tuning_dir / "best.json", json.dumps(summary, indent=2) + "\n")

@@ -188,6 +188,7 @@ class ResultsFolder:
             "reason": run.reason,
             "scenario_hash": run.scenario.digest(),
             "stimulation_model": run.scenario.stimulation_model,
+            "engine": run.scenario.simulation.engine,
             "wall_time_s": run.wall_time_s,
             "simulated_time_s": float(run.summary["time_s"].iloc[-1] + run.scenario.simulation.control_period_s)
             if len(run.summary) else 0.0,
