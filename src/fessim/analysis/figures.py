@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from fessim.controllers.groups import KINDS, SIDES, MuscleGroup  # noqa: E402
+
 GROUP_NAMES = {"Q": "quadriceps", "H": "hamstrings", "G": "gluteus"}
 SIDE_COLOURS = {"R": "tab:blue", "L": "tab:red"}
 
@@ -94,7 +96,7 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     if trace["time_s"].iloc[-1] > SESSION_FIGURE_AFTER_S:
         plot_cycling_session(trace, path, title)
         return
-    kinds = [k for k in "QHG" if any(c == f"stim_{s}{k}" for c in trace.columns for s in "RL")]
+    kinds = [k for k in KINDS if any(f"stim_{MuscleGroup(s, k)}" in trace.columns for s in SIDES)]
     fes = bool(capacity_groups(trace))
     panels = len(kinds) + 2 + (1 if fes else 0)
     figure, axes = plt.subplots(panels, 1, sharex=True, figsize=(9, 2.0 * panels))
@@ -105,7 +107,7 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     time_s = trace["time_s"]
     for axis, kind in zip(axes, kinds):
         for side, colour in SIDE_COLOURS.items():
-            column = f"stim_{side}{kind}"
+            column = f"stim_{MuscleGroup(side, kind)}"
             if column in trace:
                 axis.plot(time_s, trace[column], color=colour, lw=0.8,
                           label="right leg" if side == "R" else "left leg")

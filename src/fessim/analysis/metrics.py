@@ -15,6 +15,8 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
+from fessim.controllers.groups import KINDS, SIDES, MuscleGroup, group_kind
+
 
 RAD_S_TO = {"deg_s": 180.0 / math.pi, "rad_s": 1.0, "rpm": 60.0 / (2.0 * math.pi)}
 
@@ -154,9 +156,9 @@ def cycling_metrics(trace: pd.DataFrame, windows_s: Mapping[str, tuple[float, fl
         mean, nonzero_mean = stimulation_averages(trace[f"stim_{group}"].to_numpy())
         metrics[f"stim_mean_{group}"] = mean
         metrics[f"stim_nonzero_mean_{group}"] = nonzero_mean
-    for kind in sorted({g[1:] for g in groups}, key="QHG".index):
-        both_legs = sum(trace[f"stim_{side}{kind}"].to_numpy() for side in "RL"
-                        if f"{side}{kind}" in groups)
+    for kind in sorted({group_kind(g) for g in groups}, key=KINDS.index):
+        both_legs = sum(trace[f"stim_{MuscleGroup(side, kind)}"].to_numpy() for side in SIDES
+                        if str(MuscleGroup(side, kind)) in groups)
         mean, nonzero_mean = stimulation_averages(both_legs)
         metrics[f"stim_mean_{kind}"] = mean
         metrics[f"stim_nonzero_mean_{kind}"] = nonzero_mean

@@ -18,6 +18,7 @@ import math
 from typing import Mapping
 
 from fessim.controllers.contract import Observation
+from fessim.controllers.groups import SIDES, MuscleGroup, group_kind
 
 LEFT_LEG_DELAY_DEG = 180.0
 
@@ -41,7 +42,7 @@ def validate_window(group: str, window_deg: tuple[float, float]) -> None:
 
 def opposite_side(group: str) -> str:
     """The same muscle group on the other leg: 'RQ' -> 'LQ'."""
-    return ("L" if group[0] == "R" else "R") + group[1:]
+    return str(MuscleGroup.parse(group).other_side())
 
 
 class CrankAngleFSC:
@@ -64,14 +65,14 @@ class CrankAngleFSC:
             validate_window(group, window)
         if not 0.0 <= opposing_gain <= 1.0:
             raise ValueError(f"opposing_gain must be in [0, 1], got {opposing_gain}")
-        unknown = set(opposing_groups) - {g[1:] for g in windows_deg}
+        unknown = set(opposing_groups) - {group_kind(g) for g in windows_deg}
         if opposing_gain > 0 and unknown:
             raise ValueError(f"opposing group {sorted(unknown)[0]!r} has no window")
         self.windows_deg = {g: (float(a), float(b)) for g, (a, b) in windows_deg.items()}
         self.opposing_gain = float(opposing_gain)
         self.opposing_groups = tuple(opposing_groups)
-        kinds = [g[1:] for g in self.windows_deg]
-        self.groups = tuple(side + kind for kind in kinds for side in ("R", "L"))
+        kinds = [group_kind(g) for g in self.windows_deg]
+        self.groups = tuple(str(MuscleGroup(side, kind)) for kind in kinds for side in SIDES)
         self.state = ""
 
     def reset(self, observation: Observation) -> None:
@@ -81,11 +82,11 @@ class CrankAngleFSC:
         """Groups whose window holds the crank angle (deg, thesis convention)."""
         active = set()
         for group, (start, end) in self.windows_deg.items():
-            kind = group[1:]
+            right = MuscleGroup.parse(group)
             if in_window(crank_angle_deg, start, end):
-                active.add("R" + kind)
+                active.add(str(right))
             if in_window(crank_angle_deg - LEFT_LEG_DELAY_DEG, start, end):
-                active.add("L" + kind)
+                active.add(str(right.other_side()))
         return active
 
     def step(self, observation: Observation, command: float) -> dict[str, float]:
@@ -98,6 +99,6 @@ class CrankAngleFSC:
         elif command < 0 and self.opposing_gain > 0:
             braking = min(-command * self.opposing_gain, 1.0)
             for group in active:
-                if group[1:] in self.opposing_groups:
+                if group_kind(group) in self.opposing_groups:
                     stimulation[opposite_side(group)] = braking
         return stimulation

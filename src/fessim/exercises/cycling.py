@@ -13,6 +13,7 @@ from importlib import resources
 import opensim as osim
 
 from fessim.controllers.contract import Observation
+from fessim.controllers.groups import MuscleGroup
 from fessim.exercises.machines import DEFAULT_DRIVETRAIN_INERTIA_KG_M2, TRICYCLES
 from fessim.exercises.subjects import SubjectError, default_mass_kg, scale_model
 
@@ -102,11 +103,11 @@ SIDES = {"R": "r", "L": "l"}
 
 def group_muscles(group: str) -> tuple[str, ...]:
     """OpenSim muscle names of a sided group such as 'RQ' or 'LH'."""
-    side, kind = group[0], group[1:]
-    return tuple(f"{name}_{SIDES[side]}" for name in GROUP_MUSCLES[kind])
+    parsed = MuscleGroup.parse(group)
+    return tuple(f"{name}_{SIDES[parsed.side]}" for name in GROUP_MUSCLES[parsed.kind])
 
 
-ALL_GROUPS = tuple(side + kind for kind in GROUP_MUSCLES for side in SIDES)
+ALL_GROUPS = tuple(str(MuscleGroup(side, kind)) for kind in GROUP_MUSCLES for side in SIDES)
 DRIVEN_MUSCLES = tuple(m for g in ALL_GROUPS for m in group_muscles(g))
 
 

@@ -35,6 +35,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
+from fessim.controllers.groups import SIDES, MuscleGroup
 from fessim.analysis.metrics import stimulation_groups, stroke_start_times_s
 from fessim.core.user_code import load_user_function
 
@@ -55,11 +56,13 @@ def balance_terms(trace: pd.DataFrame) -> dict[str, float]:
     """The three added terms of section 5.3.2.1 (see the module docstring), in stimulation x samples."""
     groups = stimulation_groups(trace)
     totals = {group: float(trace[f"stim_{group}"].sum()) for group in groups}
-    same_leg = sum(abs(totals[a] - totals[b]) for side in "RL"
-                   for a, b in itertools.combinations([g for g in groups if g[0] == side], 2))
-    kinds = {g[1:] for g in groups}
-    between_legs = sum(abs(totals["R" + kind] - totals["L" + kind]) for kind in kinds
-                       if "R" + kind in totals and "L" + kind in totals)
+    parsed = [MuscleGroup.parse(g) for g in groups]
+    same_leg = sum(abs(totals[str(a)] - totals[str(b)]) for side in SIDES
+                   for a, b in itertools.combinations([g for g in parsed if g.side == side], 2))
+    kinds = {g.kind for g in parsed}
+    right, left = SIDES
+    between_legs = sum(abs(totals[str(MuscleGroup(right, kind))] - totals[str(MuscleGroup(left, kind))])
+                       for kind in kinds if {str(MuscleGroup(side, kind)) for side in SIDES} <= set(totals))
     stimulated_samples = [int((trace[f"stim_{group}"] > 0).sum()) for group in groups]
     unstimulated = len(trace) - float(np.mean(stimulated_samples)) if groups else float(len(trace))
     return {"same_leg": float(same_leg), "between_legs": float(between_legs),
