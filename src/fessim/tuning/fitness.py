@@ -36,6 +36,7 @@ import numpy as np
 import pandas as pd
 
 from fessim.controllers.groups import SIDES, MuscleGroup
+from fessim.analysis.costs import motion_speed_rad_s, seat_speed_m_s, velocity_error_rad_s
 from fessim.analysis.metrics import stimulation_groups, stroke_start_times_s
 from fessim.core.user_code import load_user_function
 
@@ -44,7 +45,7 @@ CostFunction = Callable[[pd.DataFrame], float]
 
 def velocity_error(trace: pd.DataFrame) -> float:
     """sum_t |reference_velocity_rad_s - crank_velocity_rad_s| (rad/s summed over samples)."""
-    return float(np.abs(trace["reference_velocity_rad_s"] - trace["crank_velocity_rad_s"]).sum())
+    return float(velocity_error_rad_s(trace["reference_velocity_rad_s"], trace["crank_velocity_rad_s"]).sum())
 
 
 def stimulation_total(trace: pd.DataFrame) -> float:
@@ -81,8 +82,8 @@ def balanced(trace: pd.DataFrame, same_leg_weight: float = 1.0, between_legs_wei
 def rowing_speed(trace: pd.DataFrame) -> float:
     """-(sum_t |seat_velocity_m_s| + sum |d unwrap(motion_angle_rad) / dt|) (section 6.2)."""
     angle_rad = np.unwrap(trace["motion_angle_rad"].to_numpy())
-    angle_rate_rad_s = np.diff(angle_rad) / np.diff(trace["time_s"].to_numpy())
-    return -float(np.abs(trace["seat_velocity_m_s"]).sum() + np.abs(angle_rate_rad_s).sum())
+    turning = motion_speed_rad_s(np.diff(angle_rad), np.diff(trace["time_s"].to_numpy()))
+    return -float(seat_speed_m_s(trace["seat_velocity_m_s"]).sum() + turning.sum())
 
 
 def rowing_strokes(trace: pd.DataFrame) -> float:
