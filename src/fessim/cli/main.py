@@ -26,7 +26,6 @@ from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.exercises import Exercise, exercise_for, exercise_names
 from fessim.exercises.registry import BUILT_IN
-from fessim.exercises.cycling import TRICYCLES
 from fessim.exercises.subjects import SubjectError
 from fessim.sim.loop import simulate
 from fessim.core.documents import read_toml
@@ -303,13 +302,15 @@ def reproduce(
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
         raise _bad_input(f"nothing to reproduce for {exercise!r}; use one of {', '.join(THESIS_STUDIES)}")
-    if equipment and exercise != "cycling":
-        raise _bad_input("--equipment: tricycle presets are for cycling only")
+    tricycles = exercise_for(exercise).equipment_presets
+    if equipment and not tricycles:
+        owners = ", ".join(name for name in BUILT_IN if exercise_for(name).equipment_presets)
+        raise _bad_input(f"--equipment: tricycle presets are for {owners} only")
     if fidelity not in FIDELITY:
         raise _bad_input(f"--fidelity: {fidelity!r} is not one of {', '.join(FIDELITY)}")
-    unknown = sorted(set(equipment or ()) - set(TRICYCLES))
+    unknown = sorted(set(equipment or ()) - set(tricycles))
     if unknown:
-        raise _bad_input(f"--equipment: {unknown[0]!r} is not a tricycle preset; presets: {', '.join(TRICYCLES)}")
+        raise _bad_input(f"--equipment: {unknown[0]!r} is not a tricycle preset; presets: {', '.join(tricycles)}")
     study_file, thesis_claims = THESIS_STUDIES[exercise]
     presets = list(dict.fromkeys(equipment or [REPRODUCE_EQUIPMENT]))
     folder = _writable(out or Path("studies") / f"reproduce-{exercise}")
@@ -320,7 +321,7 @@ def reproduce(
         if duration is not None:
             data["base"]["duration_s"] = duration
         data["base"]["simulation"] = {**data["base"].get("simulation", {}), "integrator": FIDELITY[fidelity]}
-        if exercise == "cycling" and preset != "fessim":  # fessim's own leaves the scenarios as they were
+        if tricycles and preset != "fessim":  # fessim's own leaves the scenarios as they were
             data["base"]["equipment"] = {"preset": preset}
         try:
             runs = study_runs(data)
@@ -332,7 +333,7 @@ def reproduce(
         settings = runs[0].scenario.simulation
         used = (f"fidelity {fidelity}: integrator {settings.integrator}, accuracy {settings.accuracy:g}, "
                 f"{'rigid' if settings.rigid_tendons else 'elastic'} tendons"
-                + (f", equipment {preset}" if exercise == "cycling" else ""))
+                + (f", equipment {preset}" if tricycles else ""))
         console.print(f"simulated with {used}")
         page = write_report(where, table, title=f"fessim reproduces the thesis's {exercise} study", claims=claims)
         (where / "claims.md").write_text(f"Simulated with {used}.\n\n" + claims_markdown(claims) + "\n")
@@ -435,32 +436,16 @@ def _completed_metrics(folder: Path, scenario: Scenario) -> dict | None:
     return None
 
 
-def _cell(metrics: dict, key: str) -> str:
-    value = metrics.get(key)
-    return "-" if value is None or value != value else f"{value:.3f}"
-
-
 def _print_metrics(metrics: dict, exercise: Exercise) -> None:
-    """The exercise's measures (cycling's and rowing's as the thesis reports them, another's by its
-    metric_labels), then what the stimulator sent."""
-    if exercise.name == "cycling":
-        _print_cycling_metrics(metrics)
-    elif exercise.name == "rowing":
-        _print_rowing_metrics(metrics)
-    else:
-        _print_labelled_metrics(metrics, exercise)
+    """The exercise's summary tables (Exercise.summary), then what the stimulator sent."""
+    for summary in exercise.summary(metrics):
+        table = Table(title=summary.title)
+        for column in summary.columns:
+            table.add_column(column, justify="right" if column in summary.right_aligned else "left")
+        for row in summary.rows:
+            table.add_row(*row)
+        console.print(table)
     _print_stimulator_metrics(metrics)
-
-
-def _print_labelled_metrics(metrics: dict, exercise: Exercise) -> None:
-    """An exercise plugin's measures by its metric_labels (every measure when it gives none)."""
-    labels = exercise.metric_labels or {key: key for key in metrics}
-    table = Table(title=exercise.name)
-    table.add_column("measure")
-    table.add_column("value", justify="right")
-    for key, label in labels.items():
-        table.add_row(label, _cell(metrics, key))
-    console.print(table)
 
 
 def _print_stimulator_metrics(metrics: dict) -> None:
@@ -476,54 +461,6 @@ def _print_stimulator_metrics(metrics: dict) -> None:
         table.add_row(group, f"{metrics[f'pulse_width_mean_{group}_us']:.0f}",
                       f"{metrics[f'current_mean_{group}_ma']:.1f}", f"{metrics[f'frequency_mean_{group}_hz']:.1f}",
                       f"{metrics[f'force_capacity_end_{group}']:.3f}")
-    console.print(table)
-
-
-def _print_cycling_metrics(metrics: dict) -> None:
-    """Section 5.3's measures, then stimulation per muscle group."""
-    def cell(key: str) -> str:
-        return _cell(metrics, key)
-
-    performance = Table(title="tracking")
-    for column in ("measure", "deg/s", "rad/s", "rpm"):
-        performance.add_column(column, justify="right" if column != "measure" else "left")
-    performance.add_row("rise time (s)", cell("rise_time_s"), "", "")
-    rows = [("overshoot", "overshoot")]
-    for window, span in (("t1", "14-19 s"), ("t2", "24-29 s")):
-        rows += [(f"{window} mean velocity ({span})", f"{window}_mean_velocity"),
-                 (f"{window} max error", f"{window}_max_error"), (f"{window} RMSE", f"{window}_rmse")]
-    for label, key in rows:
-        performance.add_row(label, cell(f"{key}_deg_s"), cell(f"{key}_rad_s"), cell(f"{key}_rpm"))
-    console.print(performance)
-    stimulation = Table(title="stimulation (0-1)")
-    for column in ("group", "average", "nonzero average"):
-        stimulation.add_column(column)
-    groups = [k.removeprefix("stim_mean_") for k in metrics if k.startswith("stim_mean_")]
-    for group in groups:
-        label = group if len(group) == 2 else f"{group} (both legs)"
-        stimulation.add_row(label, cell(f"stim_mean_{group}"), cell(f"stim_nonzero_mean_{group}"))
-    console.print(stimulation)
-
-
-def _print_rowing_metrics(metrics: dict) -> None:
-    """Section 6.2's measures."""
-    table = Table(title="rowing")
-    table.add_column("measure")
-    table.add_column("value", justify="right")
-    rows = [("maximum seat velocity (m/s)", "max_seat_velocity_m_s"), ("strokes", "strokes"),
-            ("strokes per minute", "strokes_per_minute"),
-            ("peak knee limit moment, right (N m)", "peak_knee_limit_moment_r_n_m"),
-            ("peak knee limit moment, left (N m)", "peak_knee_limit_moment_l_n_m"),
-            ("metabolic rate 4-9 s (W/kg muscle)", "metabolic_rate_w_kg"),
-            ("work rate 4-9 s (W/kg muscle)", "work_rate_w_kg"), ("efficiency 4-9 s (%)", "efficiency_percent")]
-    rows += [(f"stimulation {g} average / nonzero average", None) for g in ("Q", "H")]
-    for label, key in rows:
-        if key is None:
-            group = label.split()[1]
-            value = f"{_cell(metrics, f'stim_mean_{group}')} / {_cell(metrics, f'stim_nonzero_mean_{group}')}"
-        else:
-            value = _cell(metrics, key)
-        table.add_row(label, value)
     console.print(table)
 
 

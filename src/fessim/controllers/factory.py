@@ -1,8 +1,9 @@
 """Build a (low-level controller, FSC) pair from a preset name or a user's class.
 
-Presets: cycling's (presets.py: a law under the crank-angle FSC), rowing's (rowing_presets.py)
-and those an exercise plugin brings (law_and_fsc.LawAndFSC, registered when the exercise is
-loaded: fessim.exercises.registry). A user's controller is named 'package.module:ClassName' or
+Presets: the crank-angle FSC's (presets.py: a law under the crank-angle FSC), the rowing FSC's
+(rowing_presets.py) and those an exercise plugin brings (law_and_fsc.LawAndFSC). Each exercise
+declares the presets it owns (Exercise.presets) and registers them as it loads
+(fessim.exercises.registry), so which exercise a preset is for is the exercises' knowledge. A user's controller is named 'package.module:ClassName' or
 'path/to/file.py:ClassName'; it is a low-level law (see contract.py) and is combined with the
 crank-angle FSC of the scenario's windows, QH-Manual's by default, unless the law brings its own
 FSC as its `fsc` attribute.
@@ -23,8 +24,10 @@ from fessim.controllers.presets import PRESETS, QH_MANUAL_WINDOWS, Preset
 from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.core.user_code import load_user_object
 
-# An exercise plugin's presets by name: (the exercise's name, the preset).
-_PLUGIN_PRESETS: dict[str, tuple[str, LawAndFSC]] = {}
+# Every registered preset by name: (the name of the exercise that owns it, the preset).
+_OWNED: dict[str, tuple[str, Preset | LawAndFSC]] = {}
+# A user's law runs under this preset's FSC windows, so it is for the exercise that owns it.
+USER_LAW_WINDOWS_OF = "qh-manual"
 
 
 def is_custom(name: str) -> bool:
@@ -51,44 +54,52 @@ def source_digest(name: str, parameters: Mapping[str, Any] | None = None) -> str
 
 
 def register_presets(exercise: str, presets: Mapping[str, LawAndFSC]) -> None:
-    """Make an exercise plugin's presets known by name; ValueError when one is no LawAndFSC or its
-    name is another exercise's preset."""
+    """Make an exercise's presets known by name, as that exercise's; ValueError when one is no
+    LawAndFSC (or crank-angle Preset) or its name is another exercise's preset."""
     for name, preset in presets.items():
-        if not isinstance(preset, LawAndFSC):
+        if not isinstance(preset, (LawAndFSC, Preset)):
             raise ValueError(f"preset {name!r} of {exercise} is a {type(preset).__name__}, not a LawAndFSC")
-        owner = ("cycling" if name in PRESETS else "rowing" if name in ROWING_PRESETS
-                 else _PLUGIN_PRESETS.get(name, (exercise,))[0])
+        owner = _OWNED.get(name, (exercise,))[0]
         if owner != exercise or is_custom(name):
             raise ValueError(f"preset {name!r} of {exercise}: the name is taken by {owner}"
                              if owner != exercise else f"preset {name!r} of {exercise}: a name without ':'")
-        _PLUGIN_PRESETS[name] = (exercise, preset)
+        _OWNED[name] = (exercise, preset)
 
 
 def preset_for(name: str) -> Preset | LawAndFSC:
-    """The preset of that name (cycling, rowing or an exercise plugin's), or a preset-like record
-    for a user's class."""
+    """The preset of that name (the crank-angle FSC's, the rowing FSC's or an exercise plugin's), or
+    a preset-like record for a user's class."""
     if is_custom(name):
         return Preset(f"user controller {name}", load_custom_class(name), {}, QH_MANUAL_WINDOWS)
     if name in ROWING_PRESETS:
         return ROWING_PRESETS[name]
-    if name in _PLUGIN_PRESETS:
-        return _PLUGIN_PRESETS[name][1]
+    if name in _OWNED:
+        return _OWNED[name][1]
     if name not in PRESETS:
-        known = sorted(PRESETS) + sorted(ROWING_PRESETS) + sorted(_PLUGIN_PRESETS)
+        plugins = set(_OWNED) - set(PRESETS) - set(ROWING_PRESETS)
+        known = sorted(PRESETS) + sorted(ROWING_PRESETS) + sorted(plugins)
         shown = name if len(name) <= 80 else name[:80] + "..."
         raise ValueError(f"unknown controller {shown!r}; known: {', '.join(known)} or module:Class")
     return PRESETS[name]
 
 
 def preset_exercise(name: str) -> str:
-    """The name of the exercise a preset is for; a user's law is cycling's, as it runs under the
-    crank-angle FSC."""
-    preset = preset_for(name)
-    if is_custom(name):
-        return "cycling"
-    if name in _PLUGIN_PRESETS:
-        return _PLUGIN_PRESETS[name][0]
-    return "rowing" if isinstance(preset, LawAndFSC) else "cycling"
+    """The name of the exercise that owns a preset; a user's law is for the owner of the windows
+    it runs under (USER_LAW_WINDOWS_OF). ValueError for an unknown name or one no exercise owns
+    (fessim.exercises registers its own as it is imported)."""
+    preset_for(name)
+    return user_law_exercise() if is_custom(name) else _owner(name)
+
+
+def user_law_exercise() -> str:
+    """The name of the exercise a user's law runs for: the owner of USER_LAW_WINDOWS_OF."""
+    return _owner(USER_LAW_WINDOWS_OF)
+
+
+def _owner(name: str) -> str:
+    if name not in _OWNED:
+        raise ValueError(f"no exercise owns the controller {name!r}: import fessim.exercises first")
+    return _OWNED[name][0]
 
 
 def has_crank_windows(name: str) -> bool:

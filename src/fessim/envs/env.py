@@ -1,5 +1,8 @@
 """FESCycling-v0 and FESRowing-v0: the closed loop of `fessim run` with an agent in the controller's place.
 
+FESEnv itself runs the scenario's exercise, whichever it is (a plugin's too: its observation and
+reward are the Exercise's defaults unless it overrides env_observation and step_reward).
+
 Each reset builds the scenario's model, plant, stimulation layer and environment modifications
 afresh (about 0.1 s), after drawing the reset's randomised values from the environment's seeded
 generator; each step is one control period of fessim.sim.stepping.ControlPeriod, the code
@@ -16,7 +19,6 @@ import gymnasium as gym
 import numpy as np
 from pydantic import ValidationError
 
-from fessim.envs.initial_pose import crank_turned_to
 from fessim.envs.observations import observation_bounds, observation_names, observation_vector
 from fessim.envs.rewards import Transition, reward_function
 from fessim.config.gym_spec import GymSpec
@@ -43,7 +45,7 @@ class FESEnv(gym.Env):
     """
 
     metadata = {"render_modes": [], "render_fps": 50}
-    exercise = "cycling"
+    exercise: str | None = None  # the exercise a subclass is for; None: the scenario's
 
     def __init__(self, scenario: str | Path | dict | Scenario | None = None, render_mode: str | None = None,
                  **gym_fields: Any):
@@ -81,13 +83,15 @@ class FESEnv(gym.Env):
             data = load_scenario(Path(scenario)).to_dict()
         else:
             data = dict(scenario or {})
-            data.setdefault("exercise", self.exercise)
+            if self.exercise is not None:
+                data.setdefault("exercise", self.exercise)
         built = build_scenario(data, overrides)
-        if built.exercise != self.exercise:
+        if self.exercise is not None and built.exercise != self.exercise:
             raise ScenarioError(f"scenario field 'exercise': {type(self).__name__} needs a {self.exercise} "
                                 f"scenario, got {built.exercise!r}")
-        if built.exercise != "cycling" and built.gym and built.gym.initial_crank_angle_deg is not None:
-            raise ScenarioError("scenario field 'gym.initial_crank_angle_deg': cycling only")
+        self.exercise = built.exercise
+        if built.gym and built.gym.initial_crank_angle_deg is not None:
+            _check_initial_pose(built.exercise, "scenario field 'gym.initial_crank_angle_deg'")
         return built.to_dict(), built
 
     def _check_randomize(self, spec: GymSpec | None = None) -> None:
@@ -121,8 +125,8 @@ class FESEnv(gym.Env):
             spec = GymSpec.model_validate({**self.gym_spec.model_dump(), **options})
         except ValidationError as error:
             raise ScenarioError(f"reset options: {error.errors()[0]['msg']}") from None
-        if self.exercise != "cycling" and spec.initial_crank_angle_deg is not None:
-            raise ScenarioError("reset option 'initial_crank_angle_deg': cycling only")
+        if spec.initial_crank_angle_deg is not None:
+            _check_initial_pose(self.exercise, "reset option 'initial_crank_angle_deg'")
         self._check_randomize(spec)
         return spec
 
@@ -134,11 +138,12 @@ class FESEnv(gym.Env):
         draws = {name: float(self.np_random.uniform(low, high))
                  for name, (low, high) in sorted(ranges.randomize.items())}
         angle_range = ranges.initial_crank_angle_deg
-        initial_pose = crank_turned_to(float(self.np_random.uniform(*angle_range))) if angle_range else None
+        angle_deg = float(self.np_random.uniform(*angle_range)) if angle_range else None
         draws["seed"] = int(self.np_random.integers(2**31))  # the sensor noise's generator
         scenario = build_scenario(self._data, draws)
         self.episode_scenario = scenario
         exercise = exercise_for(scenario.exercise)
+        initial_pose = None if angle_deg is None else _failing_as_the_plant(exercise.initial_pose(angle_deg))
         _, fsc = scenario.controller.build(self.control_period_s)
         fes_layer = scenario.stimulation.build(fsc.groups, self.control_period_s) if scenario.stimulation else None
         model, _ = prepare_model(scenario, exercise, fsc.groups, fes_layer, energetics=False)
@@ -209,6 +214,23 @@ class FESEnv(gym.Env):
     def close(self) -> None:
         self._period = None
         super().close()
+
+
+def _check_initial_pose(exercise: str, where: str) -> None:
+    """ScenarioError when the exercise cannot start at another angle (it has no initial_pose)."""
+    if exercise_for(exercise).initial_pose is None:
+        raise ScenarioError(f"{where}: the {exercise_for(exercise).name} exercise has no initial_pose to "
+                            "start its phase angle elsewhere")
+
+
+def _failing_as_the_plant(pose):
+    """The exercise's pose(model, state), its RuntimeError a PlantFailure (the episode's reset fails)."""
+    def initial_pose(model, state) -> None:
+        try:
+            pose(model, state)
+        except RuntimeError as error:
+            raise PlantFailure(str(error)) from error
+    return initial_pose
 
 
 class FESCyclingEnv(FESEnv):

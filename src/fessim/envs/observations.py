@@ -1,41 +1,29 @@
-"""The environments' observation vectors, by exercise, built from what the loop's controllers see.
+"""The environments' observation vectors, built from what the loop's controllers see.
 
-Cycling: sin and cos of the crank angle, crank velocity (rad/s), reference (rad/s), time in the
-episode (s), the previous action. Rowing: sin and cos of the motion angle, seat and handle position
-(m) and velocity (m/s), reference (rad/s), time (s), the previous action. Optionally each group's
-fatigue or force capacity after them. The policy adapter (fessim.envs.policy) builds the same
+First what the exercise observes of its sensors (Exercise.env_observation: cycling's sin and cos
+of the crank angle and the crank velocity, rad/s; rowing's sin and cos of the motion angle, seat
+and handle position, m, and velocity, m/s), then the reference (rad/s), the time in the episode
+(s), the previous action, and optionally each group's fatigue or force capacity. The policy adapter (fessim.envs.policy) builds the same
 vectors inside `fessim run`, so a trained policy sees there what it saw in training.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-LEADING_NAMES = {
-    "cycling": ("sin_crank_angle", "cos_crank_angle", "crank_velocity_rad_s"),
-    "rowing": ("sin_motion_angle", "cos_motion_angle", "seat_position_m", "seat_velocity_m_s",
-               "handle_position_m", "handle_velocity_m_s"),
-}
+from fessim.exercises import exercise_for
 
 
 def observation_names(exercise: str, action_names, state_names=()) -> tuple[str, ...]:
-    """Names of the vector's entries, in order."""
-    return (*LEADING_NAMES[exercise], "reference_velocity_rad_s", "time_s",
+    """Names of the vector's entries, in order, for the exercise of that (scenario) name."""
+    return (*exercise_for(exercise).env_observation_names(), "reference_velocity_rad_s", "time_s",
             *(f"previous_{name}" for name in action_names), *state_names)
 
 
 def observation_vector(exercise: str, observation, reference_rad_s: float, t_s: float,
                        previous_action, states=()) -> np.ndarray:
     """The vector (float32) of a sensor observation, the reference, the time and the previous action."""
-    if exercise == "cycling":
-        angle_rad = observation.crank_angle_rad
-        leading = (math.sin(angle_rad), math.cos(angle_rad), observation.crank_velocity_rad_s)
-    else:
-        angle_rad = observation.motion_angle_rad
-        leading = (math.sin(angle_rad), math.cos(angle_rad), observation.seat_position_m,
-                   observation.seat_velocity_m_s, observation.handle_position_m, observation.handle_velocity_m_s)
+    leading = exercise_for(exercise).env_observation(observation)
     return np.array([*leading, reference_rad_s, t_s, *previous_action, *states], dtype=np.float32)
 
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fessim.controllers.factory import user_law_exercise
 from fessim.envs.mlp_policy import MLPPolicy
 from fessim.envs.observations import observation_names, observation_vector
 
@@ -40,7 +41,8 @@ class PolicyRouting:
 
 
 class PolicyController:
-    """A trained cycling policy as a low-level law (see the module docstring).
+    """A trained policy as a low-level law (see the module docstring), of the exercise a user's law
+    runs for (fessim's: cycling, under the crank-angle FSC).
 
     policy: path of the policy file (relative to the working directory);
     gain: scales the policy's action before it is clipped to the action bounds (1 = as trained).
@@ -56,9 +58,10 @@ class PolicyController:
         self.network = MLPPolicy.load(Path(policy))
         self.gain = float(gain)
         network = self.network
-        if network.exercise != "cycling":
-            raise ValueError(f"policy {policy}: a {network.exercise} policy; only cycling policies run as "
-                             "controllers (user controllers drive the crank-angle FSC)")
+        owner = user_law_exercise()
+        if network.exercise != owner:
+            raise ValueError(f"policy {policy}: a {network.exercise} policy; only {owner} policies run as "
+                             f"controllers (user controllers drive the {owner} FSC)")
         expected = observation_names(network.exercise, network.action_names)
         if network.observation_names != expected:
             raise ValueError(f"policy {policy} observes {', '.join(network.observation_names)}; a controller "
@@ -76,7 +79,7 @@ class PolicyController:
         self.previous_action = np.zeros(len(self.network.action_names))
 
     def step(self, t_s: float, observation, reference_rad_s: float) -> float:
-        vector = observation_vector("cycling", observation, reference_rad_s, t_s, self.previous_action)
+        vector = observation_vector(self.network.exercise, observation, reference_rad_s, t_s, self.previous_action)
         action = np.clip(self.gain * self.network(vector), self.network.action_low, self.network.action_high)
         self.previous_action = action
         if self.fsc is None:

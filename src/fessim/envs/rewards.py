@@ -1,6 +1,7 @@
 """Rewards of one environment step, from the thesis's cost terms, or a user's function.
 
-`thesis` (the default) is minus the tuning costs of fessim.tuning.fitness, per step:
+`thesis` (the default) is the exercise's step_reward, minus the tuning costs of
+fessim.tuning.fitness per step (their terms: fessim.analysis.costs):
 - cycling: -(velocity_weight |reference - crank velocity| + stimulation_weight sum_groups stimulation),
   the velocity error taken after the step (the state the action led to), the stimulation sent;
   summed over an episode this is minus `velocity-error` with `stimulation_weight`, sample for sample
@@ -15,12 +16,12 @@ A user's reward is 'package.module:function', called with the step's Transition,
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
 from fessim.config.gym_spec import BUILTIN_REWARD, GymSpec
 from fessim.core.user_code import load_user_function
+from fessim.exercises import exercise_for
 
 
 @dataclass(frozen=True)
@@ -47,19 +48,8 @@ class Transition:
 
 
 def thesis_reward(transition: Transition, velocity_weight: float, stimulation_weight: float) -> float:
-    """The thesis's cost terms as a reward (see the module docstring)."""
-    stimulation = stimulation_weight * sum(transition.stimulation.values())
-    if transition.exercise == "rowing":
-        if transition.after is None:
-            return -stimulation
-        turned_rad = (transition.after.motion_angle_rad - transition.before.motion_angle_rad + math.pi) \
-            % (2 * math.pi) - math.pi
-        speed = abs(transition.after.seat_velocity_m_s) + abs(turned_rad) / transition.control_period_s
-        return velocity_weight * speed - stimulation
-    if transition.after is None:
-        return -(velocity_weight * abs(transition.reference_rad_s) * (transition.remaining_steps + 1) + stimulation)
-    error_rad_s = abs(transition.reference_rad_s - transition.after.crank_velocity_rad_s)
-    return -(velocity_weight * error_rad_s + stimulation)
+    """The thesis's cost terms as a reward (see the module docstring): the exercise's step_reward."""
+    return exercise_for(transition.exercise).step_reward(transition, velocity_weight, stimulation_weight)
 
 
 def reward_function(spec: GymSpec) -> Callable[[Transition], float]:

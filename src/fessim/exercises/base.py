@@ -17,15 +17,26 @@ The closed loop, step by step (Figure 4.2 of the thesis):
     trace row = {..., **record(model, state, controls)}
     integrate one control period; check constraint_gap_m(model, state)
 
-After the run: metrics(trace) -> {name_with_unit: value}; plot(trace, path, title) draws figure.png.
+After the run: metrics(trace) -> {name_with_unit: value}; plot(trace, path, title) draws figure.png;
+summary(metrics) is what `fessim run` prints, report_sections() the bar charts of `fessim report`.
+The environments (fessim.envs) observe env_observation(observation) (named by
+env_observation_names()) and reward step_reward(transition, ...). Every one of these has a default
+here, so a plugin that only builds, observes and plots gets a summary, a report and an environment.
+fessim.exercises.check_exercise(cls) checks a class against all of this.
 """
 
 from __future__ import annotations
 
+import math
 from importlib import resources
+import dataclasses
+import typing
 from typing import Any, ClassVar, Mapping
 
 from pydantic import BaseModel
+
+from fessim.analysis.costs import angle_step_rad, stimulation_cost, velocity_error_rad_s
+from fessim.exercises.presentation import Panels, SummaryTable, measures_table
 
 
 class Exercise:
@@ -47,12 +58,17 @@ class Exercise:
         its ideal course as ideal_<phase_field>; None when the exercise has no such angle.
     extra_actuators: the machine's actuators the plant drives each step (actuator_controls).
     equipment_bodies: the machine's bodies, left out of the subject's body mass.
-    presets: the exercise's own controller presets (fessim.controllers.law_and_fsc.LawAndFSC) by
-        name; fessim's cycling and rowing presets live in fessim.controllers.
+    presets: the exercise's own controller presets (fessim.controllers.law_and_fsc.LawAndFSC, or
+        a crank-angle fessim.controllers.presets.Preset) by name; every preset has one owner.
     options: a pydantic model of the scenario's [exercise_options] table (the machine's settings),
         or None when the exercise takes none.
-    metric_labels: {metric: label} shown by `fessim run` after a run, in order.
-    report_panels: ((metric, label), ...) drawn as bar charts by `fessim report`.
+    metric_labels: {metric: label} shown by `fessim run` after a run, in order (summary's default).
+    report_panels: ((metric, label), ...) drawn as bar charts by `fessim report` (report_sections'
+        default, else metric_labels).
+    observation_type: the frozen dataclass observe() returns; None: read from observe's return
+        annotation.
+    compare_colour: the colour of the exercise's bars in `fessim compare` (a matplotlib colour).
+    equipment_presets: the names equipment.preset may take (a machine's releases), () for none.
     """
 
     name: ClassVar[str]
@@ -70,7 +86,10 @@ class Exercise:
     presets: ClassVar[Mapping[str, Any]] = {}
     options: ClassVar[type[BaseModel] | None] = None
     metric_labels: ClassVar[Mapping[str, str]] = {}
-    report_panels: ClassVar[tuple[tuple[str, str], ...]] = ()
+    report_panels: ClassVar[Panels] = ()
+    observation_type: ClassVar[type | None] = None
+    compare_colour: ClassVar[str] = "tab:green"
+    equipment_presets: ClassVar[tuple[str, ...]] = ()
 
     def scenario_defaults(self) -> dict[str, Any]:
         """The scenario values this exercise owns, as scenario data (tables are merged under a
@@ -121,6 +140,70 @@ class Exercise:
     def plot(self, trace, path, title: str = "") -> None:
         """Draw the run's figure (figure.png) from its trace."""
         raise NotImplementedError
+
+    initial_pose = None
+    """Optional method initial_pose(phase_angle_deg) -> pose(model, state): a function that moves the
+    assembled state so that phase_field starts at that angle (deg), for the environments'
+    gym.initial_crank_angle_deg; pose raises RuntimeError when OpenSim cannot."""
+
+    def summary(self, metrics: Mapping[str, float]) -> list[SummaryTable]:
+        """The tables `fessim run` prints after a run: by default one, the metric_labels' measures
+        (every measure when there are none)."""
+        return [measures_table(self.name, metrics, self.metric_labels or {key: key for key in metrics})]
+
+    def report_sections(self) -> dict[str, Panels]:
+        """{section name: panels} of the bar charts `fessim report` draws for the exercise's runs;
+        by default one section, the exercise's name, of report_panels (else metric_labels)."""
+        panels = self.report_panels or tuple(self.metric_labels.items())
+        return {self.name: tuple(panels)} if panels else {}
+
+    def observation_class(self) -> type | None:
+        """The dataclass observe() returns: observation_type, else observe's return annotation."""
+        if self.observation_type is not None:
+            return self.observation_type
+        hint = typing.get_type_hints(type(self).observe).get("return")
+        return hint if dataclasses.is_dataclass(hint) else None
+
+    def env_observation_names(self) -> tuple[str, ...]:
+        """Names of what an environment observes of the observation: by default sin_ and cos_ of
+        every angle (a float field named *_rad), then every other float field but time_s."""
+        angles, others = _float_fields(self.observation_class(), self.name)
+        return (*(f"{trig}_{name.removesuffix('_rad')}" for name in angles for trig in ("sin", "cos")), *others)
+
+    def env_observation(self, observation) -> tuple[float, ...]:
+        """The values env_observation_names() names, of one observation."""
+        angles, others = _float_fields(type(observation), self.name)
+        values = []
+        for name in angles:
+            angle_rad = getattr(observation, name)
+            values += [math.sin(angle_rad), math.cos(angle_rad)]
+        return (*values, *(getattr(observation, name) for name in others))
+
+    def step_reward(self, transition, velocity_weight: float, stimulation_weight: float) -> float:
+        """The environments' 'thesis' reward of one step (transition: fessim.envs.Transition). By
+        default, for an exercise with a phase_field: minus velocity_weight times |reference - the
+        phase angle's velocity over the step|, minus the stimulation cost; a failed step scores as
+        if the angle then stood still to the episode's end."""
+        if self.phase_field is None:
+            raise NotImplementedError(f"the {self.name} exercise has no phase_field and no step_reward: "
+                                      "give the scenario's gym.reward as 'module:function'")
+        stimulation = stimulation_cost(stimulation_weight, transition.stimulation)
+        if transition.after is None:
+            return -(velocity_weight * abs(transition.reference_rad_s) * (transition.remaining_steps + 1) + stimulation)
+        turned_rad = angle_step_rad(getattr(transition.before, self.phase_field),
+                                    getattr(transition.after, self.phase_field))
+        error_rad_s = velocity_error_rad_s(transition.reference_rad_s, turned_rad / transition.control_period_s)
+        return -(velocity_weight * error_rad_s + stimulation)
+
+
+def _float_fields(observation_class: type | None, exercise: str) -> tuple[list[str], list[str]]:
+    """(angle fields, other fields) of an observation dataclass's floats, time_s aside."""
+    if observation_class is None:
+        raise TypeError(f"the {exercise} exercise names no observation dataclass: set observation_type "
+                        "or annotate observe()'s return")
+    floats = [f.name for f in dataclasses.fields(observation_class)
+              if f.type in (float, "float") and f.name != "time_s"]
+    return [n for n in floats if n.endswith("_rad")], [n for n in floats if not n.endswith("_rad")]
 
 
 def bundled_model_path(file_name: str = "gait10dof18musc.osim") -> str:

@@ -6,7 +6,13 @@ only when asked for the model's facts, so its defaults need no OpenSim.
 
 from __future__ import annotations
 
+from fessim.analysis.costs import stimulation_cost, velocity_error_rad_s
+from fessim.controllers.contract import Observation
+from fessim.controllers.groups import MuscleGroup
+from fessim.controllers.presets import PRESETS
 from fessim.exercises.base import Exercise
+from fessim.exercises.machines import TRICYCLES
+from fessim.exercises.presentation import BOTH_LEGS_STIMULATION_PANELS, SummaryTable, cell, window_span
 
 
 def _model():
@@ -45,6 +51,10 @@ class Cycling(Exercise):
     metric_windows_s = {"t1": (14.0, 19.0), "t2": (24.0, 29.0)}
     energetics_window = "t1"
     phase_field = "crank_angle_rad"
+    observation_type = Observation
+    presets = PRESETS
+    compare_colour = "tab:blue"
+    equipment_presets = tuple(TRICYCLES)
 
     @property
     def groups(self) -> tuple[str, ...]:
@@ -113,3 +123,49 @@ class Cycling(Exercise):
         from fessim.analysis.figures import plot_cycling_run
 
         plot_cycling_run(trace, path, title)
+
+    def summary(self, metrics) -> list[SummaryTable]:
+        """Section 5.3's measures (in deg/s, rad/s and rpm), then stimulation per muscle group."""
+        rows = [("rise time (s)", cell(metrics, "rise_time_s"), "", "")]
+        measures = [("overshoot", "overshoot")]
+        for window, span_s in self.metric_windows_s.items():
+            measures += [(f"{window} mean velocity ({window_span(span_s)})", f"{window}_mean_velocity"),
+                         (f"{window} max error", f"{window}_max_error"), (f"{window} RMSE", f"{window}_rmse")]
+        rows += [(label, *(cell(metrics, f"{key}_{unit}") for unit in ("deg_s", "rad_s", "rpm")))
+                 for label, key in measures]
+        tracking = SummaryTable("tracking", ("measure", "deg/s", "rad/s", "rpm"), tuple(rows),
+                                right_aligned=("deg/s", "rad/s", "rpm"))
+        groups = [key.removeprefix("stim_mean_") for key in metrics if key.startswith("stim_mean_")]
+        stimulation = SummaryTable("stimulation (0-1)", ("group", "average", "nonzero average"), tuple(
+            (group if MuscleGroup.parse(group).side else f"{group} (both legs)",
+             cell(metrics, f"stim_mean_{group}"), cell(metrics, f"stim_nonzero_mean_{group}")) for group in groups))
+        return [tracking, stimulation]
+
+    def report_sections(self) -> dict[str, tuple[tuple[str, str], ...]]:
+        """Figure 5.8's tracking measures, stimulation and energetics over the energetics window."""
+        window = self.energetics_window
+        return {
+            "performance": (("t1_max_error_deg_s", "maximum error t1 (deg/s)"),
+                            ("t2_max_error_deg_s", "maximum error t2 (deg/s)"),
+                            ("t1_rmse_rad_s", "RMSE t1 (rad/s)"), ("t2_rmse_rad_s", "RMSE t2 (rad/s)"),
+                            ("rise_time_s", "rise time (s)"), ("overshoot_deg_s", "overshoot (deg/s)")),
+            "stimulation": BOTH_LEGS_STIMULATION_PANELS,
+            "energetics": ((f"{window}_metabolic_rate_w_kg", f"metabolic rate {window} (W/kg muscle)"),
+                           (f"{window}_work_rate_w_kg", f"work rate {window} (W/kg muscle)"),
+                           (f"{window}_efficiency_percent", f"efficiency {window} (%)")),
+        }
+
+    def step_reward(self, transition, velocity_weight: float, stimulation_weight: float) -> float:
+        """-(velocity_weight |reference - crank velocity| + the stimulation cost), the velocity after
+        the step: minus `velocity-error` per sample (fessim.envs.rewards)."""
+        stimulation = stimulation_cost(stimulation_weight, transition.stimulation)
+        if transition.after is None:
+            return -(velocity_weight * abs(transition.reference_rad_s) * (transition.remaining_steps + 1) + stimulation)
+        error_rad_s = velocity_error_rad_s(transition.reference_rad_s, transition.after.crank_velocity_rad_s)
+        return -(velocity_weight * error_rad_s + stimulation)
+
+    def initial_pose(self, phase_angle_deg: float):
+        """The crank turned to that angle (thesis convention), the legs following it."""
+        from fessim.exercises.crank_pose import crank_turned_to
+
+        return crank_turned_to(phase_angle_deg)

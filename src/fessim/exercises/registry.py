@@ -104,3 +104,12 @@ def _checked(name: str, cls) -> Exercise:
         raise ValueError(f"exercise {name!r} calls itself {exercise.name!r}, the name of fessim's own")
     register_presets(exercise.name, exercise.presets)
     return exercise
+
+
+def _load_fessims_own() -> None:
+    """Load cycling and rowing, so their presets are known, with their owners, before any plugin's."""
+    for name in BUILT_IN:
+        exercise_for(name)
+
+
+_load_fessims_own()

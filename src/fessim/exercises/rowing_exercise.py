@@ -8,7 +8,11 @@ from __future__ import annotations
 
 import math
 
+from fessim.analysis.costs import angle_step_rad, motion_speed_rad_s, seat_speed_m_s, stimulation_cost
+from fessim.controllers.contract import RowingObservation
+from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.exercises.base import Exercise
+from fessim.exercises.presentation import BOTH_LEGS_STIMULATION_PANELS, SummaryTable, cell, window_span
 
 
 def _model():
@@ -34,6 +38,9 @@ class Rowing(Exercise):
     metric_windows_s = {"energetics": (4.0, 9.0)}
     energetics_window = "energetics"
     phase_field = "motion_angle_rad"
+    observation_type = RowingObservation
+    presets = ROWING_PRESETS
+    compare_colour = "tab:orange"
 
     @property
     def groups(self) -> tuple[str, ...]:
@@ -99,3 +106,45 @@ class Rowing(Exercise):
         from fessim.analysis.figures import plot_rowing_run
 
         plot_rowing_run(trace, path, title)
+
+    def _energetics_span(self) -> str:
+        return window_span(self.metric_windows_s[self.energetics_window])
+
+    def summary(self, metrics) -> list[SummaryTable]:
+        """Section 6.2's measures."""
+        span = self._energetics_span()
+        labels = [("maximum seat velocity (m/s)", "max_seat_velocity_m_s"), ("strokes", "strokes"),
+                  ("strokes per minute", "strokes_per_minute"),
+                  ("peak knee limit moment, right (N m)", "peak_knee_limit_moment_r_n_m"),
+                  ("peak knee limit moment, left (N m)", "peak_knee_limit_moment_l_n_m"),
+                  (f"metabolic rate {span} (W/kg muscle)", "metabolic_rate_w_kg"),
+                  (f"work rate {span} (W/kg muscle)", "work_rate_w_kg"), (f"efficiency {span} (%)", "efficiency_percent")]
+        rows = [(label, cell(metrics, key)) for label, key in labels]
+        rows += [(f"stimulation {group} average / nonzero average",
+                  f"{cell(metrics, f'stim_mean_{group}')} / {cell(metrics, f'stim_nonzero_mean_{group}')}")
+                 for group in self.groups]
+        return [SummaryTable("rowing", ("measure", "value"), tuple(rows), right_aligned=("value",))]
+
+    def report_sections(self) -> dict[str, tuple[tuple[str, str], ...]]:
+        """Section 6.2's measures, then stimulation."""
+        span = self._energetics_span()
+        return {
+            "rowing": (("max_seat_velocity_m_s", "maximum seat velocity (m/s)"),
+                       ("strokes_per_minute", "strokes per minute"),
+                       ("peak_knee_limit_moment_r_n_m", "peak knee limit moment (N m)"),
+                       ("metabolic_rate_w_kg", f"metabolic rate {span} (W/kg muscle)"),
+                       ("work_rate_w_kg", f"work rate {span} (W/kg muscle)"),
+                       ("efficiency_percent", f"efficiency {span} (%)")),
+            "stimulation": BOTH_LEGS_STIMULATION_PANELS,
+        }
+
+    def step_reward(self, transition, velocity_weight: float, stimulation_weight: float) -> float:
+        """velocity_weight (|seat velocity| + |d motion angle / dt|) - the stimulation cost: section
+        6.2's rowing speed per step, maximised; a failed step earns no speed."""
+        stimulation = stimulation_cost(stimulation_weight, transition.stimulation)
+        if transition.after is None:
+            return -stimulation
+        turned_rad = angle_step_rad(transition.before.motion_angle_rad, transition.after.motion_angle_rad)
+        speed = seat_speed_m_s(transition.after.seat_velocity_m_s) + motion_speed_rad_s(
+            turned_rad, transition.control_period_s)
+        return velocity_weight * speed - stimulation

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from fessim.analysis.metrics import efficiency_percent  # noqa: E402
-from fessim.exercises import exercise_for  # noqa: E402
+from fessim.exercises import Exercise, exercise_for  # noqa: E402
 from fessim.store.results_folder import ResultsFolder  # noqa: E402
 
 
@@ -28,6 +28,11 @@ class CompareError(ValueError):
 
 def compare_row(folder: Path) -> dict:
     """The section 7.4 measures of one finished run folder."""
+    return _compared(folder)[0]
+
+
+def _compared(folder: Path) -> tuple[dict, Exercise]:
+    """compare_row's row, and the run's exercise."""
     folder = Path(folder)
     if not folder.is_dir():
         raise CompareError(f"{folder} is not a results folder")
@@ -72,12 +77,13 @@ def compare_row(folder: Path) -> dict:
     }
     row["metabolic_rate_w_kg_body"] = row["metabolic_rate_w_kg_muscle"] * to_body
     row["work_rate_w_kg_body"] = row["work_rate_w_kg_muscle"] * to_body
-    return row
+    return row, exercise
 
 
 def compare_runs(folders: list[Path], out_dir: Path) -> pd.DataFrame:
     """The comparison table (comparison.csv) and a bar chart (comparison.png) in out_dir."""
-    table = pd.DataFrame([compare_row(f) for f in folders])
+    rows, exercises = zip(*(_compared(f) for f in folders))
+    table = pd.DataFrame(list(rows))
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     table.to_csv(out_dir / "comparison.csv", index=False)
@@ -87,7 +93,7 @@ def compare_runs(folders: list[Path], out_dir: Path) -> pd.DataFrame:
               ("metabolic_rate_w_kg_body", "metabolic rate (W/kg body)"),
               ("efficiency_percent", "efficiency (%)")]
     figure, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 4))
-    colours = ["tab:blue" if e == "cycling" else "tab:orange" for e in table.exercise]
+    colours = [exercise.compare_colour for exercise in exercises]
     for axis, (column, title) in zip(axes, panels):
         axis.bar(range(len(table)), table[column], color=colours)
         axis.set_xticks(range(len(table)), labels, fontsize="x-small", rotation=60, ha="right")

@@ -1,7 +1,8 @@
 """The study report: Figure 5.8-style bar charts, every run's time series, one HTML page.
 
 Bar charts: one panel per metric, a group of bars per controller, one colour per environment,
-one figure per subject. Everything is read from the study's summary table and run folders.
+one figure per subject and section; the sections and their panels are each exercise's
+(Exercise.report_sections). Everything is read from the study's summary table and run folders.
 """
 
 from __future__ import annotations
@@ -20,32 +21,11 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from fessim.exercises import exercise_for  # noqa: E402
+from fessim.exercises.registry import DEFAULT_EXERCISE  # noqa: E402
 from fessim.analysis.figures import plot_energetics  # noqa: E402
 from fessim.store.results_folder import ResultsFolder  # noqa: E402
 
 SUMMARY_COLUMNS = ("run", "controller", "environment", "subject", "seed", "status", "reason")
-
-ROWING_PANELS = [
-    ("max_seat_velocity_m_s", "maximum seat velocity (m/s)"), ("strokes_per_minute", "strokes per minute"),
-    ("peak_knee_limit_moment_r_n_m", "peak knee limit moment (N m)"),
-    ("metabolic_rate_w_kg", "metabolic rate 4-9 s (W/kg muscle)"), ("work_rate_w_kg", "work rate 4-9 s (W/kg muscle)"),
-    ("efficiency_percent", "efficiency 4-9 s (%)"),
-]
-ENERGETICS_PANELS = [
-    ("t1_metabolic_rate_w_kg", "metabolic rate t1 (W/kg muscle)"), ("t1_work_rate_w_kg", "work rate t1 (W/kg muscle)"),
-    ("t1_efficiency_percent", "efficiency t1 (%)"),
-]
-PERFORMANCE_PANELS = [
-    ("t1_max_error_deg_s", "maximum error t1 (deg/s)"), ("t2_max_error_deg_s", "maximum error t2 (deg/s)"),
-    ("t1_rmse_rad_s", "RMSE t1 (rad/s)"), ("t2_rmse_rad_s", "RMSE t2 (rad/s)"),
-    ("rise_time_s", "rise time (s)"), ("overshoot_deg_s", "overshoot (deg/s)"),
-]
-ACTIVATION_PANELS = [
-    (f"stim_{which}_{kind}", f"{label} {name} stimulation (both legs)")
-    for kind, name in (("Q", "quadriceps"), ("H", "hamstrings"), ("G", "gluteus"))
-    for which, label in (("mean", "average"), ("nonzero_mean", "nonzero average"))
-]
-
 
 @dataclass(frozen=True)
 class ClaimResult:
@@ -125,22 +105,24 @@ def verified(study_dir: Path, table: pd.DataFrame) -> pd.DataFrame:
 
 
 def exercise_panels(study_dir: Path, table: pd.DataFrame) -> list[tuple[str, list[tuple[str, str]]]]:
-    """(exercise name, its report_panels) of each exercise the study's runs ran that declares any
-    (an exercise plugin; fessim's own panels are the tables above), read from the runs' scenario.toml."""
+    """(section name, its panels) of the report sections of each exercise the study's runs ran
+    (Exercise.report_sections), read from the runs' scenario.toml; a section two exercises share
+    (e.g. stimulation) once, with both's panels."""
     names = set()
     for run in table[table.status == "completed"].run:
         path = Path(study_dir) / "runs" / str(run) / "scenario.toml"
         if path.is_file():
-            names.add(tomllib.loads(path.read_text()).get("exercise", "cycling"))
-    panels = {}
+            names.add(tomllib.loads(path.read_text()).get("exercise", DEFAULT_EXERCISE))
+    sections: dict[str, list[tuple[str, str]]] = {}
     for name in sorted(names):
         try:
             exercise = exercise_for(name)
         except ValueError:  # its code is no longer where the run found it: its figures still show
             continue
-        if exercise.report_panels:
-            panels[exercise.name] = list(exercise.report_panels)
-    return list(panels.items())
+        for section, panels in exercise.report_sections().items():
+            shared = sections.setdefault(section, [])
+            shared += [panel for panel in panels if panel not in shared]
+    return list(sections.items())
 
 
 def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim study",
@@ -165,9 +147,7 @@ def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim stud
     readable = table[table.status != "unreadable"]
     for subject in dict.fromkeys(readable.subject):
         part = readable[readable.subject == subject]
-        for name, panels in (("performance", PERFORMANCE_PANELS), ("rowing", ROWING_PANELS),
-                             ("stimulation", ACTIVATION_PANELS), ("energetics", ENERGETICS_PANELS),
-                             *exercise_panels(study_dir, part)):
+        for name, panels in exercise_panels(study_dir, part):
             path = figures_dir / f"{_slug(subject)}-{name}.png"
             if bar_chart(part, panels, f"{name}, subject {subject}", path):
                 sections.append(f"<h2>{html.escape(name)}: subject {html.escape(str(subject))}</h2>"

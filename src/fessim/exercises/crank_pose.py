@@ -2,7 +2,8 @@
 
 The crank turns forward from its assembled angle in steps of at most TURN_STEP_DEG; at each, an
 AssemblySolver holds the crank exactly (infinite weight) and moves the free hips and knees onto
-the pedals, so the legs stay on the branch they pedal on.
+the pedals, so the legs stay on the branch they pedal on. Cycling's initial_pose hook (the
+environments' gym.initial_crank_angle_deg).
 """
 
 from __future__ import annotations
@@ -12,7 +13,6 @@ import math
 import opensim as osim
 
 from fessim.exercises.cycling import CRANK_COORDINATE, crank_angle_rad
-from fessim.sim.opensim_plant import PlantFailure
 
 TURN_STEP_DEG = 10.0
 ASSEMBLY_ACCURACY = 1e-10
@@ -20,7 +20,7 @@ ASSEMBLY_ACCURACY = 1e-10
 
 def crank_turned_to(angle_deg: float):
     """initial_pose(model, state) for fessim.sim.stepping.build_plant: the crank at angle_deg (thesis
-    convention: 0 = right pedal up, forward positive)."""
+    convention: 0 = right pedal up, forward positive); RuntimeError when OpenSim cannot assemble it."""
     def initial_pose(model: osim.Model, state: osim.State) -> None:
         crank = model.getCoordinateSet().get(CRANK_COORDINATE)
         start_rad = crank.getValue(state)
@@ -37,6 +37,6 @@ def crank_turned_to(angle_deg: float):
             try:
                 solver.assemble(state)
             except RuntimeError as error:
-                raise PlantFailure(f"OpenSim could not turn the crank to {angle_deg:.1f} deg: "
+                raise RuntimeError(f"OpenSim could not turn the crank to {angle_deg:.1f} deg: "
                                    f"{str(error).strip().splitlines()[0]}") from error
     return initial_pose
