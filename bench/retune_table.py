@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from bench_presets import COLUMNS, ROWING_COLUMNS, cell
 
-from fessim.tuning.fitness import balance_terms, rowing_speed, velocity_error
+from fessim.analysis.fitness import balance_terms, rowing_speed, velocity_error
 
 
 def cost_parts(trace: pd.DataFrame) -> dict[str, float]:

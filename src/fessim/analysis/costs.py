@@ -1,4 +1,4 @@
-"""The thesis's cost terms per sample, shared by tuning (fessim.tuning.fitness, summed over a
+"""The thesis's cost terms per sample, shared by tuning (fessim.analysis.fitness, summed over a
 trace) and the environments' rewards (an Exercise's step_reward, one step at a time).
 
 Each takes floats or numpy arrays alike and returns the same kind.

@@ -391,7 +391,7 @@ class TuningSpec(BaseModel):
 
     @model_validator(mode="after")
     def _fitness_known(self) -> "TuningSpec":
-        from fessim.tuning.fitness import fitness_function  # the tuning package: only when tuning is asked for
+        from fessim.analysis.fitness import fitness_function  # only when tuning is asked for
 
         try:
             fitness_function(self.fitness, stimulation_weight=self.stimulation_weight, **self.fitness_options)

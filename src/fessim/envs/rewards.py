@@ -1,7 +1,7 @@
 """Rewards of one environment step, from the thesis's cost terms, or a user's function.
 
 `thesis` (the default) is the exercise's step_reward, minus the tuning costs of
-fessim.tuning.fitness per step (their terms: fessim.analysis.costs):
+fessim.analysis.fitness per step (their terms: fessim.analysis.costs):
 - cycling: -(velocity_weight |reference - crank velocity| + stimulation_weight sum_groups stimulation),
   the velocity error taken after the step (the state the action led to), the stimulation sent;
   summed over an episode this is minus `velocity-error` with `stimulation_weight`, sample for sample

@@ -30,8 +30,9 @@ from fessim.store.study_folder import StudyFolder
 from fessim.store.results_folder import ResultsFolder
 from fessim.config.scenario import Scenario, ScenarioError, TuningSpec
 from fessim.execution.study import compute_runs, dask_client, final_status
-from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, fitness_function, run_tuning
-from fessim.tuning.fitness import reads_energetics
+from fessim.analysis.fitness import fitness_function
+from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, run_tuning
+from fessim.analysis.fitness import reads_energetics
 from fessim.tuning.space import parse_window_bound, window_bound_name
 from fessim.core.atomic import write_text_atomically
 

@@ -1,0 +1,13 @@
+"""The data layer is light: validating a scenario with a tuning table imports neither OpenSim nor the
+optimizers (issue 22: the schema checks a fitness name without importing tuning code)."""
+
+import subprocess
+import sys
+
+
+def test_a_tuned_scenario_validates_without_opensim_or_the_optimizers():
+    code = ("import sys; import fessim; "
+            "fessim.build_scenario({'tuning': {'fitness': 'balanced', 'fitness_options': {'unstimulated_weight': 0.5}}}).digest(); "
+            "print(sorted(m for m in ('opensim', 'cma', 'fessim.tuning', 'fessim.sim', 'matplotlib') if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"
