@@ -30,19 +30,16 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
+import numpy as np
+import opensim as osim
+import pandas as pd
+from pydantic import BaseModel, ConfigDict, Field
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import opensim as osim  # noqa: E402
-import pandas as pd  # noqa: E402
-from pydantic import BaseModel, ConfigDict, Field  # noqa: E402
-
-from fessim.controllers.constant import ConstantLevel  # noqa: E402
-from fessim.controllers.law_and_fsc import LawAndFSC  # noqa: E402
-from fessim.exercises import Exercise, bundled_model_path  # noqa: E402
-from fessim.analysis.metrics import energetics_metrics, stimulation_averages  # noqa: E402
+from fessim.controllers.constant import ConstantLevel
+from fessim.controllers.law_and_fsc import LawAndFSC
+from fessim.exercises import Exercise, bundled_model_path
+from fessim.analysis.metrics import energetics_metrics, stimulation_averages
 
 KNEE = "knee_angle_r"
 LEVER_PAD = "lever_pad"
@@ -307,7 +304,8 @@ class KneeExtension(Exercise):
 
     def plot(self, trace: pd.DataFrame, path: Path, title: str = "") -> None:
         """Knee angle, stimulation, and the load's and the muscles' torques against time."""
-        figure, axes = plt.subplots(4, 1, sharex=True, figsize=(9, 9))
+        figure = Figure(figsize=(9, 9))
+        axes = figure.subplots(4, 1, sharex=True)
         time_s = trace["time_s"]
         axes[0].plot(time_s, np.degrees(trace["knee_flexion_rad"]), lw=0.9)
         axes[0].set_ylabel("knee flexion (deg)\n0 = straight")
@@ -327,7 +325,6 @@ class KneeExtension(Exercise):
         axes[0].set_title(f"FES knee extension {title}")
         figure.tight_layout()
         figure.savefig(path, dpi=110)
-        plt.close(figure)
 
 
 def repetitions_cost(trace: pd.DataFrame) -> float:

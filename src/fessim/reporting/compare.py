@@ -10,15 +10,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from fessim.analysis.metrics import efficiency_percent  # noqa: E402
-from fessim.exercises import Exercise, exercise_for  # noqa: E402
-from fessim.store.results_folder import ResultsFolder  # noqa: E402
+from fessim.analysis.metrics import efficiency_percent
+from fessim.exercises import Exercise, exercise_for
+from fessim.store.results_folder import ResultsFolder
 
 
 
@@ -92,7 +89,8 @@ def compare_runs(folders: list[Path], out_dir: Path) -> pd.DataFrame:
               ("work_rate_w_kg_muscle", "positive work rate (W/kg muscle)"),
               ("metabolic_rate_w_kg_body", "metabolic rate (W/kg body)"),
               ("efficiency_percent", "efficiency (%)")]
-    figure, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 4))
+    figure = Figure(figsize=(4 * len(panels), 4))
+    axes = figure.subplots(1, len(panels))
     colours = [exercise.compare_colour for exercise in exercises]
     for axis, (column, title) in zip(axes, panels):
         axis.bar(range(len(table)), table[column], color=colours)
@@ -100,5 +98,4 @@ def compare_runs(folders: list[Path], out_dir: Path) -> pd.DataFrame:
         axis.set_title(title, fontsize="medium")
     figure.tight_layout()
     figure.savefig(out_dir / "comparison.png", dpi=110)
-    plt.close(figure)
     return table

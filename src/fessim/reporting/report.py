@@ -14,16 +14,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
+from matplotlib.figure import Figure
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from fessim.exercises import exercise_for  # noqa: E402
-from fessim.exercises.registry import DEFAULT_EXERCISE  # noqa: E402
-from fessim.analysis.figures import plot_energetics  # noqa: E402
-from fessim.store.results_folder import ResultsFolder  # noqa: E402
+from fessim.exercises import exercise_for
+from fessim.exercises.registry import DEFAULT_EXERCISE
+from fessim.analysis.figures import plot_energetics
+from fessim.store.study_folder import StudyFolder
 
 SUMMARY_COLUMNS = ("run", "controller", "environment", "subject", "seed", "status", "reason")
 
@@ -47,9 +45,10 @@ def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, pa
     environments = list(dict.fromkeys(table.environment))
     columns = 2 if len(panels) > 1 else 1
     rows = math.ceil(len(panels) / columns)
-    figure, axes = plt.subplots(rows, columns, figsize=(6.5 * columns, 2.8 * rows), squeeze=False)
+    figure = Figure(figsize=(6.5 * columns, 2.8 * rows))
+    axes = figure.subplots(rows, columns, squeeze=False)
     width = 0.8 / len(environments)
-    colours = plt.get_cmap("tab10")
+    colours = matplotlib.colormaps["tab10"]
     for axis, (column, label) in zip(axes.flat, panels):
         for e, environment in enumerate(environments):
             values = [table[(table.controller == c) & (table.environment == environment)][column].mean()
@@ -65,7 +64,6 @@ def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, pa
     figure.suptitle(title)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
-    plt.close(figure)
     return True
 
 
@@ -77,9 +75,11 @@ def read_summary(study_dir: Path) -> pd.DataFrame:
     """The study's summary table (summary.parquet, else summary.csv); ReportError says why none is readable."""
     study_dir = Path(study_dir)
     problems = []
-    for name, read in (("summary.parquet", pd.read_parquet), ("summary.csv", pd.read_csv)):
+    for suffix, read in (("parquet", pd.read_parquet), ("csv", pd.read_csv)):
+        path = StudyFolder(study_dir).summary_path(suffix)
+        name = path.name
         try:
-            table = read(study_dir / name)
+            table = read(path)
         except FileNotFoundError:
             problems.append(f"no {name}")
             continue
@@ -98,7 +98,7 @@ def verified(study_dir: Path, table: pd.DataFrame) -> pd.DataFrame:
     replaced, missing) marked 'unreadable', with why: the report shows it but reads none of it."""
     table = table.astype({"status": object, "reason": object})
     for index, row in table[table.status == "completed"].iterrows():
-        content, why_not = ResultsFolder(Path(study_dir) / "runs" / str(row.run)).finished()
+        content, why_not = StudyFolder(study_dir).run(row.run).finished()
         if content is None:
             table.loc[index, ["status", "reason"]] = ["unreadable", why_not]
     return table
@@ -110,7 +110,7 @@ def exercise_panels(study_dir: Path, table: pd.DataFrame) -> list[tuple[str, lis
     (e.g. stimulation) once, with both's panels."""
     names = set()
     for run in table[table.status == "completed"].run:
-        path = Path(study_dir) / "runs" / str(run) / "scenario.toml"
+        path = StudyFolder(study_dir).run_path(run) / "scenario.toml"
         if path.is_file():
             names.add(tomllib.loads(path.read_text()).get("exercise", DEFAULT_EXERCISE))
     sections: dict[str, list[tuple[str, str]]] = {}
@@ -153,7 +153,7 @@ def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim stud
                 sections.append(f"<h2>{html.escape(name)}: subject {html.escape(str(subject))}</h2>"
                                 f"<img src='report/{path.name}'>")
     for (subject, environment), part in table[table.status == "completed"].groupby(["subject", "environment"], sort=False):
-        folders = {r.controller: ResultsFolder(study_dir / "runs" / r.run) for r in part.itertuples()}
+        folders = {r.controller: StudyFolder(study_dir).run(r.run) for r in part.itertuples()}
         traces = {controller: folder.trace() for controller, folder in folders.items() if folder.has_trace()}
         path = figures_dir / f"{_slug(subject)}-{_slug(environment)}-energetics.png"
         if plot_energetics(traces, path):
@@ -162,7 +162,7 @@ def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim stud
     cells = "".join(
         f"<figure><a href='runs/{r.run}/figure.png'><img src='runs/{r.run}/figure.png'></a><figcaption>"
         f"{html.escape(f'{r.controller} / {r.environment} / {r.subject} / seed {r.seed} ({r.status})')}"
-        "</figcaption></figure>" for r in readable.itertuples() if (study_dir / "runs" / str(r.run) / "figure.png").exists())
+        "</figcaption></figure>" for r in readable.itertuples() if (StudyFolder(study_dir).run_path(r.run) / "figure.png").exists())
     sections.append(f"<h2>Every run (Figure 5.7 layout)</h2><div class='grid'>{cells}</div>")
     page = study_dir / "report.html"
     page.write_text(f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
