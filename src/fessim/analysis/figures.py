@@ -9,7 +9,7 @@ from matplotlib.figure import Figure
 import numpy as np
 import pandas as pd
 
-from fessim.controllers.groups import KINDS, SIDES, MuscleGroup  # noqa: E402
+from fessim.controllers.groups import KINDS, SIDES, MuscleGroup
 
 GROUP_NAMES = {"Q": "quadriceps", "H": "hamstrings", "G": "gluteus"}
 SIDE_COLOURS = {"R": "tab:blue", "L": "tab:red"}

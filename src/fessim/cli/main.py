@@ -31,11 +31,12 @@ from fessim.sim.loop import simulate
 from fessim.core.documents import read_toml
 from fessim.reporting.report import ReportError, read_summary, write_claims_page, write_report
 from fessim.store.results_folder import ResultsFolder, folder_problem
-from fessim.config.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, with_user_code_near
+from fessim.config.scenario import ENGINES, FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, with_user_code_near
 from fessim.stimulation import MODELS
 from fessim.core.stopping import stop_signals_interrupt
 from fessim.cli.stimulation import stimulation_app
 from fessim.execution.study import run_study, study_runs
+from fessim.execution.verify import verify
 from fessim.execution.tuning_run import tune, tuning_space
 from fessim.execution.worker_check import WorkerMismatch
 
@@ -52,6 +53,15 @@ SchedulerAddress = Annotated[Optional[str], typer.Option(help="Address of a runn
 LocalWorkers = Annotated[Optional[int], typer.Option(help="Local Dask workers \\[default: one per core].")]
 ClusterKind = Annotated[Optional[str], typer.Option(
     "--cluster", help="local, or batch jobs from the file's \\[cluster] table: slurm, pbs, sge or lsf.")]
+Engine = Annotated[Optional[str], typer.Option(
+    help="opensim (the referee) or reduced (the exact 1-DOF plant, cycling) \\[default: the file's, else opensim].")]
+
+
+def _set_engine(study: dict, engine: str) -> None:
+    """A study document's base scenario on `engine` (validated with each run's scenario)."""
+    base = study.setdefault("base", {})
+    if isinstance(base, dict):
+        base["simulation"] = {**(base.get("simulation") or {}), "engine": engine}
 
 
 def _bad_input(message: str) -> typer.Exit:
@@ -108,6 +118,7 @@ def run(
         None, help=f"Muscle response to stimulation: {', '.join(MODELS)} \\[default: excitation]."),
     fidelity: Optional[str] = typer.Option(
         None, help="The integrator: default (Runge-Kutta 3) or thesis (Runge-Kutta-Merson, as the thesis ran OpenSim)."),
+    engine: Engine = None,
     out: Optional[Path] = typer.Option(None, help="Results folder \\[default: runs/<exercise>-<hash>]."),
     csv: bool = typer.Option(False, "--csv", help="Also write the trace as CSV."),
     force: bool = typer.Option(False, "--force", help="Recompute even if the folder holds this run."),
@@ -122,7 +133,8 @@ def run(
                  "environment.load.torque_n_m": load_torque, "environment.fatigue.enabled": fatigue,
                  "environment.fatigue.fatigue_time_constant_s": fatigue_tf,
                  "environment.fatigue.rest_time_constant_s": fatigue_tr,
-                 "subject.height_m": height, "subject.mass_kg": mass, "stimulation.model": stimulation}
+                 "subject.height_m": height, "subject.mass_kg": mass, "stimulation.model": stimulation,
+                 "simulation.engine": engine}
     try:
         if fidelity is not None:
             if fidelity not in FIDELITY:
@@ -151,7 +163,7 @@ def run(
                 typer.echo("interrupted while writing the results", err=True)
                 raise typer.Exit(signals.exit_code) from None
     _print_metrics(result.metrics, exercise_for(scenario.exercise))
-    console.print(f"stimulation model: {scenario.stimulation_model}")
+    console.print(f"stimulation model: {scenario.stimulation_model}, engine: {scenario.simulation.engine}")
     console.print(f"results in {folder} ({result.wall_time_s:.1f} s wall time)")
     if result.status == "failed":
         typer.echo(f"simulation failed: {result.reason} (OpenSim's log: {folder / 'opensim.log'})", err=True)
@@ -188,11 +200,14 @@ def study(
     scheduler: SchedulerAddress = None,
     workers: LocalWorkers = None,
     cluster: ClusterKind = None,
+    engine: Engine = None,
 ) -> None:
     """Run every scenario of a study grid in parallel on Dask; resume where it stopped."""
     try:
         _check_cluster_kind(cluster)
         data = read_toml(study_file, "study")
+        if engine is not None:
+            _set_engine(data, engine)
         runs = study_runs(data, base_dir=study_file.parent)
         spec = split_cluster(data)[1]
     except ScenarioError as error:
@@ -248,10 +263,13 @@ def tune_command(
     scheduler: SchedulerAddress = None,
     workers: LocalWorkers = None,
     cluster: ClusterKind = None,
+    engine: Engine = None,
 ) -> None:
-    """Tune the scenario's controller parameters; resumes from the folder's checkpoint."""
+    """Tune the scenario's controller parameters; resumes from the folder's checkpoint. On the reduced
+    engine, the best individuals are run again on OpenSim (referee.csv)."""
     overrides = {"tuning.optimizer": optimizer, "tuning.population": population,
-                 "tuning.generations": generations, "tuning.seed": seed, "tuning.fitness": fitness}
+                 "tuning.generations": generations, "tuning.seed": seed, "tuning.fitness": fitness,
+                 "simulation.engine": engine}
     try:
         _check_cluster_kind(cluster)
         data, spec = split_cluster(_scenario_data(scenario_file))
@@ -298,6 +316,10 @@ def reproduce(
     fidelity: str = typer.Option(
         "default", help="The integrator: default (Runge-Kutta 3) or thesis (Runge-Kutta-Merson, as the thesis ran "
                         "OpenSim, about 1.5x slower)."),
+    engine: str = typer.Option(
+        "opensim", help="opensim, or reduced (cycling: the exact 1-DOF plant; its verdicts beside OpenSim's, the "
+                        "referee, unless --no-referee)."),
+    referee: bool = typer.Option(True, "--referee/--no-referee", help="With --engine reduced: also run OpenSim."),
 ) -> None:
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
@@ -308,41 +330,49 @@ def reproduce(
         raise _bad_input(f"--equipment: tricycle presets are for {owners} only")
     if fidelity not in FIDELITY:
         raise _bad_input(f"--fidelity: {fidelity!r} is not one of {', '.join(FIDELITY)}")
+    if engine not in ENGINES:
+        raise _bad_input(f"--engine: {engine!r} is not one of {', '.join(ENGINES)}")
     unknown = sorted(set(equipment or ()) - set(tricycles))
     if unknown:
         raise _bad_input(f"--equipment: {unknown[0]!r} is not a tricycle preset; presets: {', '.join(tricycles)}")
     study_file, thesis_claims = THESIS_STUDIES[exercise]
     presets = list(dict.fromkeys(equipment or [REPRODUCE_EQUIPMENT]))
+    engines = [engine, "opensim"] if engine != "opensim" and referee else [engine]
+    variants = [(preset, name) for preset in presets for name in engines]
     folder = _writable(out or Path("studies") / f"reproduce-{exercise}")
     started = time.perf_counter()
-    by_preset = {}
-    for preset in presets:
+    by_variant = {}
+    for preset, engine_name in variants:
         data = tomllib.loads(resources.files("fessim.thesis.studies").joinpath(study_file).read_text())
         if duration is not None:
             data["base"]["duration_s"] = duration
         data["base"]["simulation"] = {**data["base"].get("simulation", {}), "integrator": FIDELITY[fidelity]}
+        if engine_name != "opensim":
+            _set_engine(data, engine_name)
         if tricycles and preset != "fessim":  # fessim's own leaves the scenarios as they were
             data["base"]["equipment"] = {"preset": preset}
         try:
             runs = study_runs(data)
         except ScenarioError as error:
             raise _bad_input(str(error)) from None
-        where = folder if len(presets) == 1 else folder / preset
+        label = " ".join([f"equipment {preset}"] * (len(presets) > 1) + [f"engine {engine_name}"] * (len(engines) > 1))
+        where = folder if len(variants) == 1 else folder / label.replace("equipment ", "").replace("engine ", "").replace(" ", "-")
+        variant_started = time.perf_counter()
         table = _run_study_with_progress(runs, where, scheduler, workers)
         claims = check_claims(table, thesis_claims, where)
         settings = runs[0].scenario.simulation
         used = (f"fidelity {fidelity}: integrator {settings.integrator}, accuracy {settings.accuracy:g}, "
                 f"{'rigid' if settings.rigid_tendons else 'elastic'} tendons"
-                + (f", equipment {preset}" if tricycles else ""))
-        console.print(f"simulated with {used}")
+                + (f", equipment {preset}" if tricycles else "") + f", engine {engine_name}")
+        console.print(f"simulated with {used} ({time.perf_counter() - variant_started:.0f} s)")
         page = write_report(where, table, title=f"fessim reproduces the thesis's {exercise} study", claims=claims)
         (where / "claims.md").write_text(f"Simulated with {used}.\n\n" + claims_markdown(claims) + "\n")
         held = sum(c.holds is True for c in claims)
         console.print(f"{held} of {len(claims)} claims hold here; report in {page}, claims in {where / 'claims.md'}")
-        by_preset[f"equipment {preset}"] = claims
-    if len(presets) > 1:
-        (folder / "claims.md").write_text(claims_side_by_side_markdown(by_preset) + "\n")
-        page = write_claims_page(folder, by_preset, f"fessim reproduces the thesis's {exercise} study")
+        by_variant[label] = claims
+    if len(variants) > 1:
+        (folder / "claims.md").write_text(claims_side_by_side_markdown(by_variant) + "\n")
+        page = write_claims_page(folder, by_variant, f"fessim reproduces the thesis's {exercise} study")
         console.print(f"claims side by side in {page} and {folder / 'claims.md'}")
     console.print(f"({time.perf_counter() - started:.0f} s)")
 
@@ -356,6 +386,33 @@ def report(study_dir: Path = typer.Argument(..., help="A study folder written by
         raise _bad_input(str(error)) from None
     page = write_report(study_dir, table, title=f"fessim study {study_dir.name}")
     console.print(f"wrote {page}")
+
+
+@app.command("verify")
+def verify_command(
+    run_dir: Path = typer.Argument(..., help="A results folder of a finished run."),
+    out: Optional[Path] = typer.Option(None, help="Results folder of the re-run \\[default: <run_dir>-<engine>]."),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+) -> None:
+    """Run a finished run again on the other engine (opensim <-> reduced); print every metric's difference."""
+    scenario_file = run_dir / "scenario.toml"
+    with Progress(TextColumn("[bold]verifying"), BarColumn(), TextColumn("{task.completed:.2f} s simulated"),
+                  TimeElapsedColumn(), console=console, disable=not progress) as bar:
+        task = bar.add_task("run", total=None)
+        try:
+            other, run, differences = verify(run_dir, out, on_step=lambda t_s: bar.update(task, completed=t_s))
+        except ScenarioError as error:
+            raise _bad_input(f"{scenario_file}: {error}" if scenario_file.exists() else str(error)) from None
+    table = Table(title=f"{run_dir} against the {other} engine ({run.folder})")
+    for column in ("metric", "this run", other, "difference", "relative"):
+        table.add_column(column, justify="left" if column == "metric" else "right")
+    for d in differences:
+        table.add_row(d.name, f"{d.this:.4g}", f"{d.other:.4g}", f"{d.difference:+.3g}",
+                      "" if d.relative != d.relative else f"{100 * d.relative:.2f} %")
+    console.print(table)
+    if run.status != "completed":
+        typer.echo(f"the {other} run {run.status}: {run.reason}", err=True)
+        raise typer.Exit(EXIT_FAILED)
 
 
 @app.command()

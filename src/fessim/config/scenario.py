@@ -473,6 +473,10 @@ class Scenario(BaseModel):
             where = ".".join(str(part) for part in ("exercise_options", *first["loc"]))
             raise ValueError(f"{where}: {first['msg'].removeprefix('Value error, ')}") from None
         exercise.check_scenario(self)
+        if self.simulation.engine == "reduced" and exercise.degrees_of_freedom != 1:
+            found = (f"has {exercise.degrees_of_freedom} degrees of freedom" if exercise.degrees_of_freedom
+                     else "declares no degrees of freedom (Exercise.degrees_of_freedom)")
+            raise ValueError(f"simulation.engine: 'reduced' needs one degree of freedom; {exercise.name} {found}")
         return self
 
     @model_validator(mode="after")

@@ -69,6 +69,9 @@ class Exercise:
         annotation.
     compare_colour: the colour of the exercise's bars in `fessim compare` (a matplotlib colour).
     equipment_presets: the names equipment.preset may take (a machine's releases), () for none.
+    degrees_of_freedom: how many the model has (fessim.exercises.degrees_of_freedom counts them;
+        check_exercise compares); None: not declared. Only an exercise of 1 runs on the reduced engine
+        (`[simulation] engine = "reduced"`, fessim.sim.reduced), which integrates reduced_coordinate.
     """
 
     name: ClassVar[str]
@@ -90,6 +93,8 @@ class Exercise:
     observation_type: ClassVar[type | None] = None
     compare_colour: ClassVar[str] = "tab:green"
     equipment_presets: ClassVar[tuple[str, ...]] = ()
+    degrees_of_freedom: ClassVar[int | None] = None
+    reduced_coordinate: ClassVar[str | None] = None
 
     def scenario_defaults(self) -> dict[str, Any]:
         """The scenario values this exercise owns, as scenario data (tables are merged under a

@@ -7,7 +7,8 @@
 
 The first failure raises one ExerciseCheckError naming the class, the attribute or hook, and what
 is wrong with it. With a scenario (fessim.config.scenario.build_scenario of this exercise) it
-also builds and initialises the model, observes the initial state, asks for the machine's
+also builds and initialises the model, counts its degrees of freedom against the declared ones,
+observes the initial state, asks for the machine's
 controls and trace signals, and measures and plots a trace of three copies of that state.
 """
 
@@ -131,6 +132,12 @@ class _Check:
             missing = sorted(set(exercise.group_muscles(group)) - names)
             if missing:
                 self.fail("group_muscles", f"group {group!r} names {missing[0]!r}, which the model lacks")
+        if exercise.degrees_of_freedom is not None:
+            from fessim.exercises.degrees_of_freedom import degrees_of_freedom
+
+            found = degrees_of_freedom(model, state)
+            if found != exercise.degrees_of_freedom:
+                self.fail("degrees_of_freedom", f"declares {exercise.degrees_of_freedom}, the model has {found}")
         truth = self.call(exercise.observe, "observe", model, state)
         if not isinstance(truth, exercise.observation_class()):
             self.fail("observe", f"returned a {type(truth).__name__}, not its {exercise.observation_class().__name__}")

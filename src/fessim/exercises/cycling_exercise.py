@@ -50,6 +50,8 @@ class Cycling(Exercise):
                  "change_time_s": 20.0, "ramp_end_time_s": 22.0}
     metric_windows_s = {"t1": (14.0, 19.0), "t2": (24.0, 29.0)}
     energetics_window = "t1"
+    degrees_of_freedom = 1  # hips, knees and crank, less the two pedal constraints' four equations
+    reduced_coordinate = "crankSetToGround"  # fessim.exercises.cycling.CRANK_COORDINATE
     phase_field = "crank_angle_rad"
     observation_type = Observation
     presets = PRESETS

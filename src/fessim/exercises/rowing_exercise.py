@@ -37,6 +37,7 @@ class Rowing(Exercise):
                  "change_time_s": 20.0, "ramp_end_time_s": 22.0}
     metric_windows_s = {"energetics": (4.0, 9.0)}
     energetics_window = "energetics"
+    degrees_of_freedom = 4  # 33 mobilities, constraints of rank 29 (fessim.exercises.degrees_of_freedom)
     phase_field = "motion_angle_rad"
     observation_type = RowingObservation
     presets = ROWING_PRESETS
