@@ -1,0 +1,164 @@
+"""The reduction of one model: every table the kernel needs, built with OpenSim or read from disk.
+
+`reduce_model(model, ...)` hashes the model's XML with the sampling settings; a reduction already
+on disk under that hash (an .npz in cache_dir) is read back, otherwise the model is initialised
+(initSystem + equilibrateMuscles, the OpenSim plant's initial state), sampled and written there.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import tempfile
+import time
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+import opensim as osim
+
+from fessim.sim.reduced import millard
+from fessim.sim.reduced.curves import CURVE_POINTS, muscle_curves
+from fessim.sim.reduced.forces import inventory
+from fessim.sim.reduced.sampling import sample_crank
+from fessim.sim.reduced.tables import crank_tables, path_tables
+
+# Bump when the tables' meaning changes, so old cache files are not reused.
+FORMAT_VERSION = 1
+# Crank grid (points per turn): cubic Hermite through OpenSim's values and exact slopes; at 720
+# points the length tables are within 1e-9 m of OpenSim mid-interval (bench_reduced.py --grid).
+GRID_POINTS = 720
+DEFAULT_CACHE_DIR = Path(os.environ.get("FESSIM_REDUCED_CACHE", Path.home() / ".cache" / "fessim" / "reduced"))
+
+
+@dataclass
+class Reduction:
+    """Tables and facts of one model's reduction (arrays as the kernel takes them)."""
+
+    key: str
+    crank_name: str
+    crank_body: str
+    coordinate_names: list[str]
+    crank_index: int
+    muscle_names: list[str]
+    state_labels: list[str]
+    handling: list[str]
+    actuators: dict[str, float]
+    damping_n_m_s_rad: float
+    build_time_s: float
+    step_rad: float
+    coordinates: np.ndarray  # (n_c, n, 2) value and dq_j/dq
+    inertia: np.ndarray  # (n, 2)
+    inertia_rate: np.ndarray  # (n, 2)
+    gravity: np.ndarray  # (n, 2)
+    length: np.ndarray  # (n_m, n, 2)
+    split: np.ndarray  # (n_m, n)
+    splits: np.ndarray  # (k, 5)
+    parameters: np.ndarray  # (n_m, millard.PARAMETERS)
+    curves: np.ndarray  # (n_m, 4, points, 2)
+    curve_x0: np.ndarray  # (n_m, 4)
+    curve_dx: np.ndarray  # (n_m, 4)
+    initial_state: np.ndarray  # OpenSim's initial state variables, state_labels order
+    initial_time_s: float
+
+    def save(self, path: Path) -> None:
+        arrays = {f.name: getattr(self, f.name) for f in fields(self) if isinstance(getattr(self, f.name), np.ndarray)}
+        facts = {k: v for k, v in asdict(self).items() if k not in arrays}
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".npz", delete=False) as handle:
+            np.savez(handle, facts=np.array(json.dumps(facts)), **arrays)
+        os.replace(handle.name, path)
+
+    @classmethod
+    def load(cls, path: Path) -> "Reduction":
+        with np.load(path) as data:
+            facts = json.loads(str(data["facts"]))
+            arrays = {name: data[name] for name in data.files if name != "facts"}
+        return cls(**facts, **arrays)
+
+
+def model_xml(model: osim.Model) -> str:
+    """The model's XML as OpenSim writes it."""
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "model.osim"
+        model.printToXML(str(path))
+        return path.read_text()
+
+
+def reduction_key(model: osim.Model, settings: dict) -> str:
+    """Hash of the model's XML, the sampling settings and FORMAT_VERSION."""
+    text = model_xml(model) + json.dumps({**settings, "format": FORMAT_VERSION}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def reduce_model(model: osim.Model, crank_name: str = "crankSetToGround", extra_actuators=("crank_load",),
+                 cache_dir: Path | None = DEFAULT_CACHE_DIR, grid_points: int = GRID_POINTS,
+                 curve_points: int = CURVE_POINTS) -> Reduction:
+    """The reduction of a built, not initialised model: from cache_dir when there, else built
+    (which initialises the model) and written there (cache_dir None: never cached)."""
+    settings = {"crank": crank_name, "actuators": list(extra_actuators), "grid": grid_points, "curves": curve_points}
+    key = reduction_key(model, settings)
+    path = Path(cache_dir) / f"reduction_{key}.npz" if cache_dir is not None else None
+    if path is not None and path.exists():
+        return Reduction.load(path)
+    reduction = build_reduction(model, key, crank_name, tuple(extra_actuators), grid_points, curve_points)
+    if path is not None:
+        reduction.save(path)
+    return reduction
+
+
+def build_reduction(model: osim.Model, key: str, crank_name: str, extra_actuators: tuple[str, ...],
+                    grid_points: int, curve_points: int) -> Reduction:
+    """Initialise the model, equilibrate its muscles and sample everything (sim.reduced.sampling)."""
+    started = time.perf_counter()
+    level = osim.Logger.getLevelString()
+    osim.Logger.setLevelString("off")
+    try:
+        state = model.initSystem()
+        model.equilibrateMuscles(state)
+    finally:
+        osim.Logger.setLevelString(level)
+    crank = model.getCoordinateSet().get(crank_name)
+    crank_body = crank.getJoint().getChildFrame().findBaseFrame().getName()
+    found = inventory(model, crank_body, extra_actuators)
+    samples = sample_crank(model, state, crank_name, grid_points)
+    if samples.muscle_names != found.muscles:
+        raise NotImplementedError("the model has muscles outside its ForceSet order")
+    muscles = [osim.Millard2012EquilibriumMuscle.safeDownCast(model.getMuscles().get(name)) for name in found.muscles]
+    curves = [muscle_curves(muscle, curve_points) for muscle in muscles]
+    names = model.getStateVariableNames()
+    labels = [names.get(i) for i in range(names.getSize())]
+    return Reduction(
+        key=key, crank_name=crank_name, crank_body=crank_body, coordinate_names=samples.coordinate_names,
+        crank_index=samples.crank_index, muscle_names=found.muscles, state_labels=labels,
+        handling=found.handling, actuators=found.actuators, damping_n_m_s_rad=found.damping_n_m_s_rad,
+        build_time_s=time.perf_counter() - started, step_rad=samples.step_rad,
+        coordinates=np.stack([samples.coordinates_rad, samples.jacobian], axis=2),
+        **crank_tables(samples), **path_tables(samples),
+        parameters=np.array([muscle_parameters(muscle) for muscle in muscles]),
+        curves=np.array([c[0] for c in curves]), curve_x0=np.array([c[1] for c in curves]),
+        curve_dx=np.array([c[2] for c in curves]),
+        initial_state=model.getStateVariableValues(state).to_numpy(), initial_time_s=state.getTime())
+
+
+def muscle_parameters(muscle: osim.Millard2012EquilibriumMuscle) -> np.ndarray:
+    """One row of the kernel's muscle table (sim.reduced.millard column order)."""
+    row = np.zeros(millard.PARAMETERS)
+    row[millard.FISO_N] = muscle.getMaxIsometricForce()
+    row[millard.OPTIMAL_M] = muscle.getOptimalFiberLength()
+    row[millard.SLACK_M] = muscle.getTendonSlackLength()
+    penn = muscle.getPennationAngleAtOptimalFiberLength()
+    row[millard.HEIGHT_M] = muscle.getOptimalFiberLength() * math.sin(penn) if penn > np.finfo(float).eps else 0.0
+    row[millard.VMAX_OPTIMAL_S] = muscle.getMaxContractionVelocity()
+    row[millard.DAMPING] = muscle.getFiberDamping()
+    if not muscle.getUseFiberDamping():
+        raise NotImplementedError(f"{muscle.getName()}: the undamped Millard model is not in the reduction")
+    row[millard.MIN_FIBER_M] = muscle.getMinimumFiberLength()
+    row[millard.TAU_ACT_S] = muscle.getActivationTimeConstant()
+    row[millard.TAU_DEACT_S] = muscle.getDeactivationTimeConstant()
+    row[millard.MIN_ACTIVATION] = muscle.getMinimumActivation()
+    row[millard.BYPASS] = float(muscle.get_ignore_activation_dynamics())
+    row[millard.MAX_SIN_PENNATION] = math.sin(muscle.get_maximum_pennation_angle())
+    return row
