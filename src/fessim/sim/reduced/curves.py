@@ -2,7 +2,7 @@
 
 Each curve's calcValue and calcDerivative are sampled on a uniform grid a little wider than the
 curve's domain; beyond the domain OpenSim's curves are straight lines, and so are the tables
-(sim.reduced.hermite.clamped_linear). Sample the curves of an initialised model: the damped
+(sim.reduced.hermite.curve). Sample the curves of an initialised model: the damped
 Millard model rewrites its force-velocity and active-force-length curves when finalised.
 """
 

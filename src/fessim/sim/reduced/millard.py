@@ -20,7 +20,7 @@ import math
 import numba
 import numpy as np
 
-from fessim.sim.reduced.hermite import clamped_linear, hermite, periodic_node
+from fessim.sim.reduced.hermite import curve, hermite, periodic_node
 
 # columns of the muscle parameter table
 FISO_N, OPTIMAL_M, SLACK_M, HEIGHT_M, VMAX_OPTIMAL_S, DAMPING, MIN_FIBER_M, TAU_ACT_S, TAU_DEACT_S, \
@@ -32,7 +32,7 @@ NEWTON_TOLERANCE = 1e-12  # of F_iso
 NEWTON_ITERATIONS = 40
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def path_length(length: np.ndarray, split: np.ndarray, splits: np.ndarray, m: int, step_rad: float,
                 q_rad: float) -> tuple[float, float]:
     """Muscle m's path length (m) and dL/dq (m/rad) at crank coordinate q_rad."""
@@ -52,27 +52,27 @@ def path_length(length: np.ndarray, split: np.ndarray, splits: np.ndarray, m: in
     return hermite(splits[row, 3], splits[row, 4], length[m, k1, 0], length[m, k1, 1], width, (x - q_switch) / width)
 
 
-@numba.njit(cache=True)
-def fibre(parameters: np.ndarray, curves: np.ndarray, x0: np.ndarray, dx: np.ndarray, fibre_state_m: float,
-          path_m: float, activation: float, velocity_guess: float) -> tuple[float, float, float]:
-    """Fibre velocity (m/s), tendon force (N) and the normalised fibre velocity of one muscle
+@numba.njit(cache=True, inline="always")
+def fibre(parameters: np.ndarray, curves: np.ndarray, x0: np.ndarray, dx: np.ndarray, m: int,
+          fibre_state_m: float, path_m: float, activation: float, velocity_guess: float) -> tuple[float, float, float]:
+    """Fibre velocity (m/s), tendon force (N) and the normalised fibre velocity of muscle m
     (NaN velocity when the equilibrium has no solution)."""
-    fiso = parameters[FISO_N]
-    optimal = parameters[OPTIMAL_M]
-    lce = max(fibre_state_m, parameters[MIN_FIBER_M])
+    fiso = parameters[m, FISO_N]
+    optimal = parameters[m, OPTIMAL_M]
+    lce = max(fibre_state_m, parameters[m, MIN_FIBER_M])
     cos_phi = 1.0
-    if parameters[HEIGHT_M] > 0.0:
-        sin_phi = min(parameters[HEIGHT_M] / lce, parameters[MAX_SIN_PENNATION])
+    if parameters[m, HEIGHT_M] > 0.0:
+        sin_phi = min(parameters[m, HEIGHT_M] / lce, parameters[m, MAX_SIN_PENNATION])
         cos_phi = math.sqrt(1.0 - sin_phi * sin_phi)
-    tendon = clamped_linear(curves[TENDON], x0[TENDON], dx[TENDON], (path_m - lce * cos_phi) / parameters[SLACK_M])[0]
+    tendon = curve(curves, m, TENDON, x0, dx, (path_m - lce * cos_phi) / parameters[m, SLACK_M])[0]
     length_n = lce / optimal
-    active = clamped_linear(curves[ACTIVE], x0[ACTIVE], dx[ACTIVE], length_n)[0]
-    passive = clamped_linear(curves[PASSIVE], x0[PASSIVE], dx[PASSIVE], length_n)[0]
-    beta = parameters[DAMPING]
+    active = curve(curves, m, ACTIVE, x0, dx, length_n)[0]
+    passive = curve(curves, m, PASSIVE, x0, dx, length_n)[0]
+    beta = parameters[m, DAMPING]
     v = velocity_guess
     converged = False
     for _ in range(NEWTON_ITERATIONS):
-        fv, dfv = clamped_linear(curves[VELOCITY], x0[VELOCITY], dx[VELOCITY], v)
+        fv, dfv = curve(curves, m, VELOCITY, x0, dx, v)
         error = (activation * active * fv + passive + beta * v) * cos_phi - tendon
         if abs(error) <= NEWTON_TOLERANCE:
             converged = True
@@ -80,24 +80,24 @@ def fibre(parameters: np.ndarray, curves: np.ndarray, x0: np.ndarray, dx: np.nda
         v -= error / ((activation * active * dfv + beta) * cos_phi)
     if not converged:
         return math.nan, fiso * tendon, math.nan
-    velocity = v * optimal * parameters[VMAX_OPTIMAL_S]
-    if lce <= parameters[MIN_FIBER_M] and velocity <= 0.0:
+    velocity = v * optimal * parameters[m, VMAX_OPTIMAL_S]
+    if lce <= parameters[m, MIN_FIBER_M] and velocity <= 0.0:
         velocity = 0.0
     return velocity, fiso * tendon, v
 
 
-@numba.njit(cache=True)
-def clamp_activation(parameters: np.ndarray, value: float) -> float:
-    """Activation as the muscle uses it: clamped to [a_min, 1]."""
-    return min(max(value, parameters[MIN_ACTIVATION]), 1.0)
+@numba.njit(cache=True, inline="always")
+def clamp_activation(parameters: np.ndarray, m: int, value: float) -> float:
+    """Activation as muscle m uses it: clamped to [a_min, 1]."""
+    return min(max(value, parameters[m, MIN_ACTIVATION]), 1.0)
 
 
-@numba.njit(cache=True)
-def activation_rate(parameters: np.ndarray, activation_state: float, excitation: float) -> float:
-    """d(activation)/dt (1/s) of MuscleFirstOrderActivationDynamicModel."""
-    a = clamp_activation(parameters, activation_state)
+@numba.njit(cache=True, inline="always")
+def activation_rate(parameters: np.ndarray, m: int, activation_state: float, excitation: float) -> float:
+    """d(activation)/dt (1/s) of muscle m's MuscleFirstOrderActivationDynamicModel."""
+    a = clamp_activation(parameters, m, activation_state)
     if excitation > a:
-        tau = parameters[TAU_ACT_S] * (0.5 + 1.5 * a)
+        tau = parameters[m, TAU_ACT_S] * (0.5 + 1.5 * a)
     else:
-        tau = parameters[TAU_DEACT_S] / (0.5 + 1.5 * a)
+        tau = parameters[m, TAU_DEACT_S] / (0.5 + 1.5 * a)
     return (excitation - a) / tau

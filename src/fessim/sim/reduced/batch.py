@@ -1,0 +1,121 @@
+"""N independent reduced plants of one model, stepped together in one compiled call."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fessim.sim.reduced import millard
+from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, advance_batch
+from fessim.sim.reduced.hermite import periodic
+from fessim.sim.reduced.reduction import Reduction
+
+# RK4 step (s): 20 per 20 ms control period (bench/bench_reduced.py --steps measured the choice).
+DEFAULT_STEP_S = 0.001
+
+
+def kernel_tables(reduction: Reduction) -> tuple:
+    """The tuple of tables sim.reduced.dynamics.derivatives unpacks."""
+    return (reduction.step_rad, reduction.inertia, reduction.inertia_rate, reduction.gravity, reduction.length,
+            reduction.split, reduction.splits, reduction.parameters, reduction.curves, reduction.curve_x0,
+            reduction.curve_dx, reduction.damping_n_m_s_rad)
+
+
+def _label_index(labels: list[str], suffix: str) -> int:
+    """Index of the state label ending in suffix, or -1."""
+    return next((i for i, label in enumerate(labels) if label.endswith(suffix)), -1)
+
+
+class ReducedBatch:
+    """N plants from the reduction's initial state, at one common time.
+
+    states (N, 2 + 2M): [q, q', fibre lengths, activation states] per plant (sim.reduced.dynamics).
+    Inputs are per plant and muscle: `hold(levels)` (N, M) holds each level over the coming period,
+    `follow(times_s, levels)` ((N, K), (N, M, K)) drives piecewise linearly; `actuator_n_m` (N,) is
+    the actuators' generalised force on the crank coordinate. `alive` (N,) turns False for a
+    plant whose state became NaN (it then stays as it was).
+    """
+
+    def __init__(self, reduction: Reduction, plants: int, step_s: float = DEFAULT_STEP_S):
+        self.reduction = reduction
+        self.step_s = step_s
+        self.tables = kernel_tables(reduction)
+        muscles = len(reduction.muscle_names)
+        labels = reduction.state_labels
+        self._crank_value = _label_index(labels, f"/{reduction.crank_name}/value")
+        self._crank_speed = _label_index(labels, f"/{reduction.crank_name}/speed")
+        self._fibre = [_label_index(labels, f"/{name}/fiber_length") for name in reduction.muscle_names]
+        self._activation = [_label_index(labels, f"/{name}/activation") for name in reduction.muscle_names]
+        initial = np.zeros(2 + 2 * muscles)
+        initial[CRANK_Q] = reduction.initial_state[self._crank_value]
+        initial[CRANK_U] = reduction.initial_state[self._crank_speed]
+        for m in range(muscles):
+            initial[FIRST_FIBRE + m] = reduction.initial_state[self._fibre[m]]
+            if self._activation[m] >= 0:
+                initial[FIRST_FIBRE + muscles + m] = reduction.initial_state[self._activation[m]]
+        self.states = np.tile(initial, (plants, 1))
+        self.time_s = reduction.initial_time_s
+        self.guesses = np.zeros((plants, muscles))
+        self.alive = np.ones(plants, dtype=bool)
+        self.actuator_n_m = np.zeros(plants)
+        self.hold(np.zeros((plants, muscles)))
+
+    @property
+    def plants(self) -> int:
+        return self.states.shape[0]
+
+    def hold(self, levels: np.ndarray) -> None:
+        """Hold each muscle's input (N, M) constant until the next advance."""
+        levels = np.asarray(levels, dtype=float)
+        self.times_s = np.zeros((self.plants, 1))
+        self.levels = levels.reshape(self.plants, -1, 1).copy()
+
+    def follow(self, times_s: np.ndarray, levels: np.ndarray) -> None:
+        """Drive each muscle piecewise linearly through levels (N, M, K) at times_s (N, K)."""
+        self.times_s = np.ascontiguousarray(times_s, dtype=float)
+        self.levels = np.ascontiguousarray(levels, dtype=float)
+
+    def advance(self, t_end_s: float) -> None:
+        """Integrate every live plant to t_end_s in steps of at most step_s, landing on t_end_s."""
+        steps = max(1, math.ceil((t_end_s - self.time_s) / self.step_s - 1e-9))
+        advance_batch(self.states, self.time_s, t_end_s, steps, self.tables, self.times_s, self.levels,
+                      self.actuator_n_m, self.guesses, self.alive)
+        self.time_s = t_end_s
+
+    def inputs_now(self) -> np.ndarray:
+        """Each muscle's input at the current time (N, M)."""
+        out = np.empty(self.levels.shape[:2])
+        for i in range(self.plants):
+            times = self.times_s[i]
+            for m in range(out.shape[1]):
+                out[i, m] = self.levels[i, m, 0] if times.size == 1 else np.interp(self.time_s, times, self.levels[i, m])
+        return out
+
+    def activations(self) -> np.ndarray:
+        """Activation of every muscle as it acts (N, M): the input or the state, clamped to [a_min, 1]."""
+        parameters = self.reduction.parameters
+        muscles = parameters.shape[0]
+        bypass = parameters[:, millard.BYPASS] > 0.5
+        raw = np.where(bypass, self.inputs_now(), self.states[:, FIRST_FIBRE + muscles:])
+        return np.clip(raw, parameters[:, millard.MIN_ACTIVATION], 1.0)
+
+    def state_values(self, i: int = 0) -> np.ndarray:
+        """Plant i's full OpenSim state vector (reduction.state_labels order): coordinates and
+        speeds rebuilt from the crank by the sampled tables, muscle states from the kernel."""
+        reduction = self.reduction
+        values = reduction.initial_state.copy()
+        labels = reduction.state_labels
+        q, u = self.states[i, CRANK_Q], self.states[i, CRANK_U]
+        for j, name in enumerate(reduction.coordinate_names):
+            value, rate = periodic(reduction.coordinates[j], reduction.step_rad, q)
+            if j == reduction.crank_index:
+                value, rate = q, 1.0
+            values[_label_index(labels, f"/{name}/value")] = value
+            values[_label_index(labels, f"/{name}/speed")] = rate * u
+        muscles = len(reduction.muscle_names)
+        for m in range(muscles):
+            values[self._fibre[m]] = self.states[i, FIRST_FIBRE + m]
+            if self._activation[m] >= 0:
+                values[self._activation[m]] = self.states[i, FIRST_FIBRE + muscles + m]
+        return values

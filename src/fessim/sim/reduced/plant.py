@@ -1,0 +1,109 @@
+"""ReducedPlant: the OpenSim plant's interface over one reduced plant (a ReducedBatch of one)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+import opensim as osim
+
+from fessim.controllers.contract import Observation
+from fessim.exercises.cycling import CRANK_COORDINATE, crank_angle_rad
+from fessim.sim.reduced import millard
+from fessim.sim.reduced.batch import DEFAULT_STEP_S, ReducedBatch
+from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
+from fessim.sim.reduced.reduction import DEFAULT_CACHE_DIR, reduce_model
+
+
+class ReducedPlantFailure(RuntimeError):
+    """The reduced plant could not go on (its state became NaN)."""
+
+
+class ReducedPlant:
+    """Forward dynamics of the tricycle reduced to its crank, driven like fessim's OpenSim plant.
+
+    model: the built, not initialised model the OpenSim plant would get (the reduction is read from
+    cache_dir, None: DEFAULT_CACHE_DIR, under a hash of its XML, or sampled from it).
+    group_muscles: muscle names per stimulated group. ignore_activation_dynamics: whether the model
+    bypasses the driven muscles' activation dynamics (it must say the same).
+    step_s: the integrator's largest step (s).
+    """
+
+    constraint_gap_m = 0.0  # the reduction satisfies the constraints exactly
+
+    def __init__(self, model: osim.Model, group_muscles: Mapping[str, tuple[str, ...]], *,
+                 ignore_activation_dynamics: bool, extra_actuators=("crank_load",),
+                 cache_dir: Path | None = None, step_s: float = DEFAULT_STEP_S):
+        self.reduction = reduce_model(model, CRANK_COORDINATE, tuple(extra_actuators),
+                                      DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
+        names = self.reduction.muscle_names
+        self.group_muscles = {group: tuple(muscles) for group, muscles in group_muscles.items()}
+        self._driven = [names.index(m) for muscles in self.group_muscles.values() for m in muscles]
+        for m in self._driven:
+            if bool(self.reduction.parameters[m, millard.BYPASS]) != ignore_activation_dynamics:
+                raise ValueError(f"{names[m]}: ignore_activation_dynamics is "
+                                 f"{not ignore_activation_dynamics} in the model")
+        self._batch = ReducedBatch(self.reduction, 1, step_s)
+        self._levels = np.zeros(len(names))
+        self._controls = {name: 0.0 for name in self.reduction.actuators}
+        self.state_labels = list(self.reduction.state_labels)
+
+    @property
+    def time_s(self) -> float:
+        return self._batch.time_s
+
+    def _set_controls(self, actuator_controls: Mapping[str, float] | None) -> None:
+        self._controls.update(actuator_controls or {})
+        self._batch.actuator_n_m[0] = sum(self.reduction.actuators[name] * control
+                                          for name, control in self._controls.items())
+
+    def _muscle_indices(self, group: str) -> list[int]:
+        return [self.reduction.muscle_names.index(m) for m in self.group_muscles[group]]
+
+    def apply(self, stimulation: Mapping[str, float], actuator_controls: Mapping[str, float] | None = None) -> None:
+        """Hold each group's level on its muscles (excitation, or activation when bypassed) and each
+        actuator's control (N m, crank_load forward-positive) until the next advance; groups not
+        given keep their level."""
+        for group, level in stimulation.items():
+            self._levels[self._muscle_indices(group)] = level
+        self._batch.hold(self._levels[None, :])
+        self._set_controls(actuator_controls)
+
+    def apply_profile(self, times_s, levels_by_group: Mapping[str, list[float]],
+                      actuator_controls: Mapping[str, float] | None = None) -> None:
+        """Drive each group's muscles through levels at times_s (s), linearly in between
+        (OpenSim's PiecewiseLinearFunction); muscles of groups not given hold their last level."""
+        times = np.asarray(times_s, dtype=float)
+        levels = np.repeat(self._batch.inputs_now()[0][:, None], times.size, axis=1)
+        for group, values in levels_by_group.items():
+            levels[self._muscle_indices(group)] = np.asarray(values, dtype=float)
+        self._levels = levels[:, -1].copy()
+        self._batch.follow(times[None, :], levels[None, :, :])
+        self._set_controls(actuator_controls)
+
+    def advance(self, t_end_s: float) -> None:
+        """Integrate to t_end_s; raise ReducedPlantFailure when the state becomes NaN."""
+        self._batch.advance(t_end_s)
+        if not self._batch.alive[0]:
+            raise ReducedPlantFailure(f"reduced plant state became NaN or infinite before t={t_end_s:.3f} s")
+
+    def observe(self) -> Observation:
+        """Crank angle and forward velocity in the thesis convention."""
+        q, u = self._batch.states[0, CRANK_Q], self._batch.states[0, CRANK_U]
+        return Observation(time_s=self.time_s, crank_angle_rad=crank_angle_rad(float(q)),
+                           crank_velocity_rad_s=-float(u))
+
+    def record(self, controls: Mapping[str, float]) -> dict[str, float]:
+        """The crank load actuator's control and the bushing's torque, forward-positive (N m)."""
+        bushing_n_m = self.reduction.damping_n_m_s_rad * float(self._batch.states[0, CRANK_U])
+        return {"load_torque_n_m": controls.get("crank_load", 0.0) + bushing_n_m}
+
+    def activations(self) -> dict[str, float]:
+        """Activation of every driven muscle."""
+        activations = self._batch.activations()[0]
+        return {self.reduction.muscle_names[m]: float(activations[m]) for m in self._driven}
+
+    def state_values(self) -> np.ndarray:
+        """The full OpenSim state vector in state_labels order."""
+        return self._batch.state_values(0)
