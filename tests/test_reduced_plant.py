@@ -1,0 +1,166 @@
+"""The reduced plant against OpenSim on the same tricycle: muscles on a prescribed crank motion,
+the crank equation at one state, a 2 s open-loop run, and the reduction's cache."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import opensim as osim
+import pytest
+
+from fessim.controllers.fsc import CrankAngleFSC
+from fessim.controllers.presets import PRESETS
+from fessim.exercises import cycling
+from fessim.exercises.machines import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
+from fessim.sim.reduced import ReducedBatch, ReducedPlant, reduce_model
+from fessim.sim.reduced import reduction as reduction_module
+from fessim.sim.reduced.batch import kernel_tables
+from fessim.sim.reduced.dynamics import derivatives
+from fessim.sim.reduced.prescribed import muscle_trajectory
+
+GROUPS = {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS}
+BUSHING_N_M_S_RAD = 0.5
+
+
+def tricycle(**options) -> osim.Model:
+    return cycling.build_tricycle(cycling.TricycleOptions(**options))
+
+
+def opensim_plant(model, accuracy: float):
+    """fessim's OpenSim plant (the referee) on a model."""
+    from fessim.plant import Plant
+
+    return Plant(model, GROUPS, accuracy, cycling.pedal_gap_m, extra_actuators=(cycling.LOAD_ACTUATOR,))
+
+
+@pytest.fixture(scope="module")
+def cache_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("reduced_cache")
+
+
+@pytest.fixture(scope="module")
+def reduction(cache_dir):
+    return reduce_model(tricycle(), cache_dir=cache_dir)
+
+
+def held_inputs(model, level: float) -> None:
+    """Every muscle's excitation held at `level` by a PrescribedController."""
+    controller = osim.PrescribedController()
+    for i in range(model.getMuscles().getSize()):
+        muscle = model.getMuscles().get(i)
+        controller.addActuator(muscle)
+        controller.prescribeControlForActuator(muscle.getName(), osim.Constant(level))
+    model.addController(controller)
+
+
+def test_muscles_follow_opensim_on_a_prescribed_crank(reduction):
+    """Fibre length and tendon force of every muscle within 1e-4 of OpenSim's (relative; forces
+    below 1e-3 F_iso compared to 1e-3 F_iso) over one second at 450 deg/s, through the switches of
+    gastroc's, rect_fem's and vasti's conditional path points."""
+    model = tricycle()
+    crank = model.updCoordinateSet().get(cycling.CRANK_COORDINATE)
+    q0_rad, speed_rad_s, level = 0.13164497932633598, -math.radians(450.0), 0.5
+    crank.setPrescribedFunction(osim.LinearFunction(speed_rad_s, q0_rad))
+    crank.setDefaultIsPrescribed(True)
+    held_inputs(model, level)
+    state = model.initSystem()
+    model.equilibrateMuscles(state)
+    muscles = [model.getMuscles().get(name) for name in reduction.muscle_names]
+    fibre0 = [m.getFiberLength(state) for m in muscles]
+    activation0 = [m.getActivation(state) for m in muscles]
+    times_s = np.arange(1, 51) * 0.02
+    manager = osim.Manager(model)
+    manager.setIntegratorAccuracy(1e-10)
+    manager.initialize(state)
+    fibre, tendon = [], []
+    for t_s in times_s:
+        state = manager.integrate(t_s)
+        model.realizeDynamics(state)
+        fibre.append([m.getFiberLength(state) for m in muscles])
+        tendon.append([m.getTendonForce(state) for m in muscles])
+    fibre, tendon = np.array(fibre), np.array(tendon)
+    reduced_fibre, reduced_tendon = muscle_trajectory(
+        reduction, q0_rad, speed_rad_s, fibre0, activation0, np.full(len(muscles), level), times_s, 100)
+    floor_n = 1e-3 * reduction.parameters[:, 0]
+    assert np.max(np.abs(reduced_fibre - fibre) / fibre) < 1e-4
+    assert np.max(np.abs(reduced_tendon - tendon) / np.maximum(np.abs(tendon), floor_n)) < 1e-4
+
+
+def test_crank_acceleration_is_opensims(cache_dir):
+    """At a moving state with every muscle active, a load and a bushing, the kernel's crank
+    acceleration is OpenSim's: every force OpenSim applies is applied."""
+    reduction = reduce_model(tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD), cache_dir=cache_dir)
+    assert reduction.damping_n_m_s_rad == BUSHING_N_M_S_RAD
+    batch = ReducedBatch(reduction, 1)
+    muscles = len(reduction.muscle_names)
+    batch.hold(np.full((1, muscles), 0.4))
+    batch.advance(0.3)  # moving, fibres and activations off their initial values
+    load_n_m = 3.0
+    y = batch.states[0].copy()
+    dy = np.empty_like(y)
+    derivatives(y, batch.time_s, kernel_tables(reduction), np.zeros(1), np.full((muscles, 1), 0.4),
+                -load_n_m, np.zeros(muscles), dy)
+    model = tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD)
+    held_inputs(model, 0.4)
+    load = osim.PrescribedController()
+    load.addActuator(model.getActuators().get(cycling.LOAD_ACTUATOR))
+    load.prescribeControlForActuator(cycling.LOAD_ACTUATOR, osim.Constant(load_n_m))
+    model.addController(load)
+    state = model.initSystem()
+    model.setStateVariableValues(state, osim.Vector(batch.state_values(0).tolist()))
+    model.realizeAcceleration(state)
+    opensim_rad_s2 = model.getCoordinateSet().get(cycling.CRANK_COORDINATE).getAccelerationValue(state)
+    assert abs(y[1]) > 0.5  # rad/s: the crank turns
+    assert dy[1] == pytest.approx(opensim_rad_s2, rel=1e-6, abs=1e-6)
+
+
+def run_open_loop(plant, observe, duration_s: float) -> np.ndarray:
+    """Constant command 0.5 through QHG-PI's windows; crank velocity (rad/s) at each control instant."""
+    preset = PRESETS["qhg-pi"]
+    fsc = CrankAngleFSC(preset.windows_deg, opposing_gain=preset.opposing_gain, opposing_groups=preset.opposing_groups)
+    velocities = []
+    for k in range(round(duration_s / 0.02)):
+        observation = observe()
+        velocities.append(observation.crank_velocity_rad_s)
+        plant.apply(fsc.step(observation, 0.5), {cycling.LOAD_ACTUATOR: 0.0})
+        plant.advance((k + 1) * 0.02)
+    return np.array(velocities)
+
+
+def test_open_loop_two_seconds_like_opensim(cache_dir):
+    """2 s of open loop, excitation mode: crank velocity within 0.05 deg/s RMS of OpenSim at
+    accuracy 1e-6 (measured 0.0013 deg/s; OpenSim's own default settings are 0.3-0.6 deg/s off
+    such a reference over 30 s, so this bound leaves the reduction well inside OpenSim's spread)."""
+    reduced = ReducedPlant(tricycle(), GROUPS, ignore_activation_dynamics=False, cache_dir=cache_dir)
+    reference = opensim_plant(tricycle(), 1e-6)
+    reduced_rad_s = run_open_loop(reduced, reduced.observe, 2.0)
+    opensim_rad_s = run_open_loop(reference, lambda: cycling.observe(reference.model, reference.state), 2.0)
+    assert np.degrees(np.sqrt(np.mean((reduced_rad_s - opensim_rad_s) ** 2))) < 0.05
+    assert np.degrees(opensim_rad_s[-1]) > 100.0  # the crank was driven, not resting
+    assert reduced.state_values().shape == (len(reference.state_labels),)
+    assert reduced.state_labels == reference.state_labels
+
+
+def test_cache_is_reused_and_rebuilt_when_the_model_changes(cache_dir, monkeypatch):
+    reduce_model(tricycle(), cache_dir=cache_dir)  # built by the fixture or here
+
+    def no_build(*args, **kwargs):
+        raise AssertionError("rebuilt a cached reduction")
+
+    original = reduction_module.build_reduction
+    monkeypatch.setattr(reduction_module, "build_reduction", no_build)
+    reduce_model(tricycle(), cache_dir=cache_dir)
+    builds = []
+    monkeypatch.setattr(reduction_module, "build_reduction", lambda *a, **k: builds.append(1) or original(*a, **k))
+    added_kg_m2 = 0.25
+    heavier = reduce_model(tricycle(drivetrain_inertia_kg_m2=DEFAULT_DRIVETRAIN_INERTIA_KG_M2 + added_kg_m2),
+                           cache_dir=cache_dir)
+    assert builds == [1]
+    base = reduce_model(tricycle(), cache_dir=cache_dir)
+    assert heavier.inertia[:, 0] - base.inertia[:, 0] == pytest.approx(np.full(base.inertia.shape[0], added_kg_m2))
+
+
+def test_bypassed_activation_must_match_the_model(cache_dir):
+    with pytest.raises(ValueError, match="ignore_activation_dynamics"):
+        ReducedPlant(tricycle(), GROUPS, ignore_activation_dynamics=True, cache_dir=cache_dir)
