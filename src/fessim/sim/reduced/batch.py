@@ -18,8 +18,8 @@ DEFAULT_STEP_S = 0.001
 def kernel_tables(reduction: Reduction) -> tuple:
     """The tuple of tables sim.reduced.dynamics.derivatives unpacks."""
     return (reduction.step_rad, reduction.inertia, reduction.inertia_rate, reduction.gravity, reduction.length,
-            reduction.split, reduction.splits, reduction.parameters, reduction.curves, reduction.curve_x0,
-            reduction.curve_dx, reduction.damping_n_m_s_rad)
+            reduction.split, reduction.splits, reduction.parameters, reduction.curves, reduction.curve_index,
+            reduction.curve_x0, reduction.curve_dx, reduction.damping_n_m_s_rad)
 
 
 def _label_index(labels: list[str], suffix: str) -> int:

@@ -34,3 +34,23 @@ def muscle_curves(muscle: osim.Millard2012EquilibriumMuscle, points: int = CURVE
         tables[i, :, 1] = [curve.calcDerivative(float(x), 1) for x in xs]
         x0[i], dx[i] = xs[0], xs[1] - xs[0]
     return tables, x0, dx
+
+
+def distinct_curves(per_muscle: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> dict[str, np.ndarray]:
+    """One table per distinct curve (the models' muscles mostly share their curves: 4 tables of
+    64 kB stay in cache, 72 do not): curves (k, points, 2), curve_x0 and curve_dx (k,), and
+    curve_index (M, 4), each muscle's table of each curve."""
+    tables, x0, dx, index, seen = [], [], [], [], {}
+    for muscle_tables, muscle_x0, muscle_dx in per_muscle:
+        row = []
+        for table, start, step in zip(muscle_tables, muscle_x0, muscle_dx):
+            key = (table.tobytes(), float(start), float(step))
+            if key not in seen:
+                seen[key] = len(tables)
+                tables.append(table)
+                x0.append(start)
+                dx.append(step)
+            row.append(seen[key])
+        index.append(row)
+    return {"curves": np.array(tables), "curve_x0": np.array(x0), "curve_dx": np.array(dx),
+            "curve_index": np.array(index, dtype=np.int64)}

@@ -48,8 +48,8 @@ def drive(times_s: np.ndarray, levels: np.ndarray, m: int, t_s: float) -> float:
 def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: np.ndarray,
                 actuator_n_m: float, guesses: np.ndarray, dy: np.ndarray) -> None:
     """dy/dt of one plant into dy; updates the fibre-velocity Newton guesses."""
-    (step_rad, inertia, inertia_rate, gravity, length, split, splits, parameters, curves, curve_x0,
-     curve_dx, damping_n_m_s_rad) = tables
+    (step_rad, inertia, inertia_rate, gravity, length, split, splits, parameters, curves, curve_index,
+     curve_x0, curve_dx, damping_n_m_s_rad) = tables
     muscles = parameters.shape[0]
     q = y[CRANK_Q]
     u = y[CRANK_U]
@@ -65,7 +65,7 @@ def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: 
         else:
             activation = millard.clamp_activation(parameters, m, y[a_index])
             dy[a_index] = millard.activation_rate(parameters, m, y[a_index], drive_level)
-        velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_x0, curve_dx, m,
+        velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_index, curve_x0, curve_dx, m,
                                                        y[FIRST_FIBRE + m], path_m, activation, guesses[m])
         if not math.isnan(normalised):
             guesses[m] = normalised

@@ -1,6 +1,6 @@
 """Cubic Hermite interpolation on uniform grids, compiled with numba (values and slopes at nodes).
 
-A table holds [value, slope] at x_k = x0 + k * dx in its last axis. Curve tables (M, 4, n, 2)
+A table holds [value, slope] at x_k = x0 + k * dx in its last axis. Curve tables (K, n, 2)
 continue as straight lines beyond their ends (as OpenSim's smooth segmented curves do beyond their
 domain); periodic tables (n, 2) wrap with period n * dx. The functions index the full arrays
 rather than take slices: a slice costs numba more than the interpolation (54 ns against 11 ns).
@@ -24,19 +24,18 @@ def hermite(y0: float, d0: float, y1: float, d1: float, width: float, s: float) 
 
 
 @numba.njit(cache=True, inline="always")
-def curve(tables: np.ndarray, m: int, c: int, x0: np.ndarray, dx: np.ndarray, x: float) -> tuple[float, float]:
-    """Value and slope of curve c of muscle m (tables (M, 4, n, 2)) at x, straight beyond its ends."""
-    n = tables.shape[2]
-    start = x0[m, c]
-    width = dx[m, c]
+def curve(tables: np.ndarray, c: int, x0: np.ndarray, dx: np.ndarray, x: float) -> tuple[float, float]:
+    """Value and slope of curve table c (tables (K, n, 2)) at x, straight beyond its ends."""
+    n = tables.shape[1]
+    start = x0[c]
+    width = dx[c]
     position = (x - start) / width
     if position <= 0.0:
-        return tables[m, c, 0, 0] + tables[m, c, 0, 1] * (x - start), tables[m, c, 0, 1]
+        return tables[c, 0, 0] + tables[c, 0, 1] * (x - start), tables[c, 0, 1]
     if position >= n - 1:
-        return tables[m, c, n - 1, 0] + tables[m, c, n - 1, 1] * (x - start - (n - 1) * width), tables[m, c, n - 1, 1]
+        return tables[c, n - 1, 0] + tables[c, n - 1, 1] * (x - start - (n - 1) * width), tables[c, n - 1, 1]
     k = int(position)
-    return hermite(tables[m, c, k, 0], tables[m, c, k, 1], tables[m, c, k + 1, 0], tables[m, c, k + 1, 1],
-                   width, position - k)
+    return hermite(tables[c, k, 0], tables[c, k, 1], tables[c, k + 1, 0], tables[c, k + 1, 1], width, position - k)
 
 
 @numba.njit(cache=True, inline="always")

@@ -26,9 +26,10 @@ from fessim.sim.reduced.hermite import curve, hermite, periodic_node
 FISO_N, OPTIMAL_M, SLACK_M, HEIGHT_M, VMAX_OPTIMAL_S, DAMPING, MIN_FIBER_M, TAU_ACT_S, TAU_DEACT_S, \
     MIN_ACTIVATION, BYPASS, MAX_SIN_PENNATION = range(12)
 PARAMETERS = 12
-# rows of a muscle's curve tables (sim.reduced.curves.CURVES)
+# columns of the muscle-to-curve-table index (sim.reduced.curves.CURVES order)
 ACTIVE, VELOCITY, PASSIVE, TENDON = range(4)
 NEWTON_TOLERANCE = 1e-12  # of F_iso
+LAST_STEP_BELOW = 1e-7  # an error below this is removed by one more step, without checking it
 NEWTON_ITERATIONS = 40
 
 
@@ -53,7 +54,7 @@ def path_length(length: np.ndarray, split: np.ndarray, splits: np.ndarray, m: in
 
 
 @numba.njit(cache=True, inline="always")
-def fibre(parameters: np.ndarray, curves: np.ndarray, x0: np.ndarray, dx: np.ndarray, m: int,
+def fibre(parameters: np.ndarray, curves: np.ndarray, curve_index: np.ndarray, x0: np.ndarray, dx: np.ndarray, m: int,
           fibre_state_m: float, path_m: float, activation: float, velocity_guess: float) -> tuple[float, float, float]:
     """Fibre velocity (m/s), tendon force (N) and the normalised fibre velocity of muscle m
     (NaN velocity when the equilibrium has no solution)."""
@@ -64,20 +65,23 @@ def fibre(parameters: np.ndarray, curves: np.ndarray, x0: np.ndarray, dx: np.nda
     if parameters[m, HEIGHT_M] > 0.0:
         sin_phi = min(parameters[m, HEIGHT_M] / lce, parameters[m, MAX_SIN_PENNATION])
         cos_phi = math.sqrt(1.0 - sin_phi * sin_phi)
-    tendon = curve(curves, m, TENDON, x0, dx, (path_m - lce * cos_phi) / parameters[m, SLACK_M])[0]
+    tendon = curve(curves, curve_index[m, TENDON], x0, dx, (path_m - lce * cos_phi) / parameters[m, SLACK_M])[0]
     length_n = lce / optimal
-    active = curve(curves, m, ACTIVE, x0, dx, length_n)[0]
-    passive = curve(curves, m, PASSIVE, x0, dx, length_n)[0]
+    active = curve(curves, curve_index[m, ACTIVE], x0, dx, length_n)[0]
+    passive = curve(curves, curve_index[m, PASSIVE], x0, dx, length_n)[0]
     beta = parameters[m, DAMPING]
     v = velocity_guess
     converged = False
     for _ in range(NEWTON_ITERATIONS):
-        fv, dfv = curve(curves, m, VELOCITY, x0, dx, v)
+        fv, dfv = curve(curves, curve_index[m, VELOCITY], x0, dx, v)
         error = (activation * active * fv + passive + beta * v) * cos_phi - tendon
         if abs(error) <= NEWTON_TOLERANCE:
             converged = True
             break
         v -= error / ((activation * active * dfv + beta) * cos_phi)
+        if abs(error) <= LAST_STEP_BELOW:  # Newton's quadratic convergence: the next error is < 1e-13
+            converged = True
+            break
     if not converged:
         return math.nan, fiso * tendon, math.nan
     velocity = v * optimal * parameters[m, VMAX_OPTIMAL_S]

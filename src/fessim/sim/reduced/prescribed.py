@@ -12,7 +12,7 @@ from fessim.sim.reduced.reduction import Reduction
 
 @numba.njit(cache=True)
 def _muscle_rates(fibre_m, activation, t_s, q0_rad, speed_rad_s, inputs, length, split, splits, step_rad,
-                  parameters, curves, x0, dx, guesses, fibre_rate, activation_rate, tendon_n):
+                  parameters, curves, index, x0, dx, guesses, fibre_rate, activation_rate, tendon_n):
     q = q0_rad + speed_rad_s * t_s
     for m in range(parameters.shape[0]):
         path_m = millard.path_length(length, split, splits, m, step_rad, q)[0]
@@ -22,7 +22,7 @@ def _muscle_rates(fibre_m, activation, t_s, q0_rad, speed_rad_s, inputs, length,
         else:
             a = millard.clamp_activation(parameters, m, activation[m])
             activation_rate[m] = millard.activation_rate(parameters, m, activation[m], inputs[m])
-        velocity, force, normalised = millard.fibre(parameters, curves, x0, dx, m, fibre_m[m], path_m, a, guesses[m])
+        velocity, force, normalised = millard.fibre(parameters, curves, index, x0, dx, m, fibre_m[m], path_m, a, guesses[m])
         guesses[m] = normalised
         fibre_rate[m] = velocity
         tendon_n[m] = force
@@ -30,7 +30,7 @@ def _muscle_rates(fibre_m, activation, t_s, q0_rad, speed_rad_s, inputs, length,
 
 @numba.njit(cache=True)
 def _trajectory(q0_rad, speed_rad_s, fibre0, activation0, inputs, times_s, steps_per_sample, length, split,
-                splits, step_rad, parameters, curves, x0, dx):
+                splits, step_rad, parameters, curves, index, x0, dx):
     muscles = parameters.shape[0]
     fibre = np.empty((times_s.size, muscles))
     tendon = np.empty((times_s.size, muscles))
@@ -48,13 +48,13 @@ def _trajectory(q0_rad, speed_rad_s, fibre0, activation0, inputs, times_s, steps
                 for j in range(2 * muscles):
                     stage[j] = y[j] + (weight * h * k[s - 1, j] if s > 0 else 0.0)
                 _muscle_rates(stage[:muscles], stage[muscles:], t + weight * h, q0_rad, speed_rad_s, inputs, length,
-                              split, splits, step_rad, parameters, curves, x0, dx, guesses, k[s, :muscles],
+                              split, splits, step_rad, parameters, curves, index, x0, dx, guesses, k[s, :muscles],
                               k[s, muscles:], force)
             for j in range(2 * muscles):
                 y[j] += h / 6.0 * (k[0, j] + 2 * k[1, j] + 2 * k[2, j] + k[3, j])
             t += h
         _muscle_rates(y[:muscles], y[muscles:], t, q0_rad, speed_rad_s, inputs, length, split, splits, step_rad,
-                      parameters, curves, x0, dx, guesses, k[0, :muscles], k[0, muscles:], force)
+                      parameters, curves, index, x0, dx, guesses, k[0, :muscles], k[0, muscles:], force)
         fibre[sample] = np.maximum(y[:muscles], parameters[:, millard.MIN_FIBER_M])
         tendon[sample] = force
     return fibre, tendon
@@ -68,4 +68,5 @@ def muscle_trajectory(reduction: Reduction, q0_rad: float, speed_rad_s: float, f
     return _trajectory(q0_rad, speed_rad_s, np.asarray(fibre0_m, float), np.asarray(activation0, float),
                        np.asarray(inputs, float), np.asarray(times_s, float), steps_per_sample,
                        reduction.length, reduction.split, reduction.splits, reduction.step_rad,
-                       reduction.parameters, reduction.curves, reduction.curve_x0, reduction.curve_dx)
+                       reduction.parameters, reduction.curves, reduction.curve_index, reduction.curve_x0,
+                       reduction.curve_dx)

@@ -20,13 +20,13 @@ import numpy as np
 import opensim as osim
 
 from fessim.sim.reduced import millard
-from fessim.sim.reduced.curves import CURVE_POINTS, muscle_curves
+from fessim.sim.reduced.curves import CURVE_POINTS, distinct_curves, muscle_curves
 from fessim.sim.reduced.forces import inventory
 from fessim.sim.reduced.sampling import sample_crank
 from fessim.sim.reduced.tables import crank_tables, path_tables
 
 # Bump when the tables' meaning changes, so old cache files are not reused.
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 # Crank grid (points per turn): cubic Hermite through OpenSim's values and exact slopes; at 720
 # points the length tables are within 1e-9 m of OpenSim mid-interval (bench_reduced.py --grid).
 GRID_POINTS = 720
@@ -57,9 +57,10 @@ class Reduction:
     split: np.ndarray  # (n_m, n)
     splits: np.ndarray  # (k, 5)
     parameters: np.ndarray  # (n_m, millard.PARAMETERS)
-    curves: np.ndarray  # (n_m, 4, points, 2)
-    curve_x0: np.ndarray  # (n_m, 4)
-    curve_dx: np.ndarray  # (n_m, 4)
+    curves: np.ndarray  # (k, points, 2): the distinct curve tables
+    curve_index: np.ndarray  # (n_m, 4): each muscle's table of each curve (curves.CURVES order)
+    curve_x0: np.ndarray  # (k,)
+    curve_dx: np.ndarray  # (k,)
     initial_state: np.ndarray  # OpenSim's initial state variables, state_labels order
     initial_time_s: float
 
@@ -127,7 +128,7 @@ def build_reduction(model: osim.Model, key: str, crank_name: str, extra_actuator
     if samples.muscle_names != found.muscles:
         raise NotImplementedError("the model has muscles outside its ForceSet order")
     muscles = [osim.Millard2012EquilibriumMuscle.safeDownCast(model.getMuscles().get(name)) for name in found.muscles]
-    curves = [muscle_curves(muscle, curve_points) for muscle in muscles]
+    curves = distinct_curves([muscle_curves(muscle, curve_points) for muscle in muscles])
     names = model.getStateVariableNames()
     labels = [names.get(i) for i in range(names.getSize())]
     return Reduction(
@@ -138,8 +139,7 @@ def build_reduction(model: osim.Model, key: str, crank_name: str, extra_actuator
         coordinates=np.stack([samples.coordinates_rad, samples.jacobian], axis=2),
         **crank_tables(samples), **path_tables(samples),
         parameters=np.array([muscle_parameters(muscle) for muscle in muscles]),
-        curves=np.array([c[0] for c in curves]), curve_x0=np.array([c[1] for c in curves]),
-        curve_dx=np.array([c[2] for c in curves]),
+        **curves,
         initial_state=model.getStateVariableValues(state).to_numpy(), initial_time_s=state.getTime())
 
 
