@@ -1,0 +1,107 @@
+"""Millard2012EquilibriumMuscle with an elastic tendon and fibre damping, as OpenSim 4.6 computes it.
+
+Per muscle, compiled with numba:
+- the fibre length used is the state clamped below at the minimum fibre length;
+- pennation: fixed width, sin(phi) = lopt sin(phi_opt) / lce;
+- tendon force = F_iso * f_se((L - lce cos(phi)) / l_ts): the force on the skeleton;
+- fibre velocity: the damped equilibrium (a f_al f_v(v) + f_pe + beta v) cos(phi) = f_se solved
+  for the normalised velocity v by Newton's method (OpenSim's calcDampedNormFiberVelocity; solved
+  here to 1e-12 of F_iso, tighter than OpenSim's 1e-10);
+- at or below the minimum fibre length a shortening fibre is clamped: velocity 0;
+- activation: MuscleFirstOrderActivationDynamicModel, da/dt = (u - a) / tau with
+  tau = tau_act (0.5 + 1.5 a) when u > a, tau_deact / (0.5 + 1.5 a) otherwise, a clamped to
+  [a_min, 1]; with ignore_activation_dynamics the activation is the input clamped to [a_min, 1].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from fessim.sim.reduced.hermite import curve, hermite, periodic_node
+
+# columns of the muscle parameter table
+FISO_N, OPTIMAL_M, SLACK_M, HEIGHT_M, VMAX_OPTIMAL_S, DAMPING, MIN_FIBER_M, TAU_ACT_S, TAU_DEACT_S, \
+    MIN_ACTIVATION, BYPASS, MAX_SIN_PENNATION = range(12)
+PARAMETERS = 12
+# columns of the muscle-to-curve-table index (sim.reduced.curves.CURVES order)
+ACTIVE, VELOCITY, PASSIVE, TENDON = range(4)
+NEWTON_TOLERANCE = 1e-12  # of F_iso
+LAST_STEP_BELOW = 1e-7  # an error below this is removed by one more step, without checking it
+NEWTON_ITERATIONS = 40
+
+
+@numba.njit(cache=True, inline="always")
+def path_length(length: np.ndarray, split: np.ndarray, splits: np.ndarray, m: int, step_rad: float,
+                q_rad: float) -> tuple[float, float]:
+    """Muscle m's path length (m) and dL/dq (m/rad) at crank coordinate q_rad."""
+    n = length.shape[1]
+    k, s = periodic_node(q_rad, step_rad, n)
+    k1 = k + 1 if k + 1 < n else 0
+    row = split[m, k]
+    if row < 0:
+        return hermite(length[m, k, 0], length[m, k, 1], length[m, k1, 0], length[m, k1, 1], step_rad, s)
+    q_node = k * step_rad
+    q_switch = splits[row, 0]
+    x = (k + s) * step_rad
+    if x < q_switch:
+        width = q_switch - q_node
+        return hermite(length[m, k, 0], length[m, k, 1], splits[row, 1], splits[row, 2], width, (x - q_node) / width)
+    width = q_node + step_rad - q_switch
+    return hermite(splits[row, 3], splits[row, 4], length[m, k1, 0], length[m, k1, 1], width, (x - q_switch) / width)
+
+
+@numba.njit(cache=True, inline="always")
+def fibre(parameters: np.ndarray, curves: np.ndarray, curve_index: np.ndarray, x0: np.ndarray, dx: np.ndarray, m: int,
+          fibre_state_m: float, path_m: float, activation: float, velocity_guess: float) -> tuple[float, float, float]:
+    """Fibre velocity (m/s), tendon force (N) and the normalised fibre velocity of muscle m
+    (NaN velocity when the equilibrium has no solution)."""
+    fiso = parameters[m, FISO_N]
+    optimal = parameters[m, OPTIMAL_M]
+    lce = max(fibre_state_m, parameters[m, MIN_FIBER_M])
+    cos_phi = 1.0
+    if parameters[m, HEIGHT_M] > 0.0:
+        sin_phi = min(parameters[m, HEIGHT_M] / lce, parameters[m, MAX_SIN_PENNATION])
+        cos_phi = math.sqrt(1.0 - sin_phi * sin_phi)
+    tendon = curve(curves, curve_index[m, TENDON], x0, dx, (path_m - lce * cos_phi) / parameters[m, SLACK_M])[0]
+    length_n = lce / optimal
+    active = curve(curves, curve_index[m, ACTIVE], x0, dx, length_n)[0]
+    passive = curve(curves, curve_index[m, PASSIVE], x0, dx, length_n)[0]
+    beta = parameters[m, DAMPING]
+    v = velocity_guess
+    converged = False
+    for _ in range(NEWTON_ITERATIONS):
+        fv, dfv = curve(curves, curve_index[m, VELOCITY], x0, dx, v)
+        error = (activation * active * fv + passive + beta * v) * cos_phi - tendon
+        if abs(error) <= NEWTON_TOLERANCE:
+            converged = True
+            break
+        v -= error / ((activation * active * dfv + beta) * cos_phi)
+        if abs(error) <= LAST_STEP_BELOW:  # Newton's quadratic convergence: the next error is < 1e-13
+            converged = True
+            break
+    if not converged:
+        return math.nan, fiso * tendon, math.nan
+    velocity = v * optimal * parameters[m, VMAX_OPTIMAL_S]
+    if lce <= parameters[m, MIN_FIBER_M] and velocity <= 0.0:
+        velocity = 0.0
+    return velocity, fiso * tendon, v
+
+
+@numba.njit(cache=True, inline="always")
+def clamp_activation(parameters: np.ndarray, m: int, value: float) -> float:
+    """Activation as muscle m uses it: clamped to [a_min, 1]."""
+    return min(max(value, parameters[m, MIN_ACTIVATION]), 1.0)
+
+
+@numba.njit(cache=True, inline="always")
+def activation_rate(parameters: np.ndarray, m: int, activation_state: float, excitation: float) -> float:
+    """d(activation)/dt (1/s) of muscle m's MuscleFirstOrderActivationDynamicModel."""
+    a = clamp_activation(parameters, m, activation_state)
+    if excitation > a:
+        tau = parameters[m, TAU_ACT_S] * (0.5 + 1.5 * a)
+    else:
+        tau = parameters[m, TAU_DEACT_S] / (0.5 + 1.5 * a)
+    return (excitation - a) / tau
