@@ -42,6 +42,12 @@ def build_plant(scenario: Scenario, exercise: Exercise, model, groups, fes_layer
     initial_pose(model, state): moves the assembled state before it is checked and equilibrated
     (e.g. the environments' random initial crank angle).
     """
+    if scenario.simulation.engine == "reduced":
+        from fessim.sim.reduced import ReducedPlant  # numba kernels: compiled (and cached) when first asked for
+
+        return ReducedPlant(model, {g: exercise.group_muscles(g) for g in groups},
+                            ignore_activation_dynamics=fes_layer is not None,
+                            extra_actuators=tuple(exercise.extra_actuators))
     check_fits = _posed(initial_pose, exercise.check_fits) if initial_pose else exercise.check_fits
     return OpenSimPlant(model, {g: exercise.group_muscles(g) for g in groups},
                  scenario.simulation.accuracy, exercise.constraint_gap_m,

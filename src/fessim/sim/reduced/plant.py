@@ -10,13 +10,14 @@ import opensim as osim
 
 from fessim.controllers.contract import Observation
 from fessim.exercises.cycling import CRANK_COORDINATE, crank_angle_rad
+from fessim.sim.plant import PlantFailure
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.batch import DEFAULT_STEP_S, ReducedBatch
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
 from fessim.sim.reduced.reduction import DEFAULT_CACHE_DIR, reduce_model
 
 
-class ReducedPlantFailure(RuntimeError):
+class ReducedPlantFailure(PlantFailure):
     """The reduced plant could not go on (its state became NaN)."""
 
 
@@ -31,6 +32,7 @@ class ReducedPlant:
     """
 
     constraint_gap_m = 0.0  # the reduction satisfies the constraints exactly
+    masses: dict = {}  # no metabolic probes on this engine (yet)
 
     def __init__(self, model: osim.Model, group_muscles: Mapping[str, tuple[str, ...]], *,
                  ignore_activation_dynamics: bool, extra_actuators=("crank_load",),
@@ -48,6 +50,7 @@ class ReducedPlant:
         self._levels = np.zeros(len(names))
         self._controls = {name: 0.0 for name in self.reduction.actuators}
         self.state_labels = list(self.reduction.state_labels)
+        self.model_name = model.getName()
 
     @property
     def time_s(self) -> float:
@@ -98,6 +101,10 @@ class ReducedPlant:
         """The crank load actuator's control and the bushing's torque, forward-positive (N m)."""
         bushing_n_m = self.reduction.damping_n_m_s_rad * float(self._batch.states[0, CRANK_U])
         return {"load_torque_n_m": controls.get("crank_load", 0.0) + bushing_n_m}
+
+    def energetics(self) -> dict[str, float]:
+        """No Umberger probes on this engine yet: {}."""
+        return {}
 
     def activations(self) -> dict[str, float]:
         """Activation of every driven muscle."""
