@@ -4,8 +4,9 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from fessim.thesis.claim_check import check_claims
-from fessim.thesis.claims import claims_markdown, opposing_overshoot_below_50, value, Missing
+from fessim.thesis.checks import opposing_overshoot_below_50, value
+from fessim.thesis.claim import Missing
+from fessim.thesis.claims import check_claims, claims_markdown
 from fessim.cli.main import app
 from fessim.reporting.report import bar_chart
 from fessim.execution.study import run_study, study_runs

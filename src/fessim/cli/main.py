@@ -17,8 +17,8 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from fessim.thesis.claim_check import check_claims
-from fessim.thesis.claims import CLAIMS, REPRODUCE_EQUIPMENT, ROWING_CLAIMS, claims_markdown, claims_side_by_side_markdown
+from fessim.thesis.claims import (CLAIMS, REPRODUCE_EQUIPMENT, ROWING_CLAIMS, check_claims, claims_markdown,
+                                  claims_side_by_side_markdown, claims_table_html, write_claims_page)
 from fessim.execution.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
 from fessim.reporting.compare import CompareError, compare_runs
 from fessim.controllers.aliases import distinct_presets
@@ -30,7 +30,7 @@ from fessim.exercises.cycling import TRICYCLES
 from fessim.exercises.subjects import SubjectError
 from fessim.sim.loop import simulate
 from fessim.core.documents import read_toml
-from fessim.reporting.report import ReportError, read_summary, write_claims_page, write_report
+from fessim.reporting.report import ReportError, read_summary, write_report
 from fessim.store.results_folder import ResultsFolder, folder_problem
 from fessim.config.scenario import FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, with_user_code_near
 from fessim.stimulation import MODELS
@@ -334,7 +334,8 @@ def reproduce(
                 f"{'rigid' if settings.rigid_tendons else 'elastic'} tendons"
                 + (f", equipment {preset}" if exercise == "cycling" else ""))
         console.print(f"simulated with {used}")
-        page = write_report(where, table, title=f"fessim reproduces the thesis's {exercise} study", claims=claims)
+        page = write_report(where, table, title=f"fessim reproduces the thesis's {exercise} study",
+                            claims_html=claims_table_html({"measured here": claims}))
         (where / "claims.md").write_text(f"Simulated with {used}.\n\n" + claims_markdown(claims) + "\n")
         held = sum(c.holds is True for c in claims)
         console.print(f"{held} of {len(claims)} claims hold here; report in {page}, claims in {where / 'claims.md'}")

@@ -9,7 +9,6 @@ from __future__ import annotations
 import html
 import math
 import tomllib
-from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -45,17 +44,6 @@ ACTIVATION_PANELS = [
     for kind, name in (("Q", "quadriceps"), ("H", "hamstrings"), ("G", "gluteus"))
     for which, label in (("mean", "average"), ("nonzero_mean", "nonzero average"))
 ]
-
-
-@dataclass(frozen=True)
-class ClaimResult:
-    """A thesis claim beside what this project measures."""
-
-    figures: str
-    claim: str
-    measured: str
-    holds: bool | None  # None: could not be evaluated (missing runs)
-    explanation: str = ""  # why it fails (or the condition under which it holds), measured
 
 
 def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, path: Path) -> bool:
@@ -143,18 +131,16 @@ def exercise_panels(study_dir: Path, table: pd.DataFrame) -> list[tuple[str, lis
     return list(panels.items())
 
 
-def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim study",
-                 claims: list[ClaimResult] | None = None) -> Path:
-    """Draw the bar charts per subject and write report.html beside them; return its path.
+def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim study", claims_html: str = "") -> Path:
+    """Draw the bar charts per subject and write report.html beside them, after claims_html (the
+    thesis claims' table, when there is one); return its path.
 
     Runs whose files are not as they were written are listed as unreadable and left out."""
     study_dir = Path(study_dir)
     table = verified(study_dir, table)
     figures_dir = study_dir / "report"
     figures_dir.mkdir(exist_ok=True)
-    sections = []
-    if claims:
-        sections.append(claims_table_html({"measured here": claims}))
+    sections = [claims_html] if claims_html else []
     counts = table.status.value_counts().to_dict()
     sections.append("<h2>Runs</h2><p>" + ", ".join(f"{n} {s}" for s, n in counts.items()) + "</p>")
     failed = table[table.status != "completed"]
@@ -193,39 +179,6 @@ table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:4px 8px;ve
 <body><h1>{html.escape(title)}</h1>{''.join(sections)}</body></html>
 """)
     return page
-
-
-def claims_table_html(columns: dict[str, list[ClaimResult]]) -> str:
-    """The claims as an HTML table: per column (e.g. per equipment) what was measured, whether the
-    claim holds, and why not."""
-    first = next(iter(columns.values()))
-    heads = "".join(f"<th>{html.escape(name)}</th><th>holds</th><th>explanation</th>" for name in columns)
-    rows = []
-    for i, claim in enumerate(first):
-        cells = "".join(
-            f"<td>{html.escape(c.measured)}</td><td class='{_verdict(c.holds)}'>{_verdict(c.holds)}</td>"
-            f"<td>{html.escape(c.explanation)}</td>" for c in (results[i] for results in columns.values()))
-        rows.append(f"<tr><td>{html.escape(claim.figures)}</td><td>{html.escape(claim.claim)}</td>{cells}</tr>")
-    counts = ", ".join(f"{name}: {sum(c.holds is True for c in results)} of {len(results)} hold"
-                       for name, results in columns.items())
-    return (f"<h2>The thesis's claims, measured here</h2><p>{html.escape(counts)}</p><table><tr><th>figures</th>"
-            f"<th>claim</th>{heads}</tr>{''.join(rows)}</table>")
-
-
-def write_claims_page(folder: Path, columns: dict[str, list[ClaimResult]], title: str) -> Path:
-    """claims.html: the claims of several studies side by side (one column group per study)."""
-    page = Path(folder) / "claims.html"
-    page.write_text(f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
-<style>body{{font-family:sans-serif;margin:1em}}table{{border-collapse:collapse}}
-td,th{{border:1px solid #ccc;padding:4px 8px;vertical-align:top}}
-.yes{{background:#d8f5d0}}.no{{background:#f8d4d0}}.unknown{{background:#eee}}</style></head>
-<body><h1>{html.escape(title)}</h1>{claims_table_html(columns)}</body></html>
-""")
-    return page
-
-
-def _verdict(holds: bool | None) -> str:
-    return "unknown" if holds is None else ("yes" if holds else "no")
 
 
 def _slug(text: str) -> str:

@@ -1,8 +1,8 @@
 """Measured reasons for the thesis's claims that do not hold here (cycling 5.3, rowing 6.2).
 
 Each reason reads the same study summary (and, where it needs a signal, the runs' traces) and
-says with numbers why the claim fails, or under which measured condition it would hold. Keyed by
-the check function's name in fessim.thesis.claims.
+says with numbers why the claim fails, or under which measured condition it would hold.
+fessim.thesis.claims pairs each with its claim and its check (fessim.thesis.checks).
 """
 
 from __future__ import annotations
@@ -13,8 +13,9 @@ from typing import Callable
 
 import pandas as pd
 
-from fessim.thesis.claims import (ATTRACTORS, BASE, BUSHINGS, CONSTANTS, ENVIRONMENTS, QH, QHG, Missing, _increasing,
-                           error_pairs, rowing_value, value)
+from fessim.thesis.checks import (ATTRACTORS, BASE, BUSHINGS, CONSTANTS, ENVIRONMENTS, QH, QHG, _increasing,
+                                  error_pairs, rowing_value, value)
+from fessim.thesis.claim import Missing
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.store.results_folder import ResultsFolder
@@ -401,39 +402,3 @@ def att_and_osc_most_efficient(t, d):
             f"so in that window it does {rates['att-osc'][0] / rates['att'][0]:.2f} x ATT's work for "
             f"{rates['att-osc'][1] / rates['att'][1]:.2f} x its metabolic rate" + _retuned(t, "efficiency_percent", "%"))
 
-
-EXPLANATIONS: dict[str, Callable] = {
-    "overshoot_above_50": overshoot_above_50,
-    "pi1_beats_manual_without_modifications": pi1_beats_manual_without_modifications,
-    "manual_with_torque_is_smallest": manual_with_torque_is_smallest,
-    "pi2_beats_pi1": pi2_beats_pi1,
-    "opposing_overshoot_below_50": opposing_overshoot_below_50,
-    "pi1_slow_with_torque_pi2_on_target": pi1_slow_with_torque_pi2_on_target,
-    "qh_rise_time": qh_rise_time,
-    "qhg_pi_and_pid_no_overshoot": qhg_pi_and_pid_no_overshoot,
-    "osc_overshoot_below_30": osc_overshoot_below_30,
-    "fuzzy_high_overshoot": fuzzy_high_overshoot,
-    "pid_slowest_rise": pid_slowest_rise,
-    "osc_close_or_better_than_pi": osc_close_or_better_than_pi,
-    "fuzzy_with_torque_misses_reference": fuzzy_with_torque_misses_reference,
-    "pid_noisy_errors": pid_noisy_errors,
-    "stim_mean_Q rises": load_raises("stim_mean_Q"),
-    "t1_max_error_deg_s rises": load_raises("t1_max_error_deg_s"),
-    "load_lowers_velocity": load_lowers_velocity,
-    "pi_no_overshoot_with_load": pi_no_overshoot_with_load,
-    "bushing_3_errors": bushing_3_errors,
-    "tall_with_torque_breaks": tall_with_torque_breaks,
-    "fuzzy_other_heights_miss_reference": fuzzy_other_heights_miss_reference,
-    "torque_raises_nonzero_activation": torque_raises_nonzero_activation,
-    "fatigue_halves_manual_error": fatigue_halves_manual_error,
-    "fatigue_activation": fatigue_activation,
-    "constant max_seat_velocity_m_s rises": constant_levels_raise("max_seat_velocity_m_s"),
-    "constant strokes_per_minute rises": constant_levels_raise("strokes_per_minute"),
-    "att_faster_than_constants": att_faster_than_constants,
-    "att_fewer_strokes_than_constant_half": att_fewer_strokes_than_constant_half,
-    "att_lower_quadriceps_than_constant_half": att_lower_quadriceps_than_constant_half,
-    "amp_velocity_like_att": amp_velocity_like_att,
-    "osc_lowest_stimulation": osc_lowest_stimulation,
-    "osc_more_strokes_than_constant_half": osc_more_strokes_than_constant_half,
-    "att_and_osc_most_efficient": att_and_osc_most_efficient,
-}

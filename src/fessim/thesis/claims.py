@@ -1,234 +1,90 @@
-"""The thesis's claims about its cycling (section 5.3) and rowing (6.2) studies, checked against a
-study summary.
-
-Each claim names the thesis figures it comes from, quotes or paraphrases the claim, and computes
-the value measured here and whether the claim holds on this project's model.
+"""The thesis's claims about its cycling (section 5.3) and rowing (6.2) studies, each with its check
+(fessim.thesis.checks) and its measured reason (fessim.thesis.claim_reasons); checking them on a
+study, and the claim-by-claim tables in Markdown and HTML.
 """
 
 from __future__ import annotations
 
-from typing import Callable
+import html
+from pathlib import Path
 
 import pandas as pd
 
-from fessim.reporting.report import ClaimResult
+from fessim.thesis import checks
+from fessim.thesis import claim_reasons as reasons
+from fessim.thesis.claim import Claim, ClaimResult
 
-BASE = "1.80 m"
-QH = ("qh-manual", "qh-pi1", "qh-pi2")
-QHG = ("qhg-pi", "qhg-pid", "qhg-fuzzy", "qhg-pi-osc")
-ENVIRONMENTS = ("none", "noise", "torque")
-BUSHINGS = ("none", "bushing 1", "bushing 2", "bushing 3", "bushing 4", "bushing 5")
-
-
-class Missing(Exception):
-    """A run the claim needs is absent, failed or lacks the metric."""
-
-
-def value(table: pd.DataFrame, controller: str, environment: str, metric: str, subject: str = BASE) -> float:
-    """One metric of one completed run of the summary; Missing otherwise."""
-    rows = table[(table.controller == controller) & (table.environment == environment)
-                 & (table.subject == subject) & (table.status == "completed")]
-    if rows.empty or metric not in rows or pd.isna(rows[metric].iloc[0]):
-        raise Missing(f"{controller} / {environment} / {subject}")
-    return float(rows[metric].iloc[0])
-
-
-def status(table: pd.DataFrame, controller: str, environment: str, subject: str) -> str:
-    rows = table[(table.controller == controller) & (table.environment == environment) & (table.subject == subject)]
-    if rows.empty:
-        raise Missing(f"{controller} / {environment} / {subject}")
-    return str(rows.status.iloc[0])
-
-
-def _fmt(values: dict[str, float], unit: str) -> str:
-    return ", ".join(f"{k} {v:.3g}" for k, v in values.items()) + f" {unit}"
-
-
-def error_pairs(t, controller: str, other: str, environments: tuple[str, ...]) -> dict[str, tuple[float, float]]:
-    """(controller's, other's) steady-state maximum error and RMSE (deg/s) in t1 and t2, keyed
-    'environment window measure' ('window measure' when one environment is asked for)."""
-    named = len(environments) > 1
-    return {(f"{e} " if named else "") + f"{w} {m}": (value(t, controller, e, f"{w}_{m}"), value(t, other, e, f"{w}_{m}"))
-            for e in environments for w in ("t1", "t2") for m in ("max_error_deg_s", "rmse_deg_s")}
-
-
-def overshoot_above_50(t):
-    values = {f"{c} {e}": value(t, c, e, "overshoot_deg_s") for c in ("qh-manual", "qh-pi1") for e in ENVIRONMENTS}
-    return _fmt(values, "deg/s"), all(v > 50 for v in values.values())
-
-
-def pi1_beats_manual_without_modifications(t):
-    pairs = error_pairs(t, "qh-pi1", "qh-manual", ("none",))
-    return ("; ".join(f"{k}: PI 1 {a:.3g} vs Manual {b:.3g} deg/s" for k, (a, b) in pairs.items()),
-            all(a < b for a, b in pairs.values()))
-
-
-def manual_with_torque_is_smallest(t):
-    errors = {f"{c} {e}": value(t, c, e, "t1_max_error_deg_s") for c in QH for e in ENVIRONMENTS}
-    smallest = min(errors, key=errors.get)
-    return (f"QH-Manual torque t1 max error {errors['qh-manual torque']:.3g} deg/s, RMSE "
-            f"{value(t, 'qh-manual', 'torque', 't1_rmse_rad_s'):.3g} rad/s (thesis 3.31 deg/s, 0.03 rad/s); "
-            f"smallest: {smallest} {errors[smallest]:.3g}", smallest == "qh-manual torque")
+CLAIMS: list[Claim] = [
+    Claim("5.10-5.12", "QH-Manual and QH-PI 1 overshoot more than 50 deg/s in all simulations",
+     checks.overshoot_above_50, reasons.overshoot_above_50),
+    Claim("5.12", "Without modifications QH-PI 1 has smaller maximum errors and RMSEs than QH-Manual in t1 and t2",
+     checks.pi1_beats_manual_without_modifications, reasons.pi1_beats_manual_without_modifications),
+    Claim("5.12", "QH-Manual with torque has the smallest maximum errors and RMSEs (3.31 deg/s, 0.03 rad/s in t1)",
+     checks.manual_with_torque_is_smallest, reasons.manual_with_torque_is_smallest),
+    Claim("5.13-5.15", "QH-PI 2 has smaller maximum errors and RMSEs than QH-PI 1, without modifications and with torque",
+     checks.pi2_beats_pi1, reasons.pi2_beats_pi1),
+    Claim("5.13-5.15", "Opposing muscles (QH-PI 2) reduce the overshoot below 50 deg/s",
+     checks.opposing_overshoot_below_50, reasons.opposing_overshoot_below_50),
+    Claim("5.12, 5.15", "Rise time is 0.04 s for QH controllers (0.06 s for QH-PI 2 with noise)",
+     checks.qh_rise_time, reasons.qh_rise_time),
+    Claim("5.13", "With torque, QH-PI 1's t2 mean velocity stays below 300 deg/s while QH-PI 2's is near it",
+     checks.pi1_slow_with_torque_pi2_on_target, reasons.pi1_slow_with_torque_pi2_on_target),
+    Claim("5.16-5.19", "QHG-PI and QHG-PID have no overshoot",
+     checks.qhg_pi_and_pid_no_overshoot, reasons.qhg_pi_and_pid_no_overshoot),
+    Claim("5.16, 5.19", "QHG-PI+OSC has a modest overshoot below 30 deg/s",
+     checks.osc_overshoot_below_30, reasons.osc_overshoot_below_30),
+    Claim("5.17, 5.19", "QHG-Fuzzy has a high overshoot", checks.fuzzy_high_overshoot, reasons.fuzzy_high_overshoot),
+    Claim("5.19", "QHG-PID has the longest rise time (0.35 s with torque); the others 0.04-0.06 s",
+     checks.pid_slowest_rise, reasons.pid_slowest_rise),
+    Claim("5.19", "QHG-PI+OSC has close or better maximum errors and RMSEs than QHG-PI without modifications and with torque",
+     checks.osc_close_or_better_than_pi, reasons.osc_close_or_better_than_pi),
+    Claim("5.17", "QHG-Fuzzy with torque does not reach the desired velocity",
+     checks.fuzzy_with_torque_misses_reference, reasons.fuzzy_with_torque_misses_reference),
+    Claim("5.19", "QHG-PID has high maximum errors with noise", checks.pid_noisy_errors, reasons.pid_noisy_errors),
+    Claim("5.25", "Stimulation rises with the bushing damping", 
+     checks.load_raises("stim_mean_Q", "(average Q)"), reasons.load_raises("stim_mean_Q")),
+    Claim("5.26", "Maximum errors rise with the bushing damping", 
+     checks.load_raises("t1_max_error_deg_s", "deg/s (t1)"), reasons.load_raises("t1_max_error_deg_s")),
+    Claim("5.21-5.24", "The mean velocity falls as the load grows",
+     checks.load_lowers_velocity, reasons.load_lowers_velocity),
+    Claim("5.26", "QHG-PI has no overshoot with any load",
+     checks.pi_no_overshoot_with_load, reasons.pi_no_overshoot_with_load),
+    Claim("5.22", "At 3 N m/(rad/s) QHG-PI+OSC has the smallest t1 maximum error",
+     checks.bushing_3_errors, reasons.bushing_3_errors),
+    Claim("5.27, 5.29", "QHG-PI and QHG-PI+OSC (1.90 m) with torque stop working",
+     checks.tall_with_torque_breaks, reasons.tall_with_torque_breaks),
+    Claim("5.28, 5.30", "QHG-Fuzzy (1.70 m and 1.90 m) with torque does not reach the desired velocity",
+     checks.fuzzy_other_heights_miss_reference, reasons.fuzzy_other_heights_miss_reference),
+    Claim("5.31-5.33", "Nonzero average activation increases a lot with torque for the scaled models",
+     checks.torque_raises_nonzero_activation, reasons.torque_raises_nonzero_activation),
+    Claim("5.37, 5.41", "Fatigue roughly halves QH-Manual's maximum error",
+     checks.fatigue_halves_manual_error, reasons.fatigue_halves_manual_error),
+    Claim("5.39, 5.40", "Average activation barely changes with T_r = 30 s and is slightly greater with T_r = 60 s",
+     checks.fatigue_activation, reasons.fatigue_activation),
+]
 
 
-def pi2_beats_pi1(t):
-    pairs = error_pairs(t, "qh-pi2", "qh-pi1", ("none", "torque"))
-    wins = sum(a < b for a, b in pairs.values())
-    return f"QH-PI 2 smaller in {wins} of {len(pairs)} comparisons", wins == len(pairs)
-
-
-def opposing_overshoot_below_50(t):
-    values = {e: value(t, "qh-pi2", e, "overshoot_deg_s") for e in ENVIRONMENTS}
-    return "QH-PI 2 " + _fmt(values, "deg/s"), all(v < 50 for v in values.values())
-
-
-def qh_rise_time(t):
-    values = {f"{c} {e}": value(t, c, e, "rise_time_s") for c in QH for e in ENVIRONMENTS}
-    return f"{min(values.values()):.3f}-{max(values.values()):.3f} s", max(values.values()) <= 0.065
-
-
-def pi1_slow_with_torque_pi2_on_target(t):
-    pi1 = value(t, "qh-pi1", "torque", "t2_mean_velocity_deg_s")
-    pi2 = value(t, "qh-pi2", "torque", "t2_mean_velocity_deg_s")
-    return (f"t2 mean velocity with torque: QH-PI 1 {pi1:.1f}, QH-PI 2 {pi2:.1f} deg/s",
-            pi1 < 0.97 * 300 and abs(pi2 - 300) < 0.03 * 300)
-
-
-def qhg_pi_and_pid_no_overshoot(t):
-    values = {c: value(t, c, "none", "overshoot_deg_s") for c in ("qhg-pi", "qhg-pid")}
-    return _fmt(values, "deg/s") + " (none)", all(v < 5 for v in values.values())
-
-
-def osc_overshoot_below_30(t):
-    values = {e: value(t, "qhg-pi-osc", e, "overshoot_deg_s") for e in ENVIRONMENTS}
-    return "QHG-PI+OSC " + _fmt(values, "deg/s"), all(v < 30 for v in values.values())
-
-
-def fuzzy_high_overshoot(t):
-    fuzzy = value(t, "qhg-fuzzy", "none", "overshoot_deg_s")
-    others = {c: value(t, c, "none", "overshoot_deg_s") for c in ("qhg-pi", "qhg-pid", "qhg-pi-osc")}
-    return f"QHG-Fuzzy {fuzzy:.3g}; " + _fmt(others, "deg/s"), fuzzy > max(others.values())
-
-
-def pid_slowest_rise(t):
-    values = {f"{c} {e}": value(t, c, e, "rise_time_s") for c in QHG for e in ENVIRONMENTS}
-    slowest = max(values, key=values.get)
-    return (f"slowest: {slowest} {values[slowest]:.3f} s (thesis: QHG-PID torque 0.35 s); others from "
-            f"{min(values.values()):.3f} s", slowest.startswith("qhg-pid"))
-
-
-def osc_close_or_better_than_pi(t):
-    pairs = error_pairs(t, "qhg-pi-osc", "qhg-pi", ("none", "torque"))
-    close = sum(a <= 1.1 * b for a, b in pairs.values())
-    return f"QHG-PI+OSC within 10 % of or below QHG-PI in {close} of {len(pairs)}", close == len(pairs)
-
-
-def fuzzy_with_torque_misses_reference(t):
-    v1 = value(t, "qhg-fuzzy", "torque", "t1_mean_velocity_deg_s")
-    v2 = value(t, "qhg-fuzzy", "torque", "t2_mean_velocity_deg_s")
-    return f"t1 {v1:.1f} deg/s (200), t2 {v2:.1f} deg/s (300)", v1 < 0.95 * 200 or v2 < 0.95 * 300
-
-
-def pid_noisy_errors(t):
-    pid = value(t, "qhg-pid", "noise", "t1_max_error_deg_s")
-    pi = value(t, "qhg-pi", "noise", "t1_max_error_deg_s")
-    return f"t1 max error with noise: QHG-PID {pid:.3g}, QHG-PI {pi:.3g} deg/s", pid > pi
-
-
-def _increasing(values: list[float]) -> bool:
-    return all(b >= a for a, b in zip(values, values[1:]))
-
-
-def load_raises(metric: str, unit: str) -> Callable:
-    def check(t):
-        series = {c: [value(t, c, e, metric) for e in BUSHINGS] for c in ("qhg-pi", "qhg-pi-osc", "qhg-fuzzy")}
-        text = "; ".join(f"{c}: " + " -> ".join(f"{v:.3g}" for v in vs) for c, vs in series.items())
-        return f"{text} {unit} (0-5 N m/(rad/s))", all(_increasing(vs) for vs in series.values())
-    check.__name__ = f"{metric} rises"  # names its reason in claim_reasons
-    return check
-
-
-def load_lowers_velocity(t):
-    series = {c: [value(t, c, e, "t1_mean_velocity_deg_s") for e in BUSHINGS] for c in ("qhg-pi", "qhg-pi-osc", "qhg-fuzzy")}
-    text = "; ".join(f"{c}: " + " -> ".join(f"{v:.0f}" for v in vs) for c, vs in series.items())
-    return f"t1 mean velocity {text} deg/s", all(_increasing(vs[::-1]) for vs in series.values())
-
-
-def pi_no_overshoot_with_load(t):
-    values = {e: value(t, "qhg-pi", e, "overshoot_deg_s") for e in BUSHINGS[1:]}
-    return "QHG-PI " + _fmt(values, "deg/s"), all(v < 5 for v in values.values())
-
-
-def bushing_3_errors(t):
-    values = {c: value(t, c, "bushing 3", "t1_max_error_deg_s") for c in ("qhg-pi-osc", "qhg-pi", "qhg-fuzzy")}
-    return (_fmt(values, "deg/s") + " (thesis 108.57, 122.04, 121.61)",
-            values["qhg-pi-osc"] < min(values["qhg-pi"], values["qhg-fuzzy"]))
-
-
-def tall_with_torque_breaks(t):
-    states = {c: status(t, c, "torque", "1.90 m") for c in ("qhg-pi", "qhg-pi-osc")}
-    return ", ".join(f"{c} (1.90 m, torque): {s}" for c, s in states.items()), all(s == "failed" for s in states.values())
-
-
-def fuzzy_other_heights_miss_reference(t):
-    values = {h: value(t, "qhg-fuzzy", "torque", "t1_mean_velocity_deg_s", subject=h) for h in ("1.70 m", "1.90 m")}
-    return "QHG-Fuzzy torque t1 mean velocity " + _fmt(values, "deg/s"), all(v < 0.95 * 200 for v in values.values())
-
-
-def torque_raises_nonzero_activation(t):
-    pairs = {f"{c} {h}": (value(t, c, "torque", "stim_nonzero_mean_Q", h), value(t, c, "none", "stim_nonzero_mean_Q", h))
-             for c in ("qhg-pi", "qhg-pi-osc", "qhg-fuzzy") for h in ("1.70 m", "1.90 m")}
-    return ("; ".join(f"{k}: {a:.2f} vs {b:.2f}" for k, (a, b) in pairs.items()),
-            all(a > 1.2 * b for a, b in pairs.values()))
-
-
-def fatigue_halves_manual_error(t):
-    ratio = value(t, "qh-manual", "fatigue T_r 30 s", "t1_max_error_deg_s") / value(t, "qh-manual", "none", "t1_max_error_deg_s")
-    return f"QH-Manual t1 max error with fatigue (T_r 30 s) / without: {ratio:.2f}", ratio < 0.75
-
-
-def fatigue_activation(t):
-    controllers = ("qh-manual", "qh-pi1", "qh-pi2", "qhg-pi", "qhg-pi-osc", "qhg-fuzzy")
-    means = {c: [value(t, c, e, "stim_mean_Q") for e in ("none", "fatigue T_r 30 s", "fatigue T_r 60 s")]
-             for c in controllers}
-    text = "; ".join(f"{c}: {a:.3f}/{b:.3f}/{d:.3f}" for c, (a, b, d) in means.items())
-    holds = all(abs(b - a) <= 0.15 * a and d >= b for a, b, d in means.values())
-    return f"average Q stimulation none/T_r 30/T_r 60: {text}", holds
-
-
-CLAIMS: list[tuple[str, str, Callable]] = [
-    ("5.10-5.12", "QH-Manual and QH-PI 1 overshoot more than 50 deg/s in all simulations", overshoot_above_50),
-    ("5.12", "Without modifications QH-PI 1 has smaller maximum errors and RMSEs than QH-Manual in t1 and t2",
-     pi1_beats_manual_without_modifications),
-    ("5.12", "QH-Manual with torque has the smallest maximum errors and RMSEs (3.31 deg/s, 0.03 rad/s in t1)",
-     manual_with_torque_is_smallest),
-    ("5.13-5.15", "QH-PI 2 has smaller maximum errors and RMSEs than QH-PI 1, without modifications and with torque",
-     pi2_beats_pi1),
-    ("5.13-5.15", "Opposing muscles (QH-PI 2) reduce the overshoot below 50 deg/s", opposing_overshoot_below_50),
-    ("5.12, 5.15", "Rise time is 0.04 s for QH controllers (0.06 s for QH-PI 2 with noise)", qh_rise_time),
-    ("5.13", "With torque, QH-PI 1's t2 mean velocity stays below 300 deg/s while QH-PI 2's is near it",
-     pi1_slow_with_torque_pi2_on_target),
-    ("5.16-5.19", "QHG-PI and QHG-PID have no overshoot", qhg_pi_and_pid_no_overshoot),
-    ("5.16, 5.19", "QHG-PI+OSC has a modest overshoot below 30 deg/s", osc_overshoot_below_30),
-    ("5.17, 5.19", "QHG-Fuzzy has a high overshoot", fuzzy_high_overshoot),
-    ("5.19", "QHG-PID has the longest rise time (0.35 s with torque); the others 0.04-0.06 s", pid_slowest_rise),
-    ("5.19", "QHG-PI+OSC has close or better maximum errors and RMSEs than QHG-PI without modifications and with torque",
-     osc_close_or_better_than_pi),
-    ("5.17", "QHG-Fuzzy with torque does not reach the desired velocity", fuzzy_with_torque_misses_reference),
-    ("5.19", "QHG-PID has high maximum errors with noise", pid_noisy_errors),
-    ("5.25", "Stimulation rises with the bushing damping", load_raises("stim_mean_Q", "(average Q)")),
-    ("5.26", "Maximum errors rise with the bushing damping", load_raises("t1_max_error_deg_s", "deg/s (t1)")),
-    ("5.21-5.24", "The mean velocity falls as the load grows", load_lowers_velocity),
-    ("5.26", "QHG-PI has no overshoot with any load", pi_no_overshoot_with_load),
-    ("5.22", "At 3 N m/(rad/s) QHG-PI+OSC has the smallest t1 maximum error", bushing_3_errors),
-    ("5.27, 5.29", "QHG-PI and QHG-PI+OSC (1.90 m) with torque stop working", tall_with_torque_breaks),
-    ("5.28, 5.30", "QHG-Fuzzy (1.70 m and 1.90 m) with torque does not reach the desired velocity",
-     fuzzy_other_heights_miss_reference),
-    ("5.31-5.33", "Nonzero average activation increases a lot with torque for the scaled models",
-     torque_raises_nonzero_activation),
-    ("5.37, 5.41", "Fatigue roughly halves QH-Manual's maximum error", fatigue_halves_manual_error),
-    ("5.39, 5.40", "Average activation barely changes with T_r = 30 s and is slightly greater with T_r = 60 s",
-     fatigue_activation),
+ROWING_CLAIMS: list[Claim] = [
+    Claim("6.5", "Maximum seat velocity rises with the constant level (0.26 m/s at 0.25 to 0.88 m/s at 0.75)",
+     checks.constant_levels_raise("max_seat_velocity_m_s", "m/s", "0.26 to 0.88"),
+     reasons.constant_levels_raise("max_seat_velocity_m_s")),
+    Claim("6.5", "Strokes per minute rise with the constant level; 0.75 is the highest (23.86/min)",
+     checks.constant_levels_raise("strokes_per_minute", "strokes/min", "0.75: 23.86"),
+     reasons.constant_levels_raise("strokes_per_minute")),
+    Claim("6.12", "ATT reaches a higher maximum velocity than constant 0.50 and 0.75",
+     checks.att_faster_than_constants, reasons.att_faster_than_constants),
+    Claim("6.12", "ATT rows fewer strokes per minute than constant 0.50",
+     checks.att_fewer_strokes_than_constant_half, reasons.att_fewer_strokes_than_constant_half),
+    Claim("6.11", "ATT's nonzero average quadriceps stimulation is below constant 0.50's",
+     checks.att_lower_quadriceps_than_constant_half, reasons.att_lower_quadriceps_than_constant_half),
+    Claim("6.12", "ATT+AMP's maximum velocity is similar to ATT's",
+     checks.amp_velocity_like_att, reasons.amp_velocity_like_att),
+    Claim("6.11", "ATT+OSC has the smallest nonzero average quadriceps and hamstrings stimulation",
+     checks.osc_lowest_stimulation, reasons.osc_lowest_stimulation),
+    Claim("6.12", "ATT+OSC and ATT+OSC+AMP row more strokes per minute than constant 0.50",
+     checks.osc_more_strokes_than_constant_half, reasons.osc_more_strokes_than_constant_half),
+    Claim("6.16", "ATT and ATT+OSC have the best energy cost efficiency of the attractor controllers",
+     checks.att_and_osc_most_efficient, reasons.att_and_osc_most_efficient),
 ]
 
 
@@ -236,85 +92,15 @@ CLAIMS: list[tuple[str, str, Callable]] = [
 # cycling claims hold against 8 on fessim's own (README, "Equipment").
 REPRODUCE_EQUIPMENT = "lab-2016"
 
-ROWING = "base"
-CONSTANTS = ("constant-0.25", "constant-0.50", "constant-0.75")
-ATTRACTORS = ("att", "att-amp", "att-osc", "att-osc-amp")
+
+def check_claims(table: pd.DataFrame, claims: list[Claim] = CLAIMS, study_dir: Path | None = None) -> list[ClaimResult]:
+    """Every claim of a claim list (the cycling one by default) evaluated on a study summary; a
+    claim that fails carries its measured reason, which may read the runs' traces in study_dir."""
+    return [claim.evaluate(table, study_dir) for claim in claims]
 
 
-def rowing_value(t, controller: str, metric: str) -> float:
-    return value(t, controller, "none", metric, subject=ROWING)
-
-
-def constant_levels_raise(metric: str, unit: str, thesis: str) -> Callable:
-    def check(t):
-        values = {c: rowing_value(t, c, metric) for c in CONSTANTS}
-        return _fmt(values, unit) + f" (thesis {thesis})", _increasing(list(values.values()))
-    check.__name__ = f"constant {metric} rises"  # names its reason in claim_reasons
-    return check
-
-
-def att_faster_than_constants(t):
-    att = rowing_value(t, "att", "max_seat_velocity_m_s")
-    constants = {c: rowing_value(t, c, "max_seat_velocity_m_s") for c in ("constant-0.50", "constant-0.75")}
-    return f"ATT {att:.3g}; " + _fmt(constants, "m/s"), att > max(constants.values())
-
-
-def att_fewer_strokes_than_constant_half(t):
-    att, half = (rowing_value(t, c, "strokes_per_minute") for c in ("att", "constant-0.50"))
-    return f"ATT {att:.3g}, constant-0.50 {half:.3g} strokes/min", att < half
-
-
-def att_lower_quadriceps_than_constant_half(t):
-    att, half = (rowing_value(t, c, "stim_nonzero_mean_Q") for c in ("att", "constant-0.50"))
-    return f"nonzero average Q: ATT {att:.3g}, constant-0.50 {half:.3g}", att < half
-
-
-def amp_velocity_like_att(t):
-    att, amp = (rowing_value(t, c, "max_seat_velocity_m_s") for c in ("att", "att-amp"))
-    return f"ATT {att:.3g}, ATT+AMP {amp:.3g} m/s", abs(amp - att) <= 0.1 * att
-
-
-def osc_lowest_stimulation(t):
-    values = {c: (rowing_value(t, c, "stim_nonzero_mean_Q"), rowing_value(t, c, "stim_nonzero_mean_H"))
-              for c in CONSTANTS[1:] + ATTRACTORS}
-    text = "; ".join(f"{c} {q:.2f}/{h:.2f}" for c, (q, h) in values.items())
-    osc = values["att-osc"]
-    return (f"nonzero average Q/H: {text} (thesis ATT+OSC 0.23/0.29)",
-            all(osc[0] <= q and osc[1] <= h for q, h in values.values()))
-
-
-def osc_more_strokes_than_constant_half(t):
-    values = {c: rowing_value(t, c, "strokes_per_minute") for c in ("att-osc", "att-osc-amp", "constant-0.50")}
-    return _fmt(values, "strokes/min"), min(values["att-osc"], values["att-osc-amp"]) > values["constant-0.50"]
-
-
-def att_and_osc_most_efficient(t):
-    values = {c: rowing_value(t, c, "efficiency_percent") for c in ATTRACTORS}
-    best_two = sorted(values, key=values.get, reverse=True)[:2]
-    return _fmt(values, "% (4-9 s)"), set(best_two) == {"att", "att-osc"}
-
-
-ROWING_CLAIMS: list[tuple[str, str, Callable]] = [
-    ("6.5", "Maximum seat velocity rises with the constant level (0.26 m/s at 0.25 to 0.88 m/s at 0.75)",
-     constant_levels_raise("max_seat_velocity_m_s", "m/s", "0.26 to 0.88")),
-    ("6.5", "Strokes per minute rise with the constant level; 0.75 is the highest (23.86/min)",
-     constant_levels_raise("strokes_per_minute", "strokes/min", "0.75: 23.86")),
-    ("6.12", "ATT reaches a higher maximum velocity than constant 0.50 and 0.75", att_faster_than_constants),
-    ("6.12", "ATT rows fewer strokes per minute than constant 0.50", att_fewer_strokes_than_constant_half),
-    ("6.11", "ATT's nonzero average quadriceps stimulation is below constant 0.50's",
-     att_lower_quadriceps_than_constant_half),
-    ("6.12", "ATT+AMP's maximum velocity is similar to ATT's", amp_velocity_like_att),
-    ("6.11", "ATT+OSC has the smallest nonzero average quadriceps and hamstrings stimulation",
-     osc_lowest_stimulation),
-    ("6.12", "ATT+OSC and ATT+OSC+AMP row more strokes per minute than constant 0.50",
-     osc_more_strokes_than_constant_half),
-    ("6.16", "ATT and ATT+OSC have the best energy cost efficiency of the attractor controllers",
-     att_and_osc_most_efficient),
-]
-
-
-def _verdict(holds: bool | None) -> str:
-    return "?" if holds is None else ("yes" if holds else "no")
+def _verdict(holds: bool | None, unknown: str = "?") -> str:
+    return unknown if holds is None else ("yes" if holds else "no")
 
 
 def claims_markdown(results: list[ClaimResult]) -> str:
@@ -327,11 +113,41 @@ def claims_side_by_side_markdown(columns: dict[str, list[ClaimResult]]) -> str:
     head = "| figures | claim | " + " | ".join(f"{name} | holds | explanation" for name in columns) + " |"
     lines = [head, "|---" * (2 + 3 * len(columns)) + "|"]
     first = next(iter(columns.values()))
-    for i, claim in enumerate(first):
+    for i, result in enumerate(first):
         cells = " | ".join(f"{r.measured} | {_verdict(r.holds)} | {r.explanation}"
                            for r in (results[i] for results in columns.values()))
-        lines.append(f"| {claim.figures} | {claim.claim} | {cells} |")
+        lines.append(f"| {result.claim.figures} | {result.claim.text} | {cells} |")
     totals = [f" | **{sum(r.holds is True for r in results)} of {len(results)}** | " for results in columns.values()]
     lines.append("| | **claims that hold** |" + "|".join(totals) + "|")
     return "\n".join(lines)
 
+
+def claims_table_html(columns: dict[str, list[ClaimResult]]) -> str:
+    """The claims as an HTML table: per column (e.g. per equipment) what was measured, whether the
+    claim holds, and why not."""
+    first = next(iter(columns.values()))
+    heads = "".join(f"<th>{html.escape(name)}</th><th>holds</th><th>explanation</th>" for name in columns)
+    rows = []
+    for i, result in enumerate(first):
+        cells = "".join(
+            f"<td>{html.escape(c.measured)}</td><td class='{_verdict(c.holds, 'unknown')}'>"
+            f"{_verdict(c.holds, 'unknown')}</td><td>{html.escape(c.explanation)}</td>"
+            for c in (results[i] for results in columns.values()))
+        rows.append(f"<tr><td>{html.escape(result.claim.figures)}</td><td>{html.escape(result.claim.text)}</td>"
+                    f"{cells}</tr>")
+    counts = ", ".join(f"{name}: {sum(c.holds is True for c in results)} of {len(results)} hold"
+                       for name, results in columns.items())
+    return (f"<h2>The thesis's claims, measured here</h2><p>{html.escape(counts)}</p><table><tr><th>figures</th>"
+            f"<th>claim</th>{heads}</tr>{''.join(rows)}</table>")
+
+
+def write_claims_page(folder: Path, columns: dict[str, list[ClaimResult]], title: str) -> Path:
+    """claims.html: the claims of several studies side by side (one column group per study)."""
+    page = Path(folder) / "claims.html"
+    page.write_text(f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:sans-serif;margin:1em}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #ccc;padding:4px 8px;vertical-align:top}}
+.yes{{background:#d8f5d0}}.no{{background:#f8d4d0}}.unknown{{background:#eee}}</style></head>
+<body><h1>{html.escape(title)}</h1>{claims_table_html(columns)}</body></html>
+""")
+    return page
