@@ -59,7 +59,10 @@ def test_figure_5_4_attractors_and_repulsors_of_the_three_pairs():
 def test_pairs_too_far_apart_cannot_lock():
     # eq 5.3: |omega_1 - omega_2| <= a_1 + a_2
     assert phase_fixed_points(6.0, 2.0, 2.0, 1.0) is None
-    assert phase_fixed_points(5.0, 2.0, 2.0, 1.0) is not None
+    # at the limit, 5 - 2 = 2 + 1: sin(phi) = 1, attractor and repulsor meet at pi/2
+    assert phase_fixed_points(5.0, 2.0, 2.0, 1.0) == pytest.approx((math.pi / 2, math.pi / 2))
+    # just inside, 4.5 - 2 = 2.5 of 3: phi = asin(5/6) = 0.9851 and pi - 0.9851 = 2.1565
+    assert phase_fixed_points(4.5, 2.0, 2.0, 1.0) == pytest.approx((0.98511, 2.15648), abs=1e-5)
 
 
 def test_oscillator_pi_targets_the_oscillator_frequency():

@@ -155,18 +155,38 @@ def row_toy_ergometer(law, fsc, duration_s=10.0):
     return samples
 
 
+class Recorded:
+    """A law whose every command is kept in `commands`."""
+
+    def __init__(self, law):
+        self.law, self.commands = law, []
+
+    def reset(self, observation):
+        self.law.reset(observation)
+
+    def step(self, t_s, observation, reference_rad_s):
+        self.commands.append(self.law.step(t_s, observation, reference_rad_s))
+        return self.commands[-1]
+
+
 @pytest.mark.parametrize("name", sorted(ROWING_PRESETS))
-def test_every_preset_builds_and_stimulates_within_0_1(name):
+def test_every_preset_routes_its_command_to_one_group(name):
     law, fsc = build_rowing_controller(name, {}, DT_S)
-    samples = row_toy_ergometer(law, fsc)
+    recorded = Recorded(law)
+    samples = row_toy_ergometer(recorded, fsc)
     assert fsc.groups == ("Q", "H")
-    for state, stimulation in samples:
-        assert state in {"catch", "drive", "handle_pull", "recovery"}
-        assert set(stimulation) == {"Q", "H"}
-        assert all(0.0 <= level <= 1.0 for level in stimulation.values())
-        assert min(stimulation.values()) == 0.0  # never both groups at once
-    assert isinstance(fsc.arm_pull, bool)
-    assert all(math.isfinite(v) for v in getattr(law, "signals", dict)().values())
+    for (state, stimulation), command in zip(samples, recorded.commands):
+        if name.startswith("constant-"):  # the level, to the state's group: H in Catch and Recovery
+            level = float(name.removeprefix("constant-").removesuffix("@thesis"))
+            assert command == level
+            group = "H" if state in ("catch", "recovery") else "Q"
+            assert stimulation == {group: level, ({"Q", "H"} - {group}).pop(): 0.0}
+        else:  # the attractor's x: x > 0 quadriceps, x < 0 hamstrings, at most 1
+            assert stimulation == {"Q": min(max(command, 0.0), 1.0), "H": min(max(-command, 0.0), 1.0)}
+    assert {state for state, _ in samples} <= {"catch", "drive", "handle_pull", "recovery"}
+    assert max(s["Q"] for _, s in samples) > 0 and max(s["H"] for _, s in samples) > 0  # both groups push
+    if not name.startswith("constant-"):
+        assert law.signals()["attractor_x"] == recorded.commands[-1]
 
 
 @pytest.mark.parametrize("name", ["constant-0.25", "constant-0.50", "constant-0.75", "att", "att@thesis", "att-amp",
