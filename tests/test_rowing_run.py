@@ -1,5 +1,6 @@
 """FES rowing end to end: the loop, the results folder and the CLI on the OpenSim ergometer."""
 
+import itertools
 import json
 
 import opensim as osim
@@ -34,8 +35,8 @@ def test_rowing_run_strokes_with_the_arm_pull(rowing_folder):
     folder, output = rowing_folder
     trace = pd.read_parquet(folder / "trace.parquet")
     assert len(trace) == 150
-    states = list(dict.fromkeys(trace.fsc_state))
-    assert states[:4] == ["catch", "drive", "handle_pull", "recovery"]
+    sequence = [state for state, _ in itertools.groupby(trace.fsc_state)]
+    assert sequence[:5] == ["catch", "drive", "handle_pull", "recovery", "catch"]  # a whole stroke in 3 s
     pulling = trace.fsc_state == "handle_pull"
     assert (trace.arm_pull_force_n[pulling] == 200.0).all() and (trace.arm_pull_force_n[~pulling] == 0.0).all()
     assert trace.seat_position_m.min() < rowing.HANDLE_PULL_SEAT_POSITION_M + 0.02
@@ -50,12 +51,20 @@ def test_rowing_run_strokes_with_the_arm_pull(rowing_folder):
     osim.Model(str(folder / "model.osim")).initSystem()
 
 
-def test_attractor_controller_rows_on_the_ergometer():
+def test_attractor_controller_rows_a_stroke_on_the_ergometer():
     run = fessim.simulate(fessim.build_scenario({"exercise": "rowing", "duration_s": 2.0,
                                                  "controller": {"name": "att"}}))
     assert run.status == "completed", run.reason
-    assert {"attractor_x", "neuron_u_h"} <= set(run.trace.columns)
-    assert run.trace.stim_Q.max() > 0 or run.trace.stim_H.max() > 0
+    trace = run.trace
+    sequence = [state for state, _ in itertools.groupby(trace.fsc_state)]
+    assert sequence == ["catch", "drive", "handle_pull", "recovery"]
+    # from Catch (0.283 m) the drive pushes the seat back to Handle Pull (-0.096 m)
+    assert trace.seat_position_m.iloc[0] > rowing.CATCH_SEAT_POSITION_M - 0.02
+    assert trace.seat_position_m.min() < rowing.HANDLE_PULL_SEAT_POSITION_M + 0.02
+    assert trace.seat_velocity_m_s[trace.fsc_state == "drive"].min() < -0.2
+    assert run.metrics["strokes"] == 1  # one start of Drive
+    # the sign routing: x > 0 stimulates the quadriceps, x < 0 the hamstrings
+    assert ((trace.stim_Q > 0) == (trace.attractor_x > 0)).all() and ((trace.stim_H > 0) == (trace.attractor_x < 0)).all()
 
 
 @pytest.mark.parametrize("args, field", [

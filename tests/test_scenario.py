@@ -1,5 +1,6 @@
 import re
 
+import pydantic
 import pytest
 
 from fessim.config.scenario import ScenarioError, Scenario, build_scenario, load_scenario
@@ -70,8 +71,11 @@ def test_bad_toml_is_a_scenario_error(tmp_path):
 
 
 def test_scenario_is_frozen():
-    with pytest.raises(Exception):
-        Scenario().duration_s = 3.0
+    scenario = Scenario()
+    with pytest.raises(pydantic.ValidationError, match="duration_s\n  Instance is frozen") as error:
+        scenario.duration_s = 3.0
+    assert error.value.errors()[0]["type"] == "frozen_instance"
+    assert scenario.duration_s == 30.0
 
 
 @pytest.mark.parametrize("data, named", [
