@@ -122,10 +122,9 @@ def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
                                 str(tmp_path), "--no-progress"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.monotonic() + 60
-    while not (tmp_path / "model.osim").exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    time.sleep(1.5)
+    deadline = time.monotonic() + 120
+    while not (tmp_path / ".trace.parquet.partial").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)  # the first 1000-step chunk is on disk: the loop is running
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 130
@@ -133,7 +132,7 @@ def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["status"] == "interrupted"
     trace = pd.read_parquet(tmp_path / "trace.parquet")
-    assert 0 < len(trace) < 1500
+    assert 1000 <= len(trace) < 1500  # stopped after the first chunk, before the 30 s end
 
 
 @pytest.mark.parametrize("command, shown", [
