@@ -66,15 +66,34 @@ def document_of(model: type[BaseModel]) -> st.SearchStrategy:
     return st.fixed_dictionaries({}, optional={**optional, "unknown_key": junk})
 
 
-def assert_accepted_or_named(call, document: dict) -> None:
+def assert_accepted_or_named(call, document: dict, check_accepted) -> None:
+    """call() either returns what check_accepted(document, result) finds faithful to the document, or
+    raises a one-line ScenarioError naming one of its fields."""
     try:
-        call()
+        result = call()
     except ScenarioError as error:
         message = str(error)
         assert "\n" not in message and len(message) < 1000, message
         named = FIELD_NAMED.match(message)
         assert named, f"names no field: {message}"
         assert named.group(1).split(".")[0] in {*Scenario.model_fields, "base", "grid", "name", *keys(document)}, message
+    else:
+        check_accepted(document, result)
+
+
+def assert_holds(given, held, where: str = "") -> None:
+    """Every value of the document is the one the model holds (a list as a tuple, an int as a float)."""
+    if isinstance(given, dict):
+        assert isinstance(held, dict), where
+        for key, value in given.items():
+            assert key in held, f"{where}.{key} is not held"
+            assert_holds(value, held[key], f"{where}.{key}")
+    elif isinstance(given, list):
+        assert isinstance(held, tuple) and len(held) == len(given), where
+        for i, (value, kept) in enumerate(zip(given, held)):
+            assert_holds(value, kept, f"{where}[{i}]")
+    else:
+        assert held == given and type(held) in (type(given), float), f"{where}: {given!r} held as {held!r}"
 
 
 def keys(node) -> set[str]:
@@ -89,7 +108,48 @@ def keys(node) -> set[str]:
 @EXAMPLES
 @given(document_of(Scenario))
 def test_scenario_documents_are_accepted_or_rejected_naming_the_field(document):
-    assert_accepted_or_named(lambda: build_scenario(document), document)
+    assert_accepted_or_named(lambda: build_scenario(document), document,
+                             lambda document, scenario: assert_holds(document, scenario.model_dump()))
+
+
+def in_range(field) -> st.SearchStrategy:
+    """Values a bool, Literal or float field accepts: a float within its Field bounds."""
+    if typing.get_origin(field.annotation) is typing.Literal:
+        return st.sampled_from(typing.get_args(field.annotation))
+    if field.annotation is bool:
+        return st.booleans()
+    assert field.annotation is float, field
+    bounds = {"min_value": None, "max_value": None, "exclude_min": False, "exclude_max": False}
+    for limit in field.metadata:
+        for name, key, exclude in (("ge", "min_value", None), ("gt", "min_value", "exclude_min"),
+                                   ("le", "max_value", None), ("lt", "max_value", "exclude_max")):
+            if hasattr(limit, name):
+                bounds[key] = getattr(limit, name)
+                if exclude:
+                    bounds[exclude] = True
+    return st.floats(allow_nan=False, allow_infinity=False, **bounds)
+
+
+def valid_document_of(model: type[BaseModel]) -> st.SearchStrategy:
+    return st.fixed_dictionaries({}, optional={name: in_range(field) for name, field in model.model_fields.items()})
+
+
+environment = Scenario.model_fields["environment"].annotation
+valid_scenarios = st.fixed_dictionaries({}, optional={
+    "duration_s": st.floats(min_value=0.02, max_value=86400.0),  # one control period to 24 h
+    "seed": st.integers(min_value=0, max_value=2 ** 63 - 1),
+    "controller": st.fixed_dictionaries({"name": st.sampled_from(sorted(PRESETS))}),
+    "environment": st.fixed_dictionaries({}, optional={
+        name: valid_document_of(field.annotation) for name, field in environment.model_fields.items()}),
+    "subject": st.fixed_dictionaries({"height_m": in_range(Scenario.model_fields["subject"].annotation.model_fields[
+        "height_m"])}),
+})
+
+
+@EXAMPLES
+@given(valid_scenarios)
+def test_valid_scenario_documents_are_accepted_holding_their_values(document):
+    assert_holds(document, build_scenario(document).model_dump())
 
 
 grid = st.fixed_dictionaries({}, optional={
@@ -112,4 +172,14 @@ studies = st.fixed_dictionaries({}, optional={
 @EXAMPLES
 @given(studies)
 def test_study_documents_are_accepted_or_rejected_naming_the_field(document):
-    assert_accepted_or_named(lambda: study_runs(document), document)
+    assert_accepted_or_named(lambda: study_runs(document), document, study_holds_its_base)
+
+
+def study_holds_its_base(document: dict, runs) -> None:
+    """Every run has the base's duration and exercise (a grid changes neither; without a base, the
+    standard cycling scenario's 30 s) and its seed."""
+    base = document.get("base", {})
+    for run in runs:
+        assert run.scenario.duration_s == base.get("duration_s", 30.0)
+        assert run.scenario.exercise == base.get("exercise", "cycling")
+        assert run.scenario.seed == run.seed
