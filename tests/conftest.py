@@ -1,8 +1,43 @@
-"""Fixtures shared by the test files."""
+"""Fixtures shared by the test files, and the check that a test builds OpenSim models only when it
+is marked `opensim` (so that `pytest -m "not opensim and not dask"` runs the pure tests alone)."""
 
+from contextlib import contextmanager
+
+import opensim as osim
 import pytest
 
 from fessim.sim.opensim_plant import Plant, PlantFailure
+
+
+@contextmanager
+def opensim_only_when_marked(item):
+    """While an item not marked opensim sets up (its fixtures of any scope too) or runs, building
+    an OpenSim model fails it, naming the marker it lacks."""
+    if item.get_closest_marker("opensim") is not None:
+        yield
+        return
+    original = osim.Model.__init__
+
+    def refuse(self, *args, **kwargs):
+        pytest.fail("this test builds an OpenSim model: mark it @pytest.mark.opensim", pytrace=False)
+
+    osim.Model.__init__ = refuse
+    try:
+        yield
+    finally:
+        osim.Model.__init__ = original
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_setup(item):
+    with opensim_only_when_marked(item):
+        yield
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_call(item):
+    with opensim_only_when_marked(item):
+        yield
 
 
 @pytest.fixture

@@ -24,6 +24,7 @@ def run_folder(tmp_path_factory):
     return folder, result.output
 
 
+@pytest.mark.opensim
 def test_results_folder_holds_everything(run_folder):
     folder, output = run_folder
     for name in ("trace.parquet", "trace.csv", "metrics.json", "figure.png", "states.sto",
@@ -39,6 +40,7 @@ def test_results_folder_holds_everything(run_folder):
     assert "rise time (s)" in output and "overshoot" in output
 
 
+@pytest.mark.opensim
 def test_folder_alone_reproduces_the_run(run_folder):
     folder, _ = run_folder
     scenario = load_scenario(folder / "scenario.toml")
@@ -49,6 +51,7 @@ def test_folder_alone_reproduces_the_run(run_folder):
     assert again.exit_code == 0 and "already computed" in again.output
 
 
+@pytest.mark.opensim
 def test_states_and_model_open_in_opensim(run_folder):
     folder, _ = run_folder
     model = osim.Model(str(folder / "model.osim"))
@@ -91,6 +94,7 @@ def test_installed_command_rejects_an_unknown_exercise_without_traceback():
         "error: unknown exercise 'swimming'; use one of cycling, rowing or a scenario .toml file"]
 
 
+@pytest.mark.opensim
 def test_model_command_writes_an_osim_file(tmp_path):
     out = tmp_path / "tricycle.osim"
     result = runner.invoke(app, ["model", "cycling", "--out", str(out)])
@@ -98,6 +102,7 @@ def test_model_command_writes_an_osim_file(tmp_path):
     assert osim.Model(str(out)).getBodySet().contains("crankset")
 
 
+@pytest.mark.opensim
 def test_failed_simulation_exits_1_with_one_line(tmp_path, monkeypatch):
     from fessim.sim.opensim_plant import Plant, PlantFailure
 
@@ -112,6 +117,7 @@ def test_failed_simulation_exits_1_with_one_line(tmp_path, monkeypatch):
     assert json.loads((tmp_path / "metrics.json").read_text())["status"] == "failed"
 
 
+@pytest.mark.opensim
 def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
     import signal
     import time

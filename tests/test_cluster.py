@@ -82,6 +82,8 @@ def wait_for_workers(address: str, count: int) -> None:
         client.wait_for_workers(count, timeout=90)
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 @pytest.mark.skipif(not _can_hide_folders(), reason="needs unshare to hide the study folder from the worker")
 def test_a_worker_without_the_study_folder_brings_every_run_home_and_a_rerun_resumes(tmp_path):
     client_side, worker_side = tmp_path / "client", tmp_path / "worker"
@@ -129,6 +131,7 @@ def test_a_worker_without_the_study_folder_brings_every_run_home_and_a_rerun_res
     print(f"4-run study on a worker without the study folder: {wall_time_s:.1f} s")
 
 
+@pytest.mark.opensim
 def test_files_that_do_not_match_their_record_are_not_a_finished_run(tmp_path):
     from fessim.sim.loop import simulate
 
@@ -143,6 +146,7 @@ def test_files_that_do_not_match_their_record_are_not_a_finished_run(tmp_path):
     assert final_status(tmp_path / "home") is None
 
 
+@pytest.mark.dask
 def test_a_worker_with_another_fessim_stops_the_study_before_anything_runs(tmp_path):
     other = tmp_path / "other_fessim.py"
     other.write_text("import fessim\nfessim.__version__ = '0.0.0+elsewhere'\n")
@@ -163,6 +167,8 @@ def test_a_worker_with_another_fessim_stops_the_study_before_anything_runs(tmp_p
     assert not list((tmp_path / "out").glob("runs/*/*"))  # nothing ran
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_a_mismatched_worker_that_joins_later_runs_nothing_and_stops_the_study(tmp_path):
     import threading
 
@@ -188,6 +194,8 @@ def test_a_mismatched_worker_that_joins_later_runs_nothing_and_stops_the_study(t
     assert not list((tmp_path / "out" / "runs").glob("*/*"))
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 @pytest.mark.parametrize("stop", ["SIGKILL", "walltime"])
 def test_a_worker_killed_mid_run_loses_no_run(tmp_path, stop):
     """SIGKILL: the worker process dies at once. walltime: as Slurm ends a job, SIGTERM to every
@@ -290,6 +298,8 @@ def test_a_bad_cluster_table_names_the_field():
         cluster_spec(["slurm"])
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_a_study_file_with_a_cluster_table_still_runs_locally_and_cli_checks_the_kind(tmp_path):
     study = tmp_path / "study.toml"
     study.write_text('[base]\nduration_s = 0.3\n[cluster]\nqueue = "short"\nmemory = "4GiB"\n')
@@ -304,6 +314,8 @@ def test_a_study_file_with_a_cluster_table_still_runs_locally_and_cli_checks_the
 
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_a_worker_told_so_brings_its_results_home_though_it_sees_the_folder(tmp_path, monkeypatch):
     from fessim.execution.results_home import sees_folder
 

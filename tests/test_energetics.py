@@ -78,6 +78,7 @@ def umberger_2003(u, a, l_norm, v_m_s, f_active_n, f_iso, f_max_n, l_opt_m, v_ma
             "metabolic": max(h_am + h_sl, 1.0) + work, "mass_kg": mass_kg}
 
 
+@pytest.mark.opensim
 def test_probe_is_finite_non_negative_and_has_no_basal_rate(run):
     model, reader, rows, _ = run
     totals = np.array([row["metabolic_total_w_kg"] for row in rows])
@@ -97,6 +98,7 @@ def test_probe_is_finite_non_negative_and_has_no_basal_rate(run):
         per_muscle_w / sum(reader.masses_kg.values()), rel=1e-12)
 
 
+@pytest.mark.opensim
 def test_probe_agrees_with_an_independent_umberger_2003_implementation(run):
     _, reader, rows, states = run
     covered = {"u>a": 0, "u<=a": 0, "shortening": 0, "lengthening": 0, "l>l_opt": 0, "l<=l_opt": 0}
@@ -117,6 +119,7 @@ def test_probe_agrees_with_an_independent_umberger_2003_implementation(run):
     assert worst < 1e-9
 
 
+@pytest.mark.opensim
 def test_work_rate_is_split_into_positive_and_negative_fibre_power(run):
     _, reader, rows, states = run
     for row, muscles in zip(rows, states):
@@ -127,6 +130,7 @@ def test_work_rate_is_split_into_positive_and_negative_fibre_power(run):
     assert min(row["work_rate_negative_w"] for row in rows) < -10
 
 
+@pytest.mark.opensim
 def test_masses_of_the_driven_muscles_and_of_the_body(run):
     model, _, _, _ = run
     masses = energetics.muscle_masses_kg(model, cycling.DRIVEN_MUSCLES)
@@ -136,6 +140,7 @@ def test_masses_of_the_driven_muscles_and_of_the_body(run):
     assert energetics.body_mass_kg(model, EQUIPMENT_BODIES) == pytest.approx(75.1646, abs=1e-4)
 
 
+@pytest.mark.opensim
 def test_unknown_muscle_needs_a_slow_twitch_fraction():
     with pytest.raises(ValueError, match="soleus_r"):
         energetics.add_metabolics_probe(osim.Model(), ["soleus_r"])
@@ -152,6 +157,7 @@ def test_efficiency_is_mean_work_over_mean_metabolic_rate():
     assert math.isnan(efficiency_percent(trace, 1.5, 3.0))
 
 
+@pytest.mark.opensim
 def test_reading_the_energetics_does_not_change_the_simulation():
     """The reader realizes the state to Dynamics before the next stimulation is applied; the plant
     then forgets what that cached, so the crank moves bit for bit as it does without energetics."""

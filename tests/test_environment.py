@@ -41,6 +41,7 @@ def short_noisy_run(seed):
         {"duration_s": 0.6, "seed": seed, "environment": {"noise": {"enabled": True}}})).trace
 
 
+@pytest.mark.opensim
 def test_same_seed_same_trace_different_seed_different_trace():
     first, again, other = short_noisy_run(1), short_noisy_run(1), short_noisy_run(2)
     assert first.equals(again)
@@ -86,6 +87,7 @@ def test_load_torque_kinds():
     assert CrankLoad(kind="bushing", damping_n_m_s_rad=3.0).actuator_torque_n_m(3.0) == 0.0
 
 
+@pytest.mark.opensim
 @pytest.mark.parametrize("kind", ["viscous", "bushing"])
 def test_load_opposes_the_crank_in_proportion_to_its_velocity(kind):
     loaded = fessim.simulate(fessim.build_scenario({"duration_s": 1.5, "environment": {
@@ -98,6 +100,7 @@ def test_load_opposes_the_crank_in_proportion_to_its_velocity(kind):
     assert loaded.command.mean() > free.command.mean()
 
 
+@pytest.mark.opensim
 def test_viscous_load_brakes_the_crank_in_open_loop():
     from fessim.sim.opensim_plant import Plant
 
@@ -128,6 +131,7 @@ def segment_lengths_m_and_mass_kg(model):
             model.getTotalMass(state))
 
 
+@pytest.mark.opensim
 def test_scaling_changes_lengths_and_mass_by_the_requested_factors():
     import opensim as osim
 
@@ -145,6 +149,7 @@ def test_scaling_changes_lengths_and_mass_by_the_requested_factors():
     assert fibre / base.getMuscles().get("vasti_r").getOptimalFiberLength() == pytest.approx(1.90 / 1.80, rel=1e-3)
 
 
+@pytest.mark.opensim
 def test_default_mass_keeps_the_base_body_mass_index():
     def body_mass_kg(options):
         model = cycling.build_tricycle(options)
@@ -158,6 +163,7 @@ def test_default_mass_keeps_the_base_body_mass_index():
     assert body_mass_kg(cycling.TricycleOptions(height_m=1.70, mass_kg=60.0)) == pytest.approx(60.0)
 
 
+@pytest.mark.opensim
 @pytest.mark.parametrize("height_m, table", [(1.70, 1.70), (1.90, 1.90)])
 def test_heights_1_70_and_1_90_run_and_assemble_near_tables_5_5_and_5_6(height_m, table):
     run = fessim.simulate(fessim.build_scenario({"duration_s": 1.0, "subject": {"height_m": height_m}}))
@@ -169,6 +175,7 @@ def test_heights_1_70_and_1_90_run_and_assemble_near_tables_5_5_and_5_6(height_m
         assert assembled_deg == pytest.approx(cycling.POSE_BY_HEIGHT_M[table][name], abs=3.0), name
 
 
+@pytest.mark.opensim
 def test_a_subject_too_small_for_the_tricycle_is_a_clear_error(tmp_path):
     with pytest.raises(SubjectError, match="feet cannot reach the pedals"):
         fessim.simulate(fessim.build_scenario({"duration_s": 1.0, "subject": {"height_m": 1.2}}),

@@ -30,6 +30,7 @@ def _rollout(env, seed, actions):
     return np.array(observations), np.array(rewards)
 
 
+@pytest.mark.opensim
 @pytest.mark.parametrize("env_id, action", [("fessim/FESCycling-v0", "through_fsc"),
                                             ("fessim/FESCycling-v0", "per_channel"),
                                             ("fessim/FESRowing-v0", "through_fsc")])
@@ -52,6 +53,7 @@ def test_spaces_name_their_entries():
     assert fatigued.observation_names[-4:] == tuple(f"fatigue_{g}" for g in QH_GROUPS)
 
 
+@pytest.mark.opensim
 def test_an_env_step_is_a_step_of_fessim_run():
     """A constant u through QH-Manual's windows: the env's crank velocities are the trace's."""
     scenario = {"duration_s": 0.3, "simulation": {"energetics": False},
@@ -74,6 +76,7 @@ def test_an_env_step_is_a_step_of_fessim_run():
     assert np.array_equal(np.array(stims), run.trace[[f"stim_{g}" for g in QH_GROUPS]].to_numpy())
 
 
+@pytest.mark.opensim
 def test_same_seed_and_actions_give_the_same_trajectory():
     scenario = {"duration_s": 0.3, "environment": {"noise": {"enabled": True}, "fatigue": {"enabled": True}}}
     fields = {"randomize": {"reference.initial_velocity_deg_s": (150.0, 250.0),
@@ -90,6 +93,7 @@ def test_same_seed_and_actions_give_the_same_trajectory():
     assert math.radians(150.0) <= reference_rad_s <= math.radians(250.0)
 
 
+@pytest.mark.opensim
 def test_initial_crank_angle_is_the_drawn_one():
     env = FESCyclingEnv(SHORT, initial_crank_angle_deg=(90.0, 90.0))
     observation, _ = env.reset(seed=0)
@@ -101,6 +105,7 @@ def test_initial_crank_angle_is_the_drawn_one():
         env.reset(options={"speed": 1})
 
 
+@pytest.mark.opensim
 def test_thesis_reward_is_velocity_error_and_stimulation():
     env = FESCyclingEnv(SHORT, velocity_weight=2.0, stimulation_weight=0.5)
     env.reset(seed=0)
@@ -111,6 +116,7 @@ def test_thesis_reward_is_velocity_error_and_stimulation():
     assert 0.3 in info["stimulation"].values() or sum(info["stimulation"].values()) == 0.0
 
 
+@pytest.mark.opensim
 def test_a_user_reward_function(tmp_path, monkeypatch):
     (tmp_path / "my_reward.py").write_text(
         "def stimulation_only(transition):\n    return -sum(transition.stimulation.values())\n")
@@ -120,6 +126,7 @@ def test_a_user_reward_function(tmp_path, monkeypatch):
     assert env.step([0.1, 0.2, 0.3, 0.4])[1] == pytest.approx(-1.0)
 
 
+@pytest.mark.opensim
 def test_async_vector_env_of_two_steps_like_two_single_envs():
     vector = gym.vector.AsyncVectorEnv([lambda: gym.make("fessim/FESCycling-v0", scenario=SHORT)] * 2)
     observations, _ = vector.reset(seed=[11, 12])
@@ -136,6 +143,7 @@ def test_async_vector_env_of_two_steps_like_two_single_envs():
     assert not np.array_equal(steps[-1][0], steps[-1][1])
 
 
+@pytest.mark.opensim
 def test_a_plant_failure_ends_the_episode_cleanly(plant_fails_after):
     plant_fails_after(0.1)
     env = FESCyclingEnv({"duration_s": 0.4}, stimulation_weight=0.0)
@@ -190,6 +198,7 @@ def test_mlp_policy_computes_its_layers(tmp_path):
     assert loaded(x)[0] == 0.0  # clipped to the action space
 
 
+@pytest.mark.opensim
 def test_a_policy_runs_in_fessim_run(tmp_path):
     _constant_policy(tmp_path / "u.npz", "through_fsc", [0.4], ("u",))
     (tmp_path / "ppo.toml").write_text(
@@ -203,6 +212,7 @@ def test_a_policy_runs_in_fessim_run(tmp_path):
     assert set(trace["stim_RQ"]) <= {0.0, 0.4} and (trace["stim_RQ"] == 0.4).any()
 
 
+@pytest.mark.opensim
 def test_a_per_channel_policy_routes_its_own_levels(tmp_path):
     _constant_policy(tmp_path / "levels.npz", "per_channel", [0.1, 0.2, 0.3, 0.4], QH_GROUPS)
     scenario = build_scenario({"duration_s": 0.1, "controller": {
@@ -216,6 +226,7 @@ def test_a_per_channel_policy_routes_its_own_levels(tmp_path):
     assert scenario.digest() != before  # a retrained policy is another run
 
 
+@pytest.mark.opensim
 def test_force_capacity_is_observed_under_an_fes_model():
     env = FESCyclingEnv({**SHORT, "stimulation": {"model": "ding2007"}}, action="per_channel", observe_fatigue=True)
     env.reset(seed=0)

@@ -18,6 +18,7 @@ def bodies_of(model):
     return out
 
 
+@pytest.mark.opensim
 def test_lab_2016_builds_the_lab_release_bodies():
     bodies = bodies_of(cycling.build_tricycle(cycling.TricycleOptions(tricycle="lab-2016", drivetrain_inertia_kg_m2=1.0)))
     assert bodies["crankset"] == (2.0, (1.0, 1.0, 1.0))
@@ -26,6 +27,7 @@ def test_lab_2016_builds_the_lab_release_bodies():
         assert bodies[f"foot_support_{side}"] == (0.25, (1.0, 1.0, 1.0))
 
 
+@pytest.mark.opensim
 def test_default_tricycle_is_unchanged():
     bodies = bodies_of(cycling.build_tricycle())
     assert bodies["crankset"] == (2.0, (1e-2, 1e-2, 2.0))

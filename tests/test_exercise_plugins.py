@@ -41,6 +41,7 @@ def repetitions_by_hand(flexion_deg) -> int:
     return count
 
 
+@pytest.mark.opensim
 def test_knee_extension_runs_from_a_folder_outside_the_package_by_its_file(tmp_path):
     (tmp_path / "scenario.toml").write_text(
         f'exercise = "{EXAMPLE}:KneeExtension"\nduration_s = 6.0\n[exercise_options]\nload_kg = {LOAD_KG}\n')
@@ -67,6 +68,7 @@ def test_knee_extension_runs_from_a_folder_outside_the_package_by_its_file(tmp_p
     assert f'exercise = "{EXAMPLE}:KneeExtension"' in scenario and "lever_arm_m = 0.35" in scenario
 
 
+@pytest.mark.opensim
 def test_knee_extension_runs_as_an_installed_package_entry_point(tmp_path):
     site = tmp_path / "site"
     site.mkdir()
@@ -132,6 +134,8 @@ def test_tuning_reads_the_plugins_law_and_fsc_tunables(tmp_path):
     assert (law.level, fsc.target_flexion_deg, fsc.rest_s) == (0.3, 20.0, 0.5)
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_a_study_without_a_controller_runs_each_exercises_default(tmp_path):
     from fessim.execution.study import study_runs
 

@@ -11,6 +11,7 @@ def three_seconds():
     return fessim.simulate(fessim.build_scenario({"duration_s": 3.0}))
 
 
+@pytest.mark.opensim
 def test_crank_turns_forward_under_the_default_controller(three_seconds):
     run = three_seconds
     assert run.status == "completed"
@@ -24,6 +25,7 @@ def test_crank_turns_forward_under_the_default_controller(three_seconds):
     assert unwrapped[-1] - unwrapped[0] == pytest.approx(turned_rad, rel=0.05)
 
 
+@pytest.mark.opensim
 def test_trace_holds_every_signal(three_seconds):
     columns = set(three_seconds.trace.columns)
     assert {"time_s", "reference_velocity_rad_s", "crank_angle_rad", "ideal_crank_angle_rad",
@@ -37,6 +39,7 @@ def test_trace_holds_every_signal(three_seconds):
     assert trace.activation_vasti_r[trace.stim_RQ > 0.2].mean() > trace.activation_vasti_r[trace.stim_RQ == 0].mean()
 
 
+@pytest.mark.opensim
 def test_failure_keeps_the_trace_and_marks_it_failed(tmp_path, plant_fails_after):
     plant_fails_after(0.5)
     run = fessim.simulate(fessim.build_scenario({"duration_s": 2.0}), out_dir=tmp_path)
@@ -49,6 +52,7 @@ def test_failure_keeps_the_trace_and_marks_it_failed(tmp_path, plant_fails_after
     assert metrics["status"] == "failed" and "integrator failed" in metrics["reason"]
 
 
+@pytest.mark.opensim
 def test_ctrl_c_stops_cleanly_and_keeps_what_was_written(tmp_path):
     def interrupt(t_s):
         if t_s >= 0.4:

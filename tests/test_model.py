@@ -17,6 +17,7 @@ def plant():
                  extra_actuators=(cycling.LOAD_ACTUATOR,))
 
 
+@pytest.mark.opensim
 def test_model_has_the_tricycle_and_no_contact(plant):
     model = plant.model
     bodies = {model.getBodySet().get(i).getName() for i in range(model.getBodySet().getSize())}
@@ -29,6 +30,7 @@ def test_model_has_the_tricycle_and_no_contact(plant):
     assert not names & {"HuntCrossleyForce", "ElasticFoundationForce", "SmoothSphereHalfSpaceForce"}
 
 
+@pytest.mark.opensim
 def test_assembly_puts_the_pedals_on_the_crank_near_table_5_1(plant):
     state = plant.state
     coordinates = plant.model.getCoordinateSet()
@@ -38,6 +40,7 @@ def test_assembly_puts_the_pedals_on_the_crank_near_table_5_1(plant):
         assert math.degrees(coordinates.get(name).getValue(state)) == pytest.approx(table_deg, abs=3.0)
 
 
+@pytest.mark.opensim
 def test_locked_joints_stay_at_table_5_1_over_a_short_simulation(plant):
     plant.apply({g: 0.3 for g in cycling.ALL_GROUPS})
     max_gap_m = 0.0
@@ -64,6 +67,7 @@ def test_crank_angle_follows_the_thesis_convention():
     assert cycling.crank_angle_rad(1e-17) == 0.0  # never 2 pi
 
 
+@pytest.mark.opensim
 def test_written_model_loads_and_assembles_in_opensim(tmp_path):
     path = tmp_path / "tricycle.osim"
     cycling.build_tricycle().printToXML(str(path))

@@ -2,10 +2,13 @@
 
 import os
 
+import pytest
+
 from fessim.sim.loop import simulate
 from fessim.config.scenario import build_scenario
 
 
+@pytest.mark.opensim
 def test_a_run_with_a_folder_logs_opensim_into_it_and_prints_nothing_of_it(tmp_path, monkeypatch, capfd):
     monkeypatch.chdir(tmp_path)
     run = simulate(build_scenario({"duration_s": 0.1}), out_dir=tmp_path / "run")

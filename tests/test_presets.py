@@ -14,6 +14,7 @@ EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "hysteresis_cont
 runner = CliRunner()
 
 
+@pytest.mark.opensim
 @pytest.mark.parametrize("name", sorted(n for n in PRESETS if not n.endswith("@thesis"))
                          + ["qhg-fuzzy@thesis"])
 def test_every_preset_runs_the_step_scenario_and_pedals_forward(name):
@@ -26,6 +27,7 @@ def test_every_preset_runs_the_step_scenario_and_pedals_forward(name):
     assert len(groups) == (6 if name.startswith("qhg") else 4)
 
 
+@pytest.mark.opensim
 def test_oscillator_preset_records_its_oscillator():
     run = fessim.simulate(fessim.build_scenario({"duration_s": 1.0, "controller": {"name": "qhg-pi-osc"}}))
     assert {"oscillator_angle_rad", "oscillator_velocity_rad_s"} <= set(run.trace.columns)
@@ -36,6 +38,7 @@ def test_thesis_aliases_exist_for_every_preset():
         assert f"{name}@thesis" in PRESETS
 
 
+@pytest.mark.opensim
 def test_a_user_controller_runs_from_the_command_line(tmp_path):
     result = runner.invoke(app, ["run", "cycling", "--controller", f"{EXAMPLE}:HysteresisController",
                                  "--duration", "1", "--out", str(tmp_path), "--no-progress"])
@@ -47,6 +50,7 @@ def test_a_user_controller_runs_from_the_command_line(tmp_path):
     assert trace.stim_RQ.max() == pytest.approx(0.3)  # the class's default on_level
 
 
+@pytest.mark.opensim
 def test_a_user_controller_takes_parameters_from_a_scenario_file(tmp_path):
     scenario = tmp_path / "s.toml"
     scenario.write_text(f'duration_s = 1.0\n[controller]\nname = "{EXAMPLE}:HysteresisController"\n'

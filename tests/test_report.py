@@ -43,6 +43,8 @@ def test_bar_chart_skips_metrics_nobody_has(tmp_path):
     assert not bar_chart(table, [("t1_rmse_rad_s", "RMSE")], "t", tmp_path / "b.png")
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_report_command_writes_charts_and_links_every_run(tmp_path):
     runs = study_runs({"base": {"duration_s": 0.3}, "grid": [{
         "controllers": ["qh-manual", "qh-pi2"],

@@ -24,6 +24,7 @@ def _copy(folder, tmp_path):
     return shutil.copytree(folder, tmp_path / "copy")
 
 
+@pytest.mark.opensim
 def test_a_finished_run_records_its_files_and_passes(finished):
     folder, scenario = finished
     content, why_not = ResultsFolder(folder).finished(scenario.digest())
@@ -38,6 +39,7 @@ def test_a_finished_run_records_its_files_and_passes(finished):
     (lambda f: (f / "metrics.json").write_text("[1, 2]"), "the run did not finish"),
     (lambda f: (f / "figure.png").write_bytes((f / "figure.png").read_bytes()[:-10]), "figure.png is not the file"),
 ])
+@pytest.mark.opensim
 def test_a_damaged_folder_is_not_a_finished_run(finished, tmp_path, damage, why):
     copy = _copy(finished[0], tmp_path)
     damage(copy)
@@ -46,6 +48,7 @@ def test_a_damaged_folder_is_not_a_finished_run(finished, tmp_path, damage, why)
     assert final_status(copy) is None  # a study computes it again
 
 
+@pytest.mark.opensim
 def test_a_folder_of_an_older_fessim_is_computed_again(finished, tmp_path):
     copy = _copy(finished[0], tmp_path)
     content = json.loads((copy / "metrics.json").read_text())
@@ -54,6 +57,7 @@ def test_a_folder_of_an_older_fessim_is_computed_again(finished, tmp_path):
     assert ResultsFolder(copy).finished()[1] == "metrics.json records no files (an older fessim wrote it)"
 
 
+@pytest.mark.opensim
 def test_fessim_run_says_why_it_computes_a_damaged_run_again(finished, tmp_path):
     copy = _copy(finished[0], tmp_path)
     (copy / "trace.parquet").write_bytes(b"")

@@ -68,6 +68,7 @@ def phase_rows(stroke, phase):
     return [row for row in stroke if row["phase"] == phase]
 
 
+@pytest.mark.opensim
 def test_assembles_at_table_6_1(assembled):
     model, state = assembled.model, assembled.state
     assert assembled.constraint_gap_m < 1e-6
@@ -79,6 +80,7 @@ def test_assembles_at_table_6_1(assembled):
     assert not any(coordinates.get(i).getName().startswith("pelvis_") for i in range(coordinates.getSize()))
 
 
+@pytest.mark.opensim
 def test_only_the_eight_leg_muscles_and_the_chain_are_muscles(assembled):
     muscles = assembled.model.getMuscles()
     names = {muscles.get(i).getName() for i in range(muscles.getSize())}
@@ -96,6 +98,7 @@ def test_groups_drive_both_legs():
     assert rowing.group_muscles("H") == ("bifemlh_r", "bifemsh_r", "bifemlh_l", "bifemsh_l")
 
 
+@pytest.mark.opensim
 def test_ergometer_parts(assembled):
     model, state = assembled.model, assembled.state
     assert math.degrees(model.getCoordinateSet().get("pro_sup_r").getRangeMax()) == pytest.approx(180.0)
@@ -114,6 +117,7 @@ def test_ergometer_parts(assembled):
     assert pull.getOptimalForce() == 1.0 and pull.getMinControl() == 0.0  # control = pull in N
 
 
+@pytest.mark.opensim
 def test_observation_at_the_pose(assembled):
     observation = rowing.observe(assembled.model, assembled.state)
     assert observation.seat_position_m == pytest.approx(0.272)
@@ -122,6 +126,7 @@ def test_observation_at_the_pose(assembled):
     assert observation.motion_angle_rad == 0.0
 
 
+@pytest.mark.opensim
 def test_knee_limit_forces_push_back_beyond_the_limits(assembled):
     model = assembled.model
     state = osim.State(assembled.state)
@@ -135,6 +140,7 @@ def test_knee_limit_forces_push_back_beyond_the_limits(assembled):
     assert moments[-113.0] == moments[-70.0] == moments[-32.0] == 0.0
 
 
+@pytest.mark.opensim
 def test_catch_and_handle_pull_seat_positions_are_this_geometrys_knee_stops():
     def seat_with_knees_at(model, knee_deg):
         trial = model.clone()
@@ -165,6 +171,7 @@ def test_motion_angle_follows_eq_6_1_and_6_2():
     assert 0.0 <= rowing.motion_angle_rad(catch_m, 1e-17) < 2 * math.pi
 
 
+@pytest.mark.opensim
 def test_quadriceps_drive_the_seat_to_handle_pull(stroke):
     drive = phase_rows(stroke, "drive")
     seats = [row["observation"].seat_position_m for row in drive]
@@ -177,6 +184,7 @@ def test_quadriceps_drive_the_seat_to_handle_pull(stroke):
     assert max(max(row["knee_deg"]) for row in drive) < rowing.KNEE_EXTENSION_LIMIT_DEG + 4.0
 
 
+@pytest.mark.opensim
 def test_the_arm_pull_moves_the_handle_one_stroke_back(stroke):
     pull = phase_rows(stroke, "pull")
     assert len(pull) * CONTROL_PERIOD_S < 0.8
@@ -188,6 +196,7 @@ def test_the_arm_pull_moves_the_handle_one_stroke_back(stroke):
         assert seat_m == pytest.approx(rowing.HANDLE_PULL_SEAT_POSITION_M, abs=0.01)
 
 
+@pytest.mark.opensim
 def test_hamstrings_bring_the_seat_back_to_catch(stroke):
     recovery = phase_rows(stroke, "recovery")
     assert max(row["observation"].seat_velocity_m_s for row in recovery) > 0.5
@@ -201,11 +210,13 @@ def test_hamstrings_bring_the_seat_back_to_catch(stroke):
     assert all(math.pi < angle < 2 * math.pi for angle in angles)
 
 
+@pytest.mark.opensim
 def test_locked_joints_and_constraints_hold_over_the_stroke(stroke):
     assert max(row["locked_error_rad"] for row in stroke) < 1e-9
     assert max(row["gap_m"] for row in stroke) < 1e-4
 
 
+@pytest.mark.opensim
 def test_written_model_loads_and_assembles_in_opensim(tmp_path):
     path = tmp_path / "ergometer.osim"
     rowing.build_ergometer().printToXML(str(path))

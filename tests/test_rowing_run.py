@@ -31,6 +31,7 @@ def rowing_folder(tmp_path_factory):
     return folder, result.output
 
 
+@pytest.mark.opensim
 def test_rowing_run_strokes_with_the_arm_pull(rowing_folder):
     folder, output = rowing_folder
     trace = pd.read_parquet(folder / "trace.parquet")
@@ -51,6 +52,7 @@ def test_rowing_run_strokes_with_the_arm_pull(rowing_folder):
     osim.Model(str(folder / "model.osim")).initSystem()
 
 
+@pytest.mark.opensim
 def test_attractor_controller_rows_a_stroke_on_the_ergometer():
     run = fessim.simulate(fessim.build_scenario({"exercise": "rowing", "duration_s": 2.0,
                                                  "controller": {"name": "att"}}))
@@ -77,6 +79,7 @@ def test_cycling_only_settings_are_rejected_for_rowing(args, field):
     assert result.exit_code == 2 and f"'{field}'" in result.output
 
 
+@pytest.mark.opensim
 def test_model_command_writes_the_ergometer(tmp_path):
     result = runner.invoke(app, ["model", "rowing", "--out", str(tmp_path / "ergometer.osim")])
     assert result.exit_code == 0, result.output

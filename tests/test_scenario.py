@@ -99,6 +99,7 @@ def test_echoed_input_is_cut_to_about_200_characters():
     assert "y" * 200 not in str(error.value) and "y" * 150 in str(error.value)
 
 
+@pytest.mark.opensim
 def test_runs_integrate_with_runge_kutta_3_unless_the_thesis_fidelity_is_asked_for(tmp_path):
     import tomllib
     from importlib import resources

@@ -35,6 +35,7 @@ def test_the_thesis_fatigue_and_an_fes_model_are_not_stacked():
     fessim.build_scenario({"stimulation": {"model": "excitation"}, "environment": {"fatigue": {"enabled": True}}})
 
 
+@pytest.mark.opensim
 def test_excitation_model_is_the_thesis_loop_bit_for_bit():
     plain = fessim.simulate(fessim.build_scenario({"duration_s": 0.4}))
     named = fessim.simulate(fessim.build_scenario({"duration_s": 0.4, "stimulation": {"model": "excitation"}}))
@@ -42,6 +43,7 @@ def test_excitation_model_is_the_thesis_loop_bit_for_bit():
     assert not any(c.startswith("pulse_width_us_") for c in named.trace.columns)
 
 
+@pytest.mark.opensim
 def test_a_drive_profile_is_the_activation_linearly_between_its_points():
     groups = {g: cycling.group_muscles(g) for g in ("RQ", "RH")}
     model = cycling.build_tricycle()
@@ -57,6 +59,7 @@ def test_a_drive_profile_is_the_activation_linearly_between_its_points():
     assert activations["hamstrings_r"] == pytest.approx(0.01, abs=1e-12)  # Millard's minimum activation
 
 
+@pytest.mark.opensim
 def test_ding2007_run_records_the_channels_and_builds_force_slowly(tmp_path):
     scenario = fessim.build_scenario({"duration_s": 0.5, "stimulation": {"model": "ding2007"}})
     run = fessim.simulate(scenario, out_dir=tmp_path)
@@ -76,6 +79,7 @@ def test_ding2007_run_records_the_channels_and_builds_force_slowly(tmp_path):
     assert run.metrics["force_capacity_end_RQ"] < 1.0
 
 
+@pytest.mark.opensim
 @pytest.mark.parametrize("model", sorted(set(MODELS) - {"excitation"}))
 def test_every_model_drives_cycling_and_rowing(model):
     for exercise, controller in (("cycling", "qhg-pi-osc"), ("rowing", "att-osc-amp")):
@@ -133,6 +137,7 @@ def test_a_long_run_is_drawn_as_a_session(tmp_path, monkeypatch):
     assert (tmp_path / "figure.png").stat().st_size > 10_000
 
 
+@pytest.mark.opensim
 def test_fessim_run_takes_the_stimulation_model_and_names_it(tmp_path):
     from typer.testing import CliRunner
 

@@ -64,6 +64,7 @@ def controllers(tmp_path):
     ("ReturnsText", "controller returned 'full' at t=0.00 s, not a number", 0),
     ("Exits", "controller called sys.exit(3) at t=0.00 s", 0),
 ])
+@pytest.mark.opensim
 def test_a_failing_controller_fails_the_run_and_keeps_the_trace(tmp_path, controllers, name, reason, steps):
     scenario = fessim.build_scenario({"duration_s": 1.0, "controller": {"name": f"{controllers}:{name}"}})
     run = fessim.simulate(scenario, out_dir=tmp_path / name)
@@ -87,6 +88,7 @@ def test_stop_signals_ask_for_the_shell_exit_codes():
     assert signals.exit_code == 143  # 128 + 15
 
 
+@pytest.mark.opensim
 def test_sigterm_stops_fessim_run_like_ctrl_c(tmp_path):
     folder = tmp_path / "run"
     fessim_command = Path(sys.executable).with_name("fessim")
@@ -125,6 +127,8 @@ def test_an_unexpected_error_is_one_line_unless_debug(monkeypatch, capsys):
     assert sys.argv == ["fessim", "run", "cycling"]
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_sigterm_stops_fessim_study_with_its_summary_written(tmp_path):
     study_file = tmp_path / "study.toml"
     study_file.write_text('[base]\nduration_s = 0.2\n[[grid]]\nseeds = [0, 1, 2, 3, 4, 5, 6, 7]\n'

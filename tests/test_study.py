@@ -55,6 +55,8 @@ def test_a_bad_cell_names_the_run_and_the_field():
         study_runs({"base": TINY, "grid": [{"controler": ["qh-manual"]}]})
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_failed_runs_are_rows_with_their_reason_and_the_study_goes_on(tmp_path):
     runs = study_runs({"base": TINY, "grid": [{"subjects": {"1.80 m": {}, "1.20 m": {"height_m": 1.2}}}]})
     table, computed = run_study(runs, tmp_path, workers=1)
@@ -68,6 +70,8 @@ def test_failed_runs_are_rows_with_their_reason_and_the_study_goes_on(tmp_path):
     assert run_study(runs, tmp_path, workers=1)[1] == 0
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_a_killed_study_resumes_without_recomputing_finished_runs(tmp_path):
     study = tmp_path / "study.toml"
     study.write_text('[base]\nduration_s = 0.5\n[[grid]]\nseeds = [0, 1, 2, 3, 4, 5]\n'
@@ -93,6 +97,8 @@ def test_a_killed_study_resumes_without_recomputing_finished_runs(tmp_path):
         assert (out / "runs" / key / "metrics.json").stat().st_mtime_ns == mtime
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_study_runs_on_a_real_dask_scheduler_and_worker(tmp_path):
     dask = str(Path(sys.executable).parent / "dask")
     scheduler_file = tmp_path / "scheduler.json"

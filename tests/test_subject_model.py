@@ -123,6 +123,7 @@ def participant_run(tmp_path_factory):
     return folder, out
 
 
+@pytest.mark.opensim
 def test_the_participant_rides_with_the_feet_on_the_pedals(participant_run):
     _, out = participant_run
     metrics = json.loads((out / "metrics.json").read_text())
@@ -134,6 +135,7 @@ def test_the_participant_rides_with_the_feet_on_the_pedals(participant_run):
     assert metrics["masses"]["body_mass_kg"] == pytest.approx(MASS_KG)  # the Scale Tool's subject mass
 
 
+@pytest.mark.opensim
 def test_the_model_that_ran_has_the_participants_segments(participant_run):
     _, out = participant_run
     ran = osim.Model(str(out / "model.osim"))
@@ -144,6 +146,7 @@ def test_the_model_that_ran_has_the_participants_segments(participant_run):
     assert thigh_length_m(ran) == pytest.approx(THIGH * base_thigh_m, abs=1e-6)
 
 
+@pytest.mark.opensim
 def test_the_seat_is_fitted_so_the_far_pedal_bends_the_knee_as_table_5_1(participant_run, tmp_path):
     """OpenSim's assembler, with the crank locked where the right pedal is farthest from the hip,
     bends the participant's knee as much as the base model's on Table 5.1's seat (-39.9 deg)."""
@@ -169,6 +172,7 @@ def test_the_seat_is_fitted_so_the_far_pedal_bends_the_knee_as_table_5_1(partici
     assert seat_m < cycling.TABLE_5_1_POSE["pelvis_tx"][0] - 0.02  # longer legs: the seat moved back
 
 
+@pytest.mark.opensim
 @pytest.mark.parametrize("height_m, table_seat_m, tolerance_m", [(1.80, -0.708, 0.001), (1.70, -0.663, 0.002)])
 def test_the_fit_finds_the_thesis_seat_for_a_uniform_scaling(tmp_path, height_m, table_seat_m, tolerance_m):
     """Tables 5.1 and 5.5 placed the seat by hand; the fit lands within a millimetre or two of it.
@@ -182,6 +186,7 @@ def test_the_fit_finds_the_thesis_seat_for_a_uniform_scaling(tmp_path, height_m,
     assert pose["pelvis_tx"] == pytest.approx(table_seat_m, abs=tolerance_m)
 
 
+@pytest.mark.opensim
 def test_a_model_missing_a_muscle_is_bad_input(participant_run, tmp_path):
     folder, _ = participant_run
     document = ElementTree.parse(folder / "participant.osim")
@@ -194,6 +199,7 @@ def test_a_model_missing_a_muscle_is_bad_input(participant_run, tmp_path):
     assert "scenario field 'subject.model': no_vasti.osim lacks muscle vasti_r" in result.output
 
 
+@pytest.mark.opensim
 def test_a_model_whose_feet_cannot_reach_is_bad_input(tmp_path):
     """Shanks at half length: 21.5 cm shorter legs, while the seat comes forward 9.5 cm at most
     (its rail ends 5 cm past Table 5.5's -0.663 m), so the pedal at its farthest is about
@@ -207,6 +213,7 @@ def test_a_model_whose_feet_cannot_reach_is_bad_input(tmp_path):
     assert 7.0 < gap_cm < 11.0
 
 
+@pytest.mark.opensim
 def test_the_model_file_is_taken_from_the_scenario_folder_and_hashed_by_content(participant_run, tmp_path,
                                                                                 monkeypatch):
     folder, _ = participant_run
@@ -228,12 +235,14 @@ def test_the_model_file_is_taken_from_the_scenario_folder_and_hashed_by_content(
     ({"model": "scenario.toml"}, "is not an OpenSim model"),
     ({"model": "participant.osim", "height_m": 1.7}, "subject.height_m': a subject model brings its own size"),
 ])
+@pytest.mark.opensim
 def test_subject_model_fields_are_checked(participant_run, subject, message):
     folder, _ = participant_run
     with pytest.raises(ScenarioError, match=message):
         build_scenario({"subject": subject}, base_dir=folder)
 
 
+@pytest.mark.opensim
 def test_rowing_refuses_a_subject_model(participant_run):
     folder, _ = participant_run
     with pytest.raises(ScenarioError, match="subject.model': subject models are supported for cycling only"):

@@ -65,6 +65,7 @@ def test_states_file_opens_in_opensim(tmp_path):
     assert table.getMatrix().to_numpy()[2, 1] == 1.0 / 3.0  # 17 digits: read back exactly
 
 
+@pytest.mark.opensim
 def test_the_same_scenario_gives_a_bit_identical_trace_twice(tmp_path):
     scenario = fessim.build_scenario({"duration_s": 0.6, "controller": {"name": "qhg-pi"},
                                       "environment": {"noise": {"enabled": True}}})
@@ -77,6 +78,7 @@ def test_the_same_scenario_gives_a_bit_identical_trace_twice(tmp_path):
     assert states[0] == states[1] and states[0].count("\n") == 8 + 1 + 31  # header, labels, 31 instants
 
 
+@pytest.mark.opensim
 def test_a_run_with_a_folder_measures_from_the_summary_and_reads_the_rest_when_asked(tmp_path):
     run = fessim.simulate(fessim.build_scenario({"duration_s": 0.2}), out_dir=tmp_path)
     assert "crank_velocity_rad_s" in run.summary and "metabolic_total_w_kg" in run.summary

@@ -57,6 +57,8 @@ def tiny_tuning(tmp_path_factory):
     return base, scenario_file
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_a_tiny_tuning_writes_its_folder(tiny_tuning):
     base, _ = tiny_tuning
     folder = base / "whole"
@@ -84,12 +86,16 @@ def test_a_user_fitness_may_read_energetics_so_its_runs_keep_them():
     assert not without_energetics(build_scenario({})).simulation.energetics
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_best_scenario_runs_unchanged(tiny_tuning, tmp_path):
     base, _ = tiny_tuning
     result = runner.invoke(app, ["run", str(base / "whole" / "best.toml"), "--out", str(tmp_path), "--no-progress"])
     assert result.exit_code == 0, result.output
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_an_interrupted_tuning_resumes_to_the_same_result(tiny_tuning):
     base, scenario_file = tiny_tuning
     assert tune_in(base / "split", 1, scenario_file).exit_code == 0  # stopped after generation 1
