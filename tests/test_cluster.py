@@ -246,6 +246,7 @@ def _readme_slurm_table() -> str:
     return re.search(r"```toml\n(.*?)```", example, re.S).group(1)
 
 
+@pytest.mark.dask  # a batch cluster object starts its scheduler
 def test_the_readme_slurm_example_builds_the_job_script_its_table_says():
     import tomllib
 
@@ -275,6 +276,7 @@ def test_the_readme_slurm_example_builds_the_job_script_its_table_says():
     assert f"--memory-limit {gib / table['cores']:.2f}GiB" in lines[command]
 
 
+@pytest.mark.dask  # a batch cluster object starts its scheduler
 @pytest.mark.parametrize("kind, queue_line", [("pbs", "#PBS -q short"), ("sge", "#$ -q short"),
                                               ("lsf", "#BSUB -q short")])
 def test_the_other_batch_systems_take_the_same_table(kind, queue_line):
