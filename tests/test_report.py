@@ -4,8 +4,9 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from fessim.thesis.claim_check import check_claims
-from fessim.thesis.claims import claims_markdown, opposing_overshoot_below_50, value, Missing
+from fessim.thesis.checks import opposing_overshoot_below_50, value
+from fessim.thesis.claim import Missing
+from fessim.thesis.claims import check_claims, claims_markdown
 from fessim.cli.main import app
 from fessim.reporting.report import bar_chart
 from fessim.execution.study import run_study, study_runs
@@ -42,6 +43,8 @@ def test_bar_chart_skips_metrics_nobody_has(tmp_path):
     assert not bar_chart(table, [("t1_rmse_rad_s", "RMSE")], "t", tmp_path / "b.png")
 
 
+@pytest.mark.dask
+@pytest.mark.opensim
 def test_report_command_writes_charts_and_links_every_run(tmp_path):
     runs = study_runs({"base": {"duration_s": 0.3}, "grid": [{
         "controllers": ["qh-manual", "qh-pi2"],

@@ -1,5 +1,6 @@
 import re
 
+import pydantic
 import pytest
 
 from fessim.config.scenario import ScenarioError, Scenario, build_scenario, load_scenario
@@ -70,8 +71,11 @@ def test_bad_toml_is_a_scenario_error(tmp_path):
 
 
 def test_scenario_is_frozen():
-    with pytest.raises(Exception):
-        Scenario().duration_s = 3.0
+    scenario = Scenario()
+    with pytest.raises(pydantic.ValidationError, match="duration_s\n  Instance is frozen") as error:
+        scenario.duration_s = 3.0
+    assert error.value.errors()[0]["type"] == "frozen_instance"
+    assert scenario.duration_s == 30.0
 
 
 @pytest.mark.parametrize("data, named", [
@@ -95,6 +99,7 @@ def test_echoed_input_is_cut_to_about_200_characters():
     assert "y" * 200 not in str(error.value) and "y" * 150 in str(error.value)
 
 
+@pytest.mark.opensim
 def test_runs_integrate_with_runge_kutta_3_unless_the_thesis_fidelity_is_asked_for(tmp_path):
     import tomllib
     from importlib import resources
