@@ -30,7 +30,10 @@ def imports_by_module() -> dict[str, set[str]]:
         found = set()
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("fessim"):
-                found |= {node.module} | {f"{node.module}.{alias.name}" for alias in node.names}
+                # `from package import submodule` depends on the submodule, not on the package's __init__
+                submodules = {f"{node.module}.{alias.name}" for alias in node.names} & set(known)
+                names = [alias.name for alias in node.names if f"{node.module}.{alias.name}" not in known]
+                found |= submodules | ({node.module} if names else set())
             elif isinstance(node, ast.Import):
                 found |= {alias.name for alias in node.names if alias.name.startswith("fessim")}
         imported[name] = found & set(known) - {name}
