@@ -17,7 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from fessim.thesis.claims import (CLAIMS, REPRODUCE_EQUIPMENT, ROWING_CLAIMS, check_claims, claims_markdown,
+from fessim.thesis.claims import (REPRODUCE_EQUIPMENT, THESIS_STUDIES, check_claims, claims_markdown,
                                   claims_side_by_side_markdown, claims_table_html, write_claims_page)
 from fessim.execution.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
 from fessim.reporting.compare import CompareError, compare_runs
@@ -46,7 +46,6 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 app.add_typer(stimulation_app, name="stimulation", help="Stimulator channels and muscle response models.")
 console = Console()
 
-THESIS_STUDIES = {"cycling": ("cycling_thesis.toml", CLAIMS), "rowing": ("rowing_thesis.toml", ROWING_CLAIMS)}
 EXIT_FAILED, EXIT_BAD_INPUT = 1, 2  # a stop's exit code comes from fessim.core.stopping
 # Options of the commands that run on Dask.
 SchedulerAddress = Annotated[Optional[str], typer.Option(help="Address of a running Dask scheduler.")]

@@ -91,6 +91,8 @@ ROWING_CLAIMS: list[Claim] = [
 # The equipment `fessim reproduce cycling` uses unless told: the lab's, under which 11 of the 24
 # cycling claims hold against 8 on fessim's own (README, "Equipment").
 REPRODUCE_EQUIPMENT = "lab-2016"
+# What `fessim reproduce EXERCISE` runs: the study matrix (fessim.thesis.studies) and its claims.
+THESIS_STUDIES = {"cycling": ("cycling_thesis.toml", CLAIMS), "rowing": ("rowing_thesis.toml", ROWING_CLAIMS)}
 
 
 def check_claims(table: pd.DataFrame, claims: list[Claim] = CLAIMS, study_dir: Path | None = None) -> list[ClaimResult]:
