@@ -18,7 +18,7 @@ from fessim.thesis.checks import (ATTRACTORS, BASE, BUSHINGS, CONSTANTS, ENVIRON
 from fessim.thesis.claim import Missing
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
-from fessim.store.results_folder import ResultsFolder
+from fessim.store.study_folder import StudyFolder
 
 PRESETS_ROWING_OMEGA = {name: ROWING_PRESETS[f"{name}@thesis"].parameters["omega_ref_rad_s"] for name in ("att", "att-osc")}
 
@@ -39,7 +39,7 @@ def _run_key(table: pd.DataFrame, controller: str, environment: str, subject: st
 def _trace(study_dir: Path | None, table, controller: str, environment: str, subject: str = BASE) -> pd.DataFrame:
     if study_dir is None:
         raise Missing(f"trace of {controller} / {environment} (no study folder)")
-    folder = ResultsFolder(Path(study_dir) / "runs" / _run_key(table, controller, environment, subject))
+    folder = StudyFolder(study_dir).run(_run_key(table, controller, environment, subject))
     if not folder.has_trace():
         raise Missing(f"trace of {controller} / {environment} / {subject}")
     return folder.trace()
@@ -50,7 +50,7 @@ def _equipment(study_dir: Path | None, table) -> str:
     if study_dir is None or table.empty:
         return "this equipment"
     try:
-        equipment = ResultsFolder(Path(study_dir) / "runs" / str(table.run.iloc[0])).scenario_document().get("equipment", {})
+        equipment = StudyFolder(study_dir).run(table.run.iloc[0]).scenario_document().get("equipment", {})
     except FileNotFoundError:
         return "this equipment"
     return f"{equipment.get('preset', 'fessim')} equipment, drivetrain {equipment.get('drivetrain_inertia_kg_m2')} kg m^2"
