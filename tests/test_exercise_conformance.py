@@ -30,6 +30,7 @@ def test_the_exercises_pass_on_their_attributes_and_hooks(cls):
     check_exercise(cls)
 
 
+@pytest.mark.opensim
 @pytest.mark.parametrize("name", ["cycling", "rowing", KNEE], ids=["cycling", "rowing", "knee"])
 def test_the_exercises_pass_with_their_model(name):
     check_exercise(type(exercise_for(name)), scenario=build_scenario({"exercise": name}))

@@ -40,6 +40,7 @@ def stimulation_only(transition) -> float:
     return -sum(transition.stimulation.values())
 
 
+@pytest.mark.opensim
 def test_a_plugin_runs_as_an_environment():
     env = FESEnv({"exercise": KNEE, "duration_s": 0.1}, reward=f"{Path(__file__)}:stimulation_only")
     assert env.observation_names == ("sin_knee_flexion", "cos_knee_flexion", "knee_extension_velocity_rad_s",

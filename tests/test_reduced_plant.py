@@ -9,6 +9,8 @@ import numpy as np
 import opensim as osim
 import pytest
 
+pytestmark = pytest.mark.opensim  # every test compares with OpenSim
+
 from fessim.controllers.fsc import CrankAngleFSC
 from fessim.controllers.presets import PRESETS
 from fessim.exercises import cycling

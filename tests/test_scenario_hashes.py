@@ -80,6 +80,7 @@ def test_the_opensim_engine_named_keeps_the_hash_and_the_reduced_one_has_its_own
     assert build_scenario({"simulation": {"engine": "reduced"}}).digest() != unnamed
 
 
+@pytest.mark.opensim
 def test_a_short_run_keeps_its_trace():
     """The trace of 0.5 s of QHG-PI with sensor noise, as main computed it before the structure move
     (issue 22): the move changed no number. Relative 1e-9, not bits, so a rebuilt wheel may round."""
