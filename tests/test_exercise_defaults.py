@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from fessim.envs.env import FESEnv
 from fessim.exercises import exercise_for

@@ -31,9 +31,9 @@ def tricycle(**options) -> osim.Model:
 
 def opensim_plant(model, accuracy: float):
     """fessim's OpenSim plant (the referee) on a model."""
-    from fessim.plant import Plant
+    from fessim.sim.opensim_plant import OpenSimPlant
 
-    return Plant(model, GROUPS, accuracy, cycling.pedal_gap_m, extra_actuators=(cycling.LOAD_ACTUATOR,))
+    return OpenSimPlant(model, GROUPS, accuracy, cycling.pedal_gap_m, extra_actuators=(cycling.LOAD_ACTUATOR,))
 
 
 @pytest.fixture(scope="module")
