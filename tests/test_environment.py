@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 
 import fessim
 from fessim.controllers.contract import Observation
-from fessim.sim.modifications import CrankLoad, Fatigue, SensorNoise, fatigue_after
+from fessim.inputs.modifications import CrankLoad, Fatigue, SensorNoise, fatigue_after
 from fessim.exercises import cycling
 from fessim.exercises.subjects import SubjectError
 

@@ -3,8 +3,8 @@
 import pytest
 
 from fessim.controllers.contract import Observation
-from fessim.sim import build
-from fessim.sim.modifications import Environment
+from fessim.inputs import build
+from fessim.inputs.modifications import Environment
 from fessim.exercises import cycling, exercise_for
 from fessim.config.scenario import ScenarioError, build_scenario
 

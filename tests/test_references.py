@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from fessim.sim.references import RampReference, StepReference
+from fessim.inputs.references import RampReference, StepReference
 
 
 def test_step_changes_at_its_time():

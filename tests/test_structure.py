@@ -10,7 +10,7 @@ import pytest
 SOURCE = Path(__file__).resolve().parents[1] / "src"
 
 # The layers, lowest first: a module may import its own layer and those below it, never one above.
-LAYERS = ("core", "controllers", "stimulation", "analysis", "exercises", "tuning", "config", "store",
+LAYERS = ("core", "controllers", "stimulation", "inputs", "analysis", "exercises", "tuning", "config", "store",
           "sim", "envs", "execution", "reporting", "thesis", "cli")
 RANK = {layer: rank for rank, layer in enumerate(LAYERS)}
 

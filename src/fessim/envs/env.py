@@ -23,7 +23,7 @@ from fessim.envs.observations import observation_bounds, observation_names, obse
 from fessim.envs.rewards import Transition, reward_function
 from fessim.config.gym_spec import GymSpec
 from fessim.exercises import exercise_for
-from fessim.sim import build
+from fessim.inputs import build
 from fessim.sim.opensim_log import quiet_opensim
 from fessim.sim.plant import PlantFailure
 from fessim.config.scenario import Scenario, ScenarioError, build_scenario, load_scenario

@@ -27,6 +27,7 @@ from fessim.controllers.factory import is_custom
 from fessim.controllers.law_and_fsc import LawAndFSC
 from fessim.controllers.presets import Preset
 from fessim.exercises.base import Exercise
+from fessim.inputs import build
 
 # The hooks the base class leaves to each exercise.
 REQUIRED_HOOKS = ("build_model", "group_muscles", "observe", "plot")
@@ -149,13 +150,13 @@ class _Check:
         control_period_s = scenario.simulation.control_period_s
         _, fsc = scenario.controller.build(control_period_s)
         fsc.reset(truth)
-        environment = scenario.environment.build(scenario.seed)
+        environment = build.environment(scenario.environment, scenario.seed)
         controls = self.call(exercise.actuator_controls, "actuator_controls", truth, fsc, environment, scenario)
         if set(controls) != set(exercise.extra_actuators):
             self.fail("actuator_controls", f"controls {sorted(controls)}, not extra_actuators {sorted(exercise.extra_actuators)}")
         signals = self.call(exercise.record, "record", model, state, controls)
         self.numbers("record", signals)
-        reference = scenario.reference.build()
+        reference = build.reference(scenario.reference)
         stimulation = fsc.step(truth, 0.0)
         rows = [{"time_s": k * control_period_s, "reference_velocity_rad_s": reference(k * control_period_s),
                  **{name: value for name, value in vars(truth).items() if name != "time_s"},

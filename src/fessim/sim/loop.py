@@ -15,12 +15,12 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from fessim.sim.modifications import Environment
+from fessim.inputs.modifications import Environment
 from fessim.controllers.guard import ControllerFailure, controller_errors, finite_command
 from fessim.exercises import Exercise, exercise_for
 from fessim.exercises.subjects import SubjectError
 from fessim.analysis.metrics import stimulator_metrics
-from fessim.sim import build
+from fessim.inputs import build
 from fessim.sim.opensim_log import opensim_log_to, quiet_opensim
 from fessim.sim.plant import Plant, PlantFailure
 from fessim.store.results_folder import ResultsFolder, Run

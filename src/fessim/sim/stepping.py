@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Callable, Mapping
 
 from fessim.sim.metabolics import add_metabolics_probe
-from fessim.sim.modifications import Environment
+from fessim.inputs.modifications import Environment
 from fessim.exercises import Exercise
 from fessim.sim.opensim_plant import OpenSimPlant, bypass_activation_dynamics
 from fessim.sim.plant import Plant

@@ -1,18 +1,18 @@
-"""Simulation objects from a scenario's data (fessim.config holds values only): the reference, the
-environment modifications (noise, fatigue, load) and the stimulation layer."""
+"""The loop's inputs from a scenario's data (fessim.config holds values only): the reference, the
+environment modifications (noise, fatigue, load) and the stimulation layer. Each function reads the
+fields of one spec of fessim.config.scenario (named in its argument), so this layer imports none."""
 
 from __future__ import annotations
 
 import math
 
-from fessim.config.scenario import EnvironmentSpec, LoadSpec, ReferenceSpec, StimulationSpec
-from fessim.sim.modifications import CrankLoad, Environment, Fatigue, SensorNoise
-from fessim.sim.references import RampReference, StepReference
+from fessim.inputs.modifications import CrankLoad, Environment, Fatigue, SensorNoise
+from fessim.inputs.references import RampReference, StepReference
 from fessim.stimulation.layer import StimulationLayer
 
 
-def reference(spec: ReferenceSpec) -> StepReference | RampReference:
-    """The reference as a function of time returning rad/s (eq 4.1)."""
+def reference(spec) -> StepReference | RampReference:
+    """The reference of a ReferenceSpec as a function of time returning rad/s (eq 4.1)."""
     initial = math.radians(spec.initial_velocity_deg_s)
     final = math.radians(spec.final_velocity_deg_s)
     if spec.kind == "step":
@@ -20,14 +20,14 @@ def reference(spec: ReferenceSpec) -> StepReference | RampReference:
     return RampReference(initial, final, spec.change_time_s, spec.ramp_end_time_s)
 
 
-def crank_load(spec: LoadSpec) -> CrankLoad:
-    """The crank load of section 5.1.4 / 5.3.5 (torques in N m)."""
+def crank_load(spec) -> CrankLoad:
+    """The crank load of a LoadSpec: section 5.1.4 / 5.3.5 (torques in N m)."""
     return CrankLoad(kind=spec.kind, damping_n_m_s_rad=spec.damping_n_m_s_rad, torque_n_m=spec.torque_n_m,
                      still_below_rad_s=math.radians(spec.still_below_deg_s))
 
 
-def environment(spec: EnvironmentSpec, seed: int) -> Environment:
-    """The P input of Figure 4.2: sensor noise drawn from `seed`, fatigue and crank load."""
+def environment(spec, seed: int) -> Environment:
+    """The P input of Figure 4.2 from an EnvironmentSpec: sensor noise drawn from `seed`, fatigue and crank load."""
     noise = spec.noise
     sensor_noise = SensorNoise(angle_rad=math.radians(noise.angle_amplitude_deg),
                                angular_velocity_rad_s=math.radians(noise.velocity_amplitude_deg_s),
@@ -40,8 +40,9 @@ def environment(spec: EnvironmentSpec, seed: int) -> Environment:
                        load=crank_load(spec.load))
 
 
-def stimulation_layer(spec: StimulationSpec | None, groups, control_period_s: float) -> StimulationLayer | None:
-    """The stimulator and FES muscle models for these groups; None for the excitation model (or none)."""
+def stimulation_layer(spec, groups, control_period_s: float) -> StimulationLayer | None:
+    """The stimulator and FES muscle models of a StimulationSpec for these groups; None for the excitation
+    model (or no spec)."""
     if spec is None or spec.model == "excitation":
         return None
     return StimulationLayer(spec.model, {g: spec.channel_for(g) for g in groups}, control_period_s,
