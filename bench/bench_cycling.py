@@ -22,13 +22,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import opensim as osim
+from profile_split import print_profile
 
 import fessim
-from fessim.sim.metabolics import MetabolicsReader, add_metabolics_probe
-from fessim.exercises import cycling
-from fessim.sim.opensim_plant import OpenSimPlant
 from fessim.config.scenario import FIDELITY
-from profile_split import print_profile
+from fessim.exercises import cycling
+from fessim.sim.metabolics import MetabolicsReader, add_metabolics_probe
+from fessim.sim.opensim_plant import OpenSimPlant
 
 
 @dataclass

@@ -13,8 +13,9 @@ from __future__ import annotations
 import argparse
 import time
 
-import fessim
 from profile_split import print_profile
+
+import fessim
 
 
 def scenario(duration_s: float, controller: str, accuracy: float, energetics: bool = True):

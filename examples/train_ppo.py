@@ -24,9 +24,9 @@ from pathlib import Path
 
 import numpy as np
 import tomli_w
+import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
-import torch
 from stable_baselines3.common.vec_env import SubprocVecEnv, VecNormalize
 
 import fessim

@@ -4,10 +4,18 @@ import math
 
 import pytest
 
-from fessim.controllers.attractor import (AttractorController, AttractorDynamics, ControlLayer,
-                                          CoupledAttractorController, coupled_frequency_rad_s,
-                                          feedback_frequency_rad_s, hopf_m, normalized_inputs,
-                                          seat_inputs, unit_amplitude)
+from fessim.controllers.attractor import (
+    AttractorController,
+    AttractorDynamics,
+    ControlLayer,
+    CoupledAttractorController,
+    coupled_frequency_rad_s,
+    feedback_frequency_rad_s,
+    hopf_m,
+    normalized_inputs,
+    seat_inputs,
+    unit_amplitude,
+)
 from fessim.controllers.contract import RowingObservation
 from fessim.controllers.rowing_fsc import RowingFSC
 

@@ -2,8 +2,8 @@
 
 import pandas as pd
 import pytest
-
 from claim_study import cycling_study, rowing_summary
+
 from fessim.thesis.claim import Claim
 from fessim.thesis.claims import CLAIMS, ROWING_CLAIMS, check_claims, claims_side_by_side_markdown
 
@@ -92,8 +92,9 @@ def test_claims_side_by_side_count_what_holds_in_each_column():
 
 def test_reproduce_writes_each_claim_with_its_reason(tmp_path, monkeypatch):
     """`fessim reproduce` on the synthetic studies (the study itself not run): claims.md and report.html."""
-    import fessim.cli.main as cli
     from typer.testing import CliRunner
+
+    import fessim.cli.main as cli
 
     monkeypatch.setattr(cli, "_run_study_with_progress", lambda runs, where, scheduler, workers: cycling_study(where))
     result = CliRunner().invoke(cli.app, ["reproduce", "cycling", "--out", str(tmp_path)])

@@ -16,13 +16,12 @@ from pathlib import Path
 import pytest
 
 import fessim
-
-from fessim.execution.cluster import adapt_to_runs, batch_arguments, cluster_spec, new_batch_cluster, split_cluster
-from fessim.store.results_folder import ResultsFolder
-from fessim.execution.results_home import TransferFailed, write_token
 from fessim.config.scenario import ScenarioError
+from fessim.execution.cluster import adapt_to_runs, batch_arguments, cluster_spec, new_batch_cluster, split_cluster
+from fessim.execution.results_home import TransferFailed, write_token
 from fessim.execution.study import compute_runs, final_status, load_study, run_folder, run_study, study_runs
 from fessim.execution.worker_check import WorkerMismatch
+from fessim.store.results_folder import ResultsFolder
 
 DASK = str(Path(sys.executable).parent / "dask")
 FESSIM = [sys.executable, "-m", "fessim"]

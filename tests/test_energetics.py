@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 
 from fessim.analysis.metrics import efficiency_percent
-from fessim.sim import metabolics as energetics
 from fessim.exercises import cycling
+from fessim.sim import metabolics as energetics
 from fessim.sim.opensim_plant import OpenSimPlant
 
 CONTROL_PERIOD_S = 0.02

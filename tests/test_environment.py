@@ -8,9 +8,9 @@ from scipy.integrate import solve_ivp
 
 import fessim
 from fessim.controllers.contract import Observation
-from fessim.inputs.modifications import CrankLoad, Fatigue, SensorNoise, fatigue_after
 from fessim.exercises import cycling
 from fessim.exercises.subjects import SubjectError
+from fessim.inputs.modifications import CrankLoad, Fatigue, SensorNoise, fatigue_after
 
 
 def test_noise_is_uniform_within_its_amplitude_on_every_fed_back_signal():

@@ -12,10 +12,10 @@ from typer.testing import CliRunner
 import fessim
 import fessim.envs  # registers the ids
 from fessim.cli.main import app
+from fessim.config.scenario import ScenarioError, build_scenario
 from fessim.envs.env import FESCyclingEnv, FESRowingEnv
 from fessim.envs.mlp_policy import MLPPolicy
 from fessim.envs.observations import observation_names
-from fessim.config.scenario import ScenarioError, build_scenario
 
 SHORT = {"duration_s": 0.2}
 QH_GROUPS = ("RQ", "LQ", "RH", "LH")

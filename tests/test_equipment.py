@@ -2,11 +2,11 @@
 
 import pytest
 
+from fessim.config.scenario import ScenarioError, build_scenario
 from fessim.controllers.contract import Observation
+from fessim.exercises import cycling, exercise_for
 from fessim.inputs import build
 from fessim.inputs.modifications import Environment
-from fessim.exercises import cycling, exercise_for
-from fessim.config.scenario import ScenarioError, build_scenario
 
 
 def bodies_of(model):

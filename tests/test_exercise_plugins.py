@@ -14,8 +14,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from fessim.core.documents import ScenarioError
 from fessim.config.scenario import build_scenario
+from fessim.core.documents import ScenarioError
 from fessim.execution.tuning_run import tuning_space, with_parameters
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -7,8 +7,17 @@ import skfuzzy
 from skfuzzy import control
 
 from fessim.controllers.contract import Observation
-from fessim.controllers.fuzzy import (ANTISYMMETRIC_RULES, CENTRES, LABELS, LAB_SIGMA, OUTPUT_UNIVERSE,
-                                      PRINTED_RULES, SIGMA_CROSSING_HALF, FuzzyController, infer)
+from fessim.controllers.fuzzy import (
+    ANTISYMMETRIC_RULES,
+    CENTRES,
+    LAB_SIGMA,
+    LABELS,
+    OUTPUT_UNIVERSE,
+    PRINTED_RULES,
+    SIGMA_CROSSING_HALF,
+    FuzzyController,
+    infer,
+)
 
 RESOLUTION = OUTPUT_UNIVERSE[1] - OUTPUT_UNIVERSE[0]  # 0.01, the output universe's step
 

@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fessim.exercises.cycling_exercise import Cycling
 from fessim.analysis.metrics import first_crossing_time_s, stimulation_averages
+from fessim.exercises.cycling_exercise import Cycling
 
 DEG = math.pi / 180
 

@@ -4,8 +4,8 @@ import os
 
 import pytest
 
-from fessim.sim.loop import simulate
 from fessim.config.scenario import build_scenario
+from fessim.sim.loop import simulate
 
 
 @pytest.mark.opensim

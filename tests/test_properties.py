@@ -6,12 +6,13 @@ import re
 import types
 import typing
 
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from pydantic import BaseModel
 
+from fessim.config.scenario import Scenario, ScenarioError, build_scenario
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
-from fessim.config.scenario import Scenario, ScenarioError, build_scenario
 from fessim.execution.study import study_runs
 
 # derandomize: the same 500 documents every CI run, so a failure reproduces; set it False locally to explore

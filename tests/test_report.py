@@ -4,12 +4,12 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+from fessim.cli.main import app
+from fessim.execution.study import run_study, study_runs
+from fessim.reporting.report import bar_chart
 from fessim.thesis.checks import opposing_overshoot_below_50, value
 from fessim.thesis.claim import Missing
 from fessim.thesis.claims import check_claims, claims_markdown
-from fessim.cli.main import app
-from fessim.reporting.report import bar_chart
-from fessim.execution.study import run_study, study_runs
 
 
 def summary(rows):

@@ -7,8 +7,8 @@ from typer.testing import CliRunner
 
 import fessim
 from fessim.cli.main import app
-from fessim.store.results_folder import ResultsFolder
 from fessim.execution.study import final_status
+from fessim.store.results_folder import ResultsFolder
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,7 @@ import re
 import pydantic
 import pytest
 
-from fessim.config.scenario import ScenarioError, Scenario, build_scenario, load_scenario
+from fessim.config.scenario import Scenario, ScenarioError, build_scenario, load_scenario
 
 
 def test_defaults_are_the_thesis_standard_cycling_scenario():

@@ -16,7 +16,6 @@ from pathlib import Path
 import pytest
 
 import fessim
-
 from fessim.config.scenario import build_scenario, load_scenario
 from fessim.execution.study import load_study
 

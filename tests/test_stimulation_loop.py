@@ -7,10 +7,10 @@ import pandas as pd
 import pytest
 
 import fessim
-from fessim.exercises import cycling
 from fessim.analysis.metrics import stimulator_metrics
-from fessim.sim.opensim_plant import OpenSimPlant, bypass_activation_dynamics
 from fessim.config.scenario import ScenarioError
+from fessim.exercises import cycling
+from fessim.sim.opensim_plant import OpenSimPlant, bypass_activation_dynamics
 from fessim.stimulation import MODELS
 
 

@@ -15,10 +15,10 @@ import pytest
 from typer.testing import CliRunner
 
 from fessim.cli.main import app
-from fessim.exercises import cycling, subject_fit
-from fessim.exercises.subjects import default_mass_kg, scale_model
 from fessim.config.scenario import ScenarioError, build_scenario, load_scenario
 from fessim.execution.study import study_runs
+from fessim.exercises import cycling, subject_fit
+from fessim.exercises.subjects import default_mass_kg, scale_model
 
 runner = CliRunner()
 THIGH, SHANK = 1.15, 0.95  # the participant's factors: longer thighs, shorter shanks

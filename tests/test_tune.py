@@ -79,8 +79,8 @@ def test_a_tiny_tuning_writes_its_folder(tiny_tuning):
 
 
 def test_a_user_fitness_may_read_energetics_so_its_runs_keep_them():
-    from fessim.execution.tuning_run import without_energetics
     from fessim.analysis.fitness import reads_energetics
+    from fessim.execution.tuning_run import without_energetics
 
     assert not reads_energetics("velocity-error") and reads_energetics("my_costs:metabolic_cost")
     assert not without_energetics(build_scenario({})).simulation.energetics

@@ -7,9 +7,19 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fessim.tuning import (CMAES, Evaluation, GeneticAlgorithm, ParameterSpace, parse_window_bound, roulette_wheel, run_tuning, selection_probabilities,
-                           window_bound_name, window_bounds)
 from fessim.analysis.fitness import balanced, fitness_function, rowing_speed, stimulation_total, velocity_error
+from fessim.tuning import (
+    CMAES,
+    Evaluation,
+    GeneticAlgorithm,
+    ParameterSpace,
+    parse_window_bound,
+    roulette_wheel,
+    run_tuning,
+    selection_probabilities,
+    window_bound_name,
+    window_bounds,
+)
 
 SPACE = ParameterSpace({"kp": (0.0, 10.0), "ki": (0.0, 5.0), **window_bounds(["RQ"])})
 TARGET = {"kp": 4.0, "ki": 1.0, "windows_deg.RQ.0": 300.0, "windows_deg.RQ.1": 40.0}

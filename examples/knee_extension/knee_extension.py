@@ -30,16 +30,16 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from matplotlib.figure import Figure
 import numpy as np
 import opensim as osim
 import pandas as pd
+from matplotlib.figure import Figure
 from pydantic import BaseModel, ConfigDict, Field
 
+from fessim.analysis.metrics import energetics_metrics, stimulation_averages
 from fessim.controllers.constant import ConstantLevel
 from fessim.controllers.law_and_fsc import LawAndFSC
 from fessim.exercises import Exercise, bundled_model_path
-from fessim.analysis.metrics import energetics_metrics, stimulation_averages
 
 KNEE = "knee_angle_r"
 LEVER_PAD = "lever_pad"

@@ -35,9 +35,9 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from fessim.controllers.groups import SIDES, MuscleGroup
 from fessim.analysis.costs import motion_speed_rad_s, seat_speed_m_s, velocity_error_rad_s
 from fessim.analysis.metrics import stimulation_groups, stroke_start_times_s
+from fessim.controllers.groups import SIDES, MuscleGroup
 from fessim.core.user_code import load_user_function
 
 CostFunction = Callable[[pd.DataFrame], float]

@@ -17,7 +17,6 @@ import pandas as pd
 
 from fessim.controllers.groups import KINDS, SIDES, MuscleGroup, group_kind
 
-
 RAD_S_TO = {"deg_s": 180.0 / math.pi, "rad_s": 1.0, "rpm": 60.0 / (2.0 * math.pi)}
 
 

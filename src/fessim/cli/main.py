@@ -17,28 +17,43 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from fessim.thesis.claims import (REPRODUCE_EQUIPMENT, THESIS_STUDIES, check_claims, claims_markdown,
-                                  claims_side_by_side_markdown, claims_table_html, write_claims_page)
-from fessim.execution.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
-from fessim.reporting.compare import CompareError, compare_runs
+from fessim.cli.stimulation import stimulation_app
+from fessim.config.scenario import (
+    ENGINES,
+    FIDELITY,
+    Scenario,
+    ScenarioError,
+    TuningSpec,
+    build_scenario,
+    with_user_code_near,
+)
 from fessim.controllers.aliases import distinct_presets
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
+from fessim.core.documents import read_toml
+from fessim.core.stopping import stop_signals_interrupt
+from fessim.execution.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
+from fessim.execution.study import run_study, study_runs
+from fessim.execution.tuning_run import tune, tuning_space
+from fessim.execution.verify import verify
+from fessim.execution.worker_check import WorkerMismatch
 from fessim.exercises import Exercise, exercise_for, exercise_names
 from fessim.exercises.registry import BUILT_IN
 from fessim.exercises.subjects import SubjectError
-from fessim.sim.loop import simulate
-from fessim.core.documents import read_toml
+from fessim.reporting.compare import CompareError, compare_runs
 from fessim.reporting.report import ReportError, read_summary, write_report
-from fessim.store.results_folder import ResultsFolder, folder_problem
-from fessim.config.scenario import ENGINES, FIDELITY, Scenario, ScenarioError, TuningSpec, build_scenario, with_user_code_near
+from fessim.sim.loop import simulate
 from fessim.stimulation import MODELS
-from fessim.core.stopping import stop_signals_interrupt
-from fessim.cli.stimulation import stimulation_app
-from fessim.execution.study import run_study, study_runs
-from fessim.execution.verify import verify
-from fessim.execution.tuning_run import tune, tuning_space
-from fessim.execution.worker_check import WorkerMismatch
+from fessim.store.results_folder import ResultsFolder, folder_problem
+from fessim.thesis.claims import (
+    REPRODUCE_EQUIPMENT,
+    THESIS_STUDIES,
+    check_claims,
+    claims_markdown,
+    claims_side_by_side_markdown,
+    claims_table_html,
+    write_claims_page,
+)
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Design, tune and test FES cycling and rowing controllers on OpenSim models. "

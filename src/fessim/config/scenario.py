@@ -15,20 +15,35 @@ from pathlib import Path
 from typing import Any, Literal
 
 import tomli_w
-from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, ValidationInfo,
-                      field_validator, model_validator)
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
-from fessim.core.documents import ScenarioError, arrays_as_tuples, cut, one_line, plain_json, read_toml
-from fessim.controllers.contract import CONTROL_PERIOD_S, FiniteStateController, LowLevelController
-from fessim.controllers.factory import (ResolvedController, has_crank_windows, is_custom, preset_exercise, preset_for,
-                                       resolve_controller, source_digest)
-from fessim.controllers.laws import build_law
-from fessim.controllers.fsc import CrankAngleFSC
-from fessim.exercises import machines
-from fessim.exercises.registry import DEFAULT_EXERCISE, exercise_for, near, source_sha256
-from fessim.exercises.machines import ARM_PULL_FORCE_N, DEFAULT_DRIVETRAIN_INERTIA_KG_M2
 from fessim.config.gym_spec import GymSpec
 from fessim.config.integrators import FIDELITY, INTEGRATOR_NAMES
+from fessim.controllers.contract import CONTROL_PERIOD_S, FiniteStateController, LowLevelController
+from fessim.controllers.factory import (
+    ResolvedController,
+    has_crank_windows,
+    is_custom,
+    preset_exercise,
+    preset_for,
+    resolve_controller,
+    source_digest,
+)
+from fessim.controllers.fsc import CrankAngleFSC
+from fessim.controllers.laws import build_law
+from fessim.core.documents import ScenarioError, arrays_as_tuples, cut, one_line, plain_json, read_toml
+from fessim.exercises import machines
+from fessim.exercises.machines import ARM_PULL_FORCE_N, DEFAULT_DRIVETRAIN_INERTIA_KG_M2
+from fessim.exercises.registry import DEFAULT_EXERCISE, exercise_for, near, source_sha256
 from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel
 from fessim.stimulation.layer import DEFAULT_UPDATE_PERIOD_S
 

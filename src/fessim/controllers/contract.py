@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping, Protocol
 
-
 CONTROL_PERIOD_S = 0.02
 """The control period (s): the thesis's 50 Hz loop, and every controller's and scenario's default."""
 

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from fessim.controllers.contract import CONTROL_PERIOD_S
 from fessim.controllers.aliases import with_thesis_aliases
 from fessim.controllers.attractor import AttractorController, CoupledAttractorController
 from fessim.controllers.constant import ConstantLevel
+from fessim.controllers.contract import CONTROL_PERIOD_S
 from fessim.controllers.law_and_fsc import LawAndFSC, build_law_and_fsc
 from fessim.controllers.rowing_fsc import RowingFSC
 

@@ -19,14 +19,14 @@ import gymnasium as gym
 import numpy as np
 from pydantic import ValidationError
 
+from fessim.config.gym_spec import GymSpec
+from fessim.config.scenario import Scenario, ScenarioError, build_scenario, load_scenario
 from fessim.envs.observations import observation_bounds, observation_names, observation_vector
 from fessim.envs.rewards import Transition, reward_function
-from fessim.config.gym_spec import GymSpec
 from fessim.exercises import exercise_for
 from fessim.inputs import build
 from fessim.sim.opensim_log import quiet_opensim
 from fessim.sim.plant import PlantFailure
-from fessim.config.scenario import Scenario, ScenarioError, build_scenario, load_scenario
 from fessim.sim.stepping import ControlPeriod, build_plant, prepare_model
 
 # Scenario fields a reset may not randomise: they would change the spaces or the episode's length.

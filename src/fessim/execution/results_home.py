@@ -22,8 +22,8 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from fessim.store.results_folder import ResultsFolder, TransferFailed
 from fessim.core.atomic import write_text_atomically
+from fessim.store.results_folder import ResultsFolder, TransferFailed
 
 TOKEN_NAME = ".fessim-shared-disk-token"
 INLINE_LIMIT_BYTES = 32 << 20

@@ -34,17 +34,25 @@ from typing import Any, Callable
 
 import pandas as pd
 
-from fessim.execution.cluster import ClusterSpec, batch_client
-from fessim.store.study_folder import StudyFolder, run_key
-from fessim.store.results_folder import ResultsFolder
-from fessim.core.documents import read_toml
-from fessim.execution.results_home import (CHUNK_BYTES, INLINE_LIMIT_BYTES, TransferFailed, bring_home, remove_token,
-                                  sees_folder, simulate_away, write_token)
 from fessim.config.scenario import Scenario, ScenarioError, build_scenario, with_user_code_near
 from fessim.config.study_file import StudyGrid, parse_study
+from fessim.core.atomic import atomic_path
+from fessim.core.documents import read_toml
+from fessim.execution.cluster import ClusterSpec, batch_client
+from fessim.execution.results_home import (
+    CHUNK_BYTES,
+    INLINE_LIMIT_BYTES,
+    TransferFailed,
+    bring_home,
+    remove_token,
+    sees_folder,
+    simulate_away,
+    write_token,
+)
 from fessim.execution.worker_check import WorkerMismatch, check_here, check_workers, this_worker
 from fessim.execution.worker_check import environment as software_environment
-from fessim.core.atomic import atomic_path
+from fessim.store.results_folder import ResultsFolder
+from fessim.store.study_folder import StudyFolder, run_key
 
 LABELS = ("controller", "environment", "subject", "seed")
 

@@ -22,20 +22,18 @@ from typing import Callable
 import pandas as pd
 from matplotlib.figure import Figure
 
-from fessim.execution.cluster import ClusterSpec
+from fessim.analysis.fitness import fitness_function, reads_energetics
+from fessim.config.scenario import Scenario, ScenarioError, TuningSpec
 from fessim.controllers.factory import is_custom, preset_for
 from fessim.controllers.fsc import CrankAngleFSC
 from fessim.controllers.law_and_fsc import LawAndFSC
-from fessim.store.study_folder import StudyFolder
-from fessim.store.results_folder import ResultsFolder
-from fessim.config.scenario import Scenario, ScenarioError, TuningSpec
-from fessim.execution.study import compute_runs, dask_client, final_status
-from fessim.analysis.fitness import fitness_function
-from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, run_tuning
-from fessim.analysis.fitness import reads_energetics
-from fessim.tuning.space import parse_window_bound, window_bound_name
 from fessim.core.atomic import write_text_atomically
-
+from fessim.execution.cluster import ClusterSpec
+from fessim.execution.study import compute_runs, dask_client, final_status
+from fessim.store.results_folder import ResultsFolder
+from fessim.store.study_folder import StudyFolder
+from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, run_tuning
+from fessim.tuning.space import parse_window_bound, window_bound_name
 
 
 def declared_space(scenario: Scenario) -> ParameterSpace:

@@ -27,10 +27,10 @@ fessim.exercises.check_exercise(cls) checks a class against all of this.
 
 from __future__ import annotations
 
-import math
-from importlib import resources
 import dataclasses
+import math
 import typing
+from importlib import resources
 from typing import Any, ClassVar, Mapping
 
 from pydantic import BaseModel

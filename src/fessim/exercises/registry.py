@@ -18,8 +18,8 @@ from importlib.metadata import entry_points
 from pathlib import Path
 
 from fessim.controllers.factory import register_presets
-from fessim.exercises.base import Exercise
 from fessim.core.user_code import load_user_object
+from fessim.exercises.base import Exercise
 
 DEFAULT_EXERCISE = "cycling"
 ENTRY_POINT_GROUP = "fessim.exercises"

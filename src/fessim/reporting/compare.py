@@ -10,13 +10,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from matplotlib.figure import Figure
 import pandas as pd
+from matplotlib.figure import Figure
 
 from fessim.analysis.metrics import efficiency_percent
 from fessim.exercises import Exercise, exercise_for
 from fessim.store.results_folder import ResultsFolder
-
 
 
 class CompareError(ValueError):

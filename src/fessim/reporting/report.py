@@ -13,13 +13,13 @@ import tomllib
 from pathlib import Path
 
 import matplotlib
-from matplotlib.figure import Figure
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
+from fessim.analysis.figures import plot_energetics
 from fessim.exercises import exercise_for
 from fessim.exercises.registry import DEFAULT_EXERCISE
-from fessim.analysis.figures import plot_energetics
 from fessim.store.study_folder import StudyFolder
 
 SUMMARY_COLUMNS = ("run", "controller", "environment", "subject", "seed", "status", "reason")

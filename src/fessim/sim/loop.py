@@ -15,20 +15,20 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from fessim.inputs.modifications import Environment
+from fessim.analysis.metrics import stimulator_metrics
+from fessim.config.scenario import Scenario
 from fessim.controllers.guard import ControllerFailure, controller_errors, finite_command
+from fessim.core.stopping import stop_name
 from fessim.exercises import Exercise, exercise_for
 from fessim.exercises.subjects import SubjectError
-from fessim.analysis.metrics import stimulator_metrics
 from fessim.inputs import build
+from fessim.inputs.modifications import Environment
 from fessim.sim.opensim_log import opensim_log_to, quiet_opensim
 from fessim.sim.plant import Plant, PlantFailure
-from fessim.store.results_folder import ResultsFolder, Run
-from fessim.config.scenario import Scenario
 from fessim.sim.states_file import StatesFile
 from fessim.sim.stepping import ControlPeriod, build_plant, prepare_model
 from fessim.stimulation.layer import StimulationLayer
-from fessim.core.stopping import stop_name
+from fessim.store.results_folder import ResultsFolder, Run
 from fessim.store.trace import TraceRecorder
 
 quiet_opensim()

@@ -19,7 +19,6 @@ from fessim.config.integrators import INTEGRATOR_NAMES
 from fessim.sim.metabolics import MetabolicsReader, body_mass_kg
 from fessim.sim.plant import PlantFailure
 
-
 # OpenSim's Manager method of each integrator a scenario may name (fessim.config.integrators).
 INTEGRATORS = dict(zip(INTEGRATOR_NAMES, (
     osim.Manager.IntegratorMethod_RungeKuttaMerson, osim.Manager.IntegratorMethod_RungeKutta2,

@@ -14,6 +14,7 @@ from typing import Sequence
 
 import numpy as np
 import opensim as osim
+
 from fessim.core.atomic import atomic_path
 
 CHUNK_ROWS = 1000

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 from typing import Callable, Mapping
 
-from fessim.sim.metabolics import add_metabolics_probe
-from fessim.inputs.modifications import Environment
+from fessim.config.scenario import Scenario
 from fessim.exercises import Exercise
+from fessim.inputs.modifications import Environment
+from fessim.sim.metabolics import add_metabolics_probe
 from fessim.sim.opensim_plant import OpenSimPlant, bypass_activation_dynamics
 from fessim.sim.plant import Plant
-from fessim.config.scenario import Scenario
 from fessim.stimulation.layer import StimulationLayer
 
 

@@ -15,12 +15,18 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from matplotlib.figure import Figure
 import numpy as np
+from matplotlib.figure import Figure
 
 from fessim.stimulation.device import (
-    CURRENT_LIMITS_MA, DEFAULT_CHANNEL_BY_MODEL, FREQUENCY_LIMITS_HZ, PULSE_WIDTH_LIMITS_US, Channel,
-    StimulationError, check_pulse)
+    CURRENT_LIMITS_MA,
+    DEFAULT_CHANNEL_BY_MODEL,
+    FREQUENCY_LIMITS_HZ,
+    PULSE_WIDTH_LIMITS_US,
+    Channel,
+    StimulationError,
+    check_pulse,
+)
 from fessim.stimulation.ding import DingModel
 from fessim.stimulation.registry import make_model
 from fessim.stimulation.veltink_riener import VeltinkRiener

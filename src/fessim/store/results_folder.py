@@ -27,8 +27,8 @@ from typing import TYPE_CHECKING, Callable, Iterable
 import pandas as pd
 import pyarrow.parquet as pq
 
-from fessim.store.trace import read_trace
 from fessim.core.atomic import atomic_path, write_text_atomically
+from fessim.store.trace import read_trace
 
 if TYPE_CHECKING:
     import opensim as osim

@@ -13,12 +13,23 @@ from typing import Callable
 
 import pandas as pd
 
-from fessim.thesis.checks import (ATTRACTORS, BASE, BUSHINGS, CONSTANTS, ENVIRONMENTS, QH, QHG, _increasing,
-                                  error_pairs, rowing_value, value)
-from fessim.thesis.claim import Missing
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.store.study_folder import StudyFolder
+from fessim.thesis.checks import (
+    ATTRACTORS,
+    BASE,
+    BUSHINGS,
+    CONSTANTS,
+    ENVIRONMENTS,
+    QH,
+    QHG,
+    _increasing,
+    error_pairs,
+    rowing_value,
+    value,
+)
+from fessim.thesis.claim import Missing
 
 PRESETS_ROWING_OMEGA = {name: ROWING_PRESETS[f"{name}@thesis"].parameters["omega_ref_rad_s"] for name in ("att", "att-osc")}
 

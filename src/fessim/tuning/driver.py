@@ -21,8 +21,8 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from fessim.tuning.optimizer import AskTellOptimizer
 from fessim.core.atomic import atomic_path
+from fessim.tuning.optimizer import AskTellOptimizer
 
 CHECKPOINT_FORMAT = "fessim-tuning-checkpoint/1"
 
