@@ -27,11 +27,20 @@ def tricycle(**options) -> osim.Model:
     return cycling.build_tricycle(cycling.TricycleOptions(**options))
 
 
-def opensim_plant(model, accuracy: float):
+def opensim_plant(model, accuracy: float, drive_points: int | None = None):
     """fessim's OpenSim plant (the referee) on a model."""
     from fessim.plant import Plant
 
-    return Plant(model, GROUPS, accuracy, cycling.pedal_gap_m, extra_actuators=(cycling.LOAD_ACTUATOR,))
+    return Plant(model, GROUPS, accuracy, cycling.pedal_gap_m, extra_actuators=(cycling.LOAD_ACTUATOR,),
+                 drive_points=drive_points)
+
+
+def bypassed(model: osim.Model) -> osim.Model:
+    """The model with the driven muscles' activation dynamics bypassed, as under an FES model."""
+    from fessim.plant import bypass_activation_dynamics
+
+    bypass_activation_dynamics(model, cycling.DRIVEN_MUSCLES)
+    return model
 
 
 @pytest.fixture(scope="module")
@@ -115,16 +124,27 @@ def test_crank_acceleration_is_opensims(cache_dir):
     assert dy[1] == pytest.approx(opensim_rad_s2, rel=1e-6, abs=1e-6)
 
 
-def run_open_loop(plant, observe, duration_s: float) -> np.ndarray:
-    """Constant command 0.5 through QHG-PI's windows; crank velocity (rad/s) at each control instant."""
+def run_open_loop(plant, observe, duration_s: float, profile: bool = False) -> np.ndarray:
+    """Constant command 0.5 through QHG-PI's windows; crank velocity (rad/s) at each control
+    instant. profile: drive through 3-point piecewise-linear profiles ramping from the previous
+    level to the new one, as an FES model's force."""
     preset = PRESETS["qhg-pi"]
     fsc = CrankAngleFSC(preset.windows_deg, opposing_gain=preset.opposing_gain, opposing_groups=preset.opposing_groups)
     velocities = []
+    previous = {g: 0.0 for g in GROUPS}
     for k in range(round(duration_s / 0.02)):
         observation = observe()
         velocities.append(observation.crank_velocity_rad_s)
-        plant.apply(fsc.step(observation, 0.5), {cycling.LOAD_ACTUATOR: 0.0})
-        plant.advance((k + 1) * 0.02)
+        stimulation = fsc.step(observation, 0.5)
+        levels = {g: stimulation.get(g, 0.0) for g in GROUPS}
+        t0_s, t1_s = k * 0.02, (k + 1) * 0.02
+        if profile:
+            plant.apply_profile([t0_s, t0_s + 0.005, t1_s], {g: [previous[g], levels[g], levels[g]] for g in GROUPS},
+                                {cycling.LOAD_ACTUATOR: 0.0})
+        else:
+            plant.apply(levels, {cycling.LOAD_ACTUATOR: 0.0})
+        plant.advance(t1_s)
+        previous = levels
     return np.array(velocities)
 
 
@@ -140,6 +160,19 @@ def test_open_loop_two_seconds_like_opensim(cache_dir):
     assert np.degrees(opensim_rad_s[-1]) > 100.0  # the crank was driven, not resting
     assert reduced.state_values().shape == (len(reference.state_labels),)
     assert reduced.state_labels == reference.state_labels
+
+
+def test_fes_mode_two_seconds_like_opensim(cache_dir):
+    """Activation bypassed and driven through piecewise-linear profiles (FES model mode): crank
+    velocity within 0.05 deg/s RMS of OpenSim at 1e-6, and the same activations at the end."""
+    reduced = ReducedPlant(bypassed(tricycle()), GROUPS, ignore_activation_dynamics=True, cache_dir=cache_dir)
+    reference = opensim_plant(bypassed(tricycle()), 1e-6, drive_points=3)
+    reduced_rad_s = run_open_loop(reduced, reduced.observe, 2.0, profile=True)
+    opensim_rad_s = run_open_loop(reference, lambda: cycling.observe(reference.model, reference.state), 2.0,
+                                  profile=True)
+    assert np.degrees(np.sqrt(np.mean((reduced_rad_s - opensim_rad_s) ** 2))) < 0.05
+    assert reduced.activations() == pytest.approx(reference.activations(), abs=1e-12)
+    assert max(reduced.activations().values()) == pytest.approx(0.5)
 
 
 def test_cache_is_reused_and_rebuilt_when_the_model_changes(cache_dir, monkeypatch):
