@@ -23,7 +23,7 @@ import numba
 import numpy as np
 
 from fessim.sim.reduced import millard
-from fessim.sim.reduced.hermite import periodic
+from fessim.sim.reduced.hermite import periodic_at, periodic_node
 
 CRANK_Q, CRANK_U, FIRST_FIBRE = 0, 1, 2
 
@@ -53,10 +53,11 @@ def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: 
     muscles = parameters.shape[0]
     q = y[CRANK_Q]
     u = y[CRANK_U]
-    generalised = periodic(gravity, step_rad, q)[0] - 0.5 * periodic(inertia_rate, step_rad, q)[0] * u * u
+    k, s = periodic_node(q, step_rad, inertia.shape[0])  # one grid lookup for every table
+    generalised = periodic_at(gravity, step_rad, k, s)[0] - 0.5 * periodic_at(inertia_rate, step_rad, k, s)[0] * u * u
     generalised += actuator_n_m - damping_n_m_s_rad * u
     for m in range(muscles):
-        path_m, rate_m_rad = millard.path_length(length, split, splits, m, step_rad, q)
+        path_m, rate_m_rad = millard.path_length_at(length, split, splits, m, step_rad, k, s)
         drive_level = drive(times_s, levels, m, t_s)
         a_index = FIRST_FIBRE + muscles + m
         if parameters[m, millard.BYPASS] > 0.5:
@@ -72,7 +73,7 @@ def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: 
         dy[FIRST_FIBRE + m] = velocity
         generalised -= tendon_n * rate_m_rad
     dy[CRANK_Q] = u
-    dy[CRANK_U] = generalised / periodic(inertia, step_rad, q)[0]
+    dy[CRANK_U] = generalised / periodic_at(inertia, step_rad, k, s)[0]
 
 
 @numba.njit(cache=True)

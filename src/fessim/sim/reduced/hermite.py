@@ -49,9 +49,14 @@ def periodic_node(q: float, dx: float, n: int) -> tuple[int, float]:
 
 
 @numba.njit(cache=True, inline="always")
+def periodic_at(table: np.ndarray, dx: float, k: int, s: float) -> tuple[float, float]:
+    """Value and slope of a periodic table (n, 2) at fraction s of interval k."""
+    k1 = k + 1 if k + 1 < table.shape[0] else 0
+    return hermite(table[k, 0], table[k, 1], table[k1, 0], table[k1, 1], dx, s)
+
+
+@numba.njit(cache=True, inline="always")
 def periodic(table: np.ndarray, dx: float, q: float) -> tuple[float, float]:
     """Value and slope of a periodic table (n, 2) at angle q."""
-    n = table.shape[0]
-    k, s = periodic_node(q, dx, n)
-    k1 = k + 1 if k + 1 < n else 0
-    return hermite(table[k, 0], table[k, 1], table[k1, 0], table[k1, 1], dx, s)
+    k, s = periodic_node(q, dx, table.shape[0])
+    return periodic_at(table, dx, k, s)

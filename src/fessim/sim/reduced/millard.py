@@ -34,11 +34,10 @@ NEWTON_ITERATIONS = 40
 
 
 @numba.njit(cache=True, inline="always")
-def path_length(length: np.ndarray, split: np.ndarray, splits: np.ndarray, m: int, step_rad: float,
-                q_rad: float) -> tuple[float, float]:
-    """Muscle m's path length (m) and dL/dq (m/rad) at crank coordinate q_rad."""
+def path_length_at(length: np.ndarray, split: np.ndarray, splits: np.ndarray, m: int, step_rad: float,
+                   k: int, s: float) -> tuple[float, float]:
+    """Muscle m's path length (m) and dL/dq (m/rad) at fraction s of crank grid interval k."""
     n = length.shape[1]
-    k, s = periodic_node(q_rad, step_rad, n)
     k1 = k + 1 if k + 1 < n else 0
     row = split[m, k]
     if row < 0:
@@ -51,6 +50,14 @@ def path_length(length: np.ndarray, split: np.ndarray, splits: np.ndarray, m: in
         return hermite(length[m, k, 0], length[m, k, 1], splits[row, 1], splits[row, 2], width, (x - q_node) / width)
     width = q_node + step_rad - q_switch
     return hermite(splits[row, 3], splits[row, 4], length[m, k1, 0], length[m, k1, 1], width, (x - q_switch) / width)
+
+
+@numba.njit(cache=True, inline="always")
+def path_length(length: np.ndarray, split: np.ndarray, splits: np.ndarray, m: int, step_rad: float,
+                q_rad: float) -> tuple[float, float]:
+    """Muscle m's path length (m) and dL/dq (m/rad) at crank coordinate q_rad."""
+    k, s = periodic_node(q_rad, step_rad, length.shape[1])
+    return path_length_at(length, split, splits, m, step_rad, k, s)
 
 
 @numba.njit(cache=True, inline="always")
