@@ -10,9 +10,18 @@ input over a control period is piecewise linear in time (a constant is two equal
 excitation of its activation dynamics or, with ignore_activation_dynamics, its activation.
 
 Integration: classical Runge-Kutta 4 with a fixed step that divides the control period, so steps
-land on the control instants (the choice and its measurements: bench/bench_reduced.py).
+land on the control instants. The elastic tendons' fibre dynamics relax at up to several
+thousand per second, which makes RK4 unstable above about 1.2 ms: 1 ms is the default
+(bench/bench_reduced.py --steps, 30 s against OpenSim at 1e-6: 1 ms 0.003 deg/s RMS, 1.25 ms
+0.20, 2 ms 0.40, 2.5 ms 17). Measured and dropped: a Rosenbrock-W (ROS2) with the muscle states'
+own stiffness, 0.21 deg/s RMS off at 1 ms and 4 deg/s at 5 ms (second order is too coarse here);
+an exponential RK4 (Cox-Matthews) linearised on each muscle state, 0.03 deg/s at 2 ms but
+unstable or far off at 4-10 ms.
+
 numba because the kernel is scalar code over muscles and plants: it compiles to machine code
 with no Python per step, caches to disk, and needs no build step or compiler on the user's side.
+Its cache is invalidated by a change to a function's own file only: after editing hermite.py or
+millard.py in a working copy, delete the __pycache__/*.nbi and *.nbc files of this package.
 """
 
 from __future__ import annotations

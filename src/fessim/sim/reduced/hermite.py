@@ -32,7 +32,7 @@ def curve(tables: np.ndarray, c: int, x0: np.ndarray, dx: np.ndarray, x: float) 
     position = (x - start) / width
     if position <= 0.0:
         return tables[c, 0, 0] + tables[c, 0, 1] * (x - start), tables[c, 0, 1]
-    if position >= n - 1:
+    if not position < n - 1:  # beyond the end, or NaN (which then stays NaN, inside the table)
         return tables[c, n - 1, 0] + tables[c, n - 1, 1] * (x - start - (n - 1) * width), tables[c, n - 1, 1]
     k = int(position)
     return hermite(tables[c, k, 0], tables[c, k, 1], tables[c, k + 1, 0], tables[c, k + 1, 1], width, position - k)
@@ -42,9 +42,9 @@ def curve(tables: np.ndarray, c: int, x0: np.ndarray, dx: np.ndarray, x: float) 
 def periodic_node(q: float, dx: float, n: int) -> tuple[int, float]:
     """Interval index and fraction of angle q on a periodic grid of n nodes dx apart."""
     position = (q / dx) % n
+    if not position < n:  # rounding of a tiny negative q, or NaN (which then stays NaN, inside the table)
+        return n - 1, position - (n - 1)
     k = int(position)
-    if k >= n:  # rounding of a tiny negative q
-        k = n - 1
     return k, position - k
 
 

@@ -6,7 +6,8 @@ Per muscle, compiled with numba:
 - tendon force = F_iso * f_se((L - lce cos(phi)) / l_ts): the force on the skeleton;
 - fibre velocity: the damped equilibrium (a f_al f_v(v) + f_pe + beta v) cos(phi) = f_se solved
   for the normalised velocity v by Newton's method (OpenSim's calcDampedNormFiberVelocity; solved
-  here to 1e-12 of F_iso, tighter than OpenSim's 1e-10);
+  here to 1e-12 of F_iso, tighter than OpenSim's 1e-10, from the last solution, bisecting when a
+  Newton step leaves the bracket of the root, as it can from a far start);
 - at or below the minimum fibre length a shortening fibre is clamped: velocity 0;
 - activation: MuscleFirstOrderActivationDynamicModel, da/dt = (u - a) / tau with
   tau = tau_act (0.5 + 1.5 a) when u > a, tau_deact / (0.5 + 1.5 a) otherwise, a clamped to
@@ -30,7 +31,7 @@ PARAMETERS = 12
 ACTIVE, VELOCITY, PASSIVE, TENDON = range(4)
 NEWTON_TOLERANCE = 1e-12  # of F_iso
 LAST_STEP_BELOW = 1e-7  # an error below this is removed by one more step, without checking it
-NEWTON_ITERATIONS = 40
+NEWTON_ITERATIONS = 80
 
 
 @numba.njit(cache=True, inline="always")
@@ -68,9 +69,10 @@ def fibre(parameters: np.ndarray, curves: np.ndarray, curve_index: np.ndarray, x
     fiso = parameters[m, FISO_N]
     optimal = parameters[m, OPTIMAL_M]
     lce = max(fibre_state_m, parameters[m, MIN_FIBER_M])
+    height = parameters[m, HEIGHT_M]
     cos_phi = 1.0
-    if parameters[m, HEIGHT_M] > 0.0:
-        sin_phi = min(parameters[m, HEIGHT_M] / lce, parameters[m, MAX_SIN_PENNATION])
+    if height > 0.0:
+        sin_phi = min(height / lce, parameters[m, MAX_SIN_PENNATION])
         cos_phi = math.sqrt(1.0 - sin_phi * sin_phi)
     tendon = curve(curves, curve_index[m, TENDON], x0, dx, (path_m - lce * cos_phi) / parameters[m, SLACK_M])[0]
     length_n = lce / optimal
@@ -79,16 +81,24 @@ def fibre(parameters: np.ndarray, curves: np.ndarray, curve_index: np.ndarray, x
     beta = parameters[m, DAMPING]
     v = velocity_guess
     converged = False
+    low, high = -math.inf, math.inf  # the error grows with v (beta > 0): a bracket of the root
     for _ in range(NEWTON_ITERATIONS):
         fv, dfv = curve(curves, curve_index[m, VELOCITY], x0, dx, v)
         error = (activation * active * fv + passive + beta * v) * cos_phi - tendon
+        error_v = (activation * active * dfv + beta) * cos_phi
         if abs(error) <= NEWTON_TOLERANCE:
             converged = True
             break
-        v -= error / ((activation * active * dfv + beta) * cos_phi)
+        if error > 0.0:
+            high = v
+        else:
+            low = v
+        v -= error / error_v
         if abs(error) <= LAST_STEP_BELOW:  # Newton's quadratic convergence: the next error is < 1e-13
             converged = True
             break
+        if not low < v < high and math.isfinite(low) and math.isfinite(high):
+            v = 0.5 * (low + high)  # Newton left the bracket (the S-shaped f_v can make it cycle)
     if not converged:
         return math.nan, fiso * tendon, math.nan
     velocity = v * optimal * parameters[m, VMAX_OPTIMAL_S]
