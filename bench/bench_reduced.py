@@ -8,9 +8,11 @@ same initial state. OpenSim runs at RK-Merson 1e-6 (the reference), at fessim's 
 time (apply + advance + observe; the FSC excluded) and its ratio to OpenSim's default. Then the
 batched kernel's throughput (control steps per CPU second, 1 and 64 plants).
 
-    python bench/bench_reduced.py [--duration 30] [--fes] [--curves] [--grid] [--steps] [--muscles]
+    python bench/bench_reduced.py [--duration 30] [--fes] [--height M] [--mass KG] [--bushing NMS]
+                                  [--curves] [--grid] [--steps] [--muscles]
 
 --fes: the same run with activation dynamics bypassed (FES model mode, piecewise-linear drive).
+--height, --mass, --bushing: another subject (scaled base model) or a damping bushing on the crank.
 --curves: Hermite curve tables against calcValue. --grid: crank tables against OpenSim between
 nodes, per grid size, and the build time. --steps: RK4 step sizes against the reference.
 --muscles: fibre length and tendon force per muscle on a prescribed crank (450 deg/s, 1 s).
@@ -45,8 +47,11 @@ OPENSIM_SETTINGS = {
 }
 
 
+SUBJECT: dict = {}  # TricycleOptions for every model of the run (--height, --mass, --bushing)
+
+
 def tricycle(fes: bool = False) -> osim.Model:
-    model = cycling.build_tricycle(cycling.TricycleOptions())
+    model = cycling.build_tricycle(cycling.TricycleOptions(**SUBJECT))
     if fes:
         from fessim.plant import bypass_activation_dynamics
 
@@ -233,9 +238,13 @@ def muscles_on_prescribed_crank() -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     parser.add_argument("--duration", type=float, default=30.0)
+    parser.add_argument("--height", type=float, default=cycling.BASE_HEIGHT_M)
+    parser.add_argument("--mass", type=float, default=None)
+    parser.add_argument("--bushing", type=float, default=0.0)
     for flag in ("fes", "curves", "grid", "steps", "muscles"):
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args()
+    SUBJECT.update(height_m=args.height, mass_kg=args.mass, bushing_damping_n_m_s_rad=args.bushing)
     osim.Logger.setLevelString("off")
     if args.curves:
         curves_accuracy()

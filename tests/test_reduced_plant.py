@@ -122,6 +122,8 @@ def test_crank_acceleration_is_opensims(cache_dir):
     opensim_rad_s2 = model.getCoordinateSet().get(cycling.CRANK_COORDINATE).getAccelerationValue(state)
     assert abs(y[1]) > 0.5  # rad/s: the crank turns
     assert dy[1] == pytest.approx(opensim_rad_s2, rel=1e-6, abs=1e-6)
+    # ReducedPlant.record's bushing torque, forward-positive, is Cycling.record's
+    assert reduction.damping_n_m_s_rad * y[1] == pytest.approx(cycling.bushing_torque_n_m(model, state), rel=1e-9)
 
 
 def run_open_loop(plant, observe, duration_s: float, profile: bool = False) -> np.ndarray:

@@ -9,7 +9,7 @@ import numpy as np
 import opensim as osim
 
 from fessim.controllers.contract import Observation
-from fessim.exercises.cycling import CRANK_COORDINATE, crank_angle_rad
+from fessim.exercises.cycling import CRANK_COORDINATE, LOAD_ACTUATOR, crank_angle_rad
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.batch import DEFAULT_STEP_S, ReducedBatch
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
@@ -33,13 +33,15 @@ class ReducedPlant:
     constraint_gap_m = 0.0  # the reduction satisfies the constraints exactly
 
     def __init__(self, model: osim.Model, group_muscles: Mapping[str, tuple[str, ...]], *,
-                 ignore_activation_dynamics: bool, extra_actuators=("crank_load",),
+                 ignore_activation_dynamics: bool, extra_actuators=(LOAD_ACTUATOR,),
                  cache_dir: Path | None = None, step_s: float = DEFAULT_STEP_S):
         self.reduction = reduce_model(model, CRANK_COORDINATE, tuple(extra_actuators),
                                       DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
         names = self.reduction.muscle_names
         self.group_muscles = {group: tuple(muscles) for group, muscles in group_muscles.items()}
-        self._driven = [names.index(m) for muscles in self.group_muscles.values() for m in muscles]
+        self._group_index = {group: np.array([names.index(m) for m in muscles], dtype=int)
+                             for group, muscles in self.group_muscles.items()}
+        self._driven = [m for indices in self._group_index.values() for m in indices]
         for m in self._driven:
             if bool(self.reduction.parameters[m, millard.BYPASS]) != ignore_activation_dynamics:
                 raise ValueError(f"{names[m]}: ignore_activation_dynamics is "
@@ -58,15 +60,12 @@ class ReducedPlant:
         self._batch.actuator_n_m[0] = sum(self.reduction.actuators[name] * control
                                           for name, control in self._controls.items())
 
-    def _muscle_indices(self, group: str) -> list[int]:
-        return [self.reduction.muscle_names.index(m) for m in self.group_muscles[group]]
-
     def apply(self, stimulation: Mapping[str, float], actuator_controls: Mapping[str, float] | None = None) -> None:
         """Hold each group's level on its muscles (excitation, or activation when bypassed) and each
         actuator's control (N m, crank_load forward-positive) until the next advance; groups not
         given keep their level."""
         for group, level in stimulation.items():
-            self._levels[self._muscle_indices(group)] = level
+            self._levels[self._group_index[group]] = level
         self._batch.hold(self._levels[None, :])
         self._set_controls(actuator_controls)
 
@@ -77,7 +76,7 @@ class ReducedPlant:
         times = np.asarray(times_s, dtype=float)
         levels = np.repeat(self._batch.inputs_now()[0][:, None], times.size, axis=1)
         for group, values in levels_by_group.items():
-            levels[self._muscle_indices(group)] = np.asarray(values, dtype=float)
+            levels[self._group_index[group]] = np.asarray(values, dtype=float)
         self._levels = levels[:, -1].copy()
         self._batch.follow(times[None, :], levels[None, :, :])
         self._set_controls(actuator_controls)
@@ -97,7 +96,7 @@ class ReducedPlant:
     def record(self, controls: Mapping[str, float]) -> dict[str, float]:
         """The crank load actuator's control and the bushing's torque, forward-positive (N m)."""
         bushing_n_m = self.reduction.damping_n_m_s_rad * float(self._batch.states[0, CRANK_U])
-        return {"load_torque_n_m": controls.get("crank_load", 0.0) + bushing_n_m}
+        return {"load_torque_n_m": controls.get(LOAD_ACTUATOR, 0.0) + bushing_n_m}
 
     def activations(self) -> dict[str, float]:
         """Activation of every driven muscle."""
