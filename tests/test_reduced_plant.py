@@ -96,34 +96,63 @@ def test_muscles_follow_opensim_on_a_prescribed_crank(reduction):
     assert np.max(np.abs(reduced_tendon - tendon) / np.maximum(np.abs(tendon), floor_n)) < 1e-4
 
 
-def test_crank_acceleration_is_opensims(cache_dir):
-    """At a moving state with every muscle active, a load and a bushing, the kernel's crank
-    acceleration is OpenSim's: every force OpenSim applies is applied."""
-    reduction = reduce_model(tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD), cache_dir=cache_dir)
-    assert reduction.damping_n_m_s_rad == BUSHING_N_M_S_RAD
+def with_probes(model: osim.Model) -> osim.Model:
+    """The model with fessim's Umberger 2010 probes on the driven muscles."""
+    from fessim.energetics import add_metabolics_probe
+
+    add_metabolics_probe(model, cycling.DRIVEN_MUSCLES)
+    return model
+
+
+def moving_state(cache_dir, level: float, load_n_m: float):
+    """A reduced plant 0.3 s into a run with every muscle's input at `level`, and OpenSim's model
+    (bushing, probes, the same inputs and load) set to its state."""
+    reduction = reduce_model(with_probes(tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD)), cache_dir=cache_dir)
     batch = ReducedBatch(reduction, 1)
-    muscles = len(reduction.muscle_names)
-    batch.hold(np.full((1, muscles), 0.4))
+    batch.hold(np.full((1, len(reduction.muscle_names)), level))
     batch.advance(0.3)  # moving, fibres and activations off their initial values
-    load_n_m = 3.0
-    y = batch.states[0].copy()
-    dy = np.empty_like(y)
-    derivatives(y, batch.time_s, kernel_tables(reduction), np.zeros(1), np.full((muscles, 1), 0.4),
-                -load_n_m, np.zeros(muscles), dy)
-    model = tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD)
-    held_inputs(model, 0.4)
+    model = with_probes(tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD))
+    held_inputs(model, level)
     load = osim.PrescribedController()
     load.addActuator(model.getActuators().get(cycling.LOAD_ACTUATOR))
     load.prescribeControlForActuator(cycling.LOAD_ACTUATOR, osim.Constant(load_n_m))
     model.addController(load)
     state = model.initSystem()
     model.setStateVariableValues(state, osim.Vector(batch.state_values(0).tolist()))
+    return reduction, batch, model, state
+
+
+def test_crank_acceleration_is_opensims(cache_dir):
+    """At a moving state with every muscle active, a load and a bushing, the kernel's crank
+    acceleration is OpenSim's: every force OpenSim applies is applied."""
+    load_n_m = 3.0
+    reduction, batch, model, state = moving_state(cache_dir, 0.4, load_n_m)
+    assert reduction.damping_n_m_s_rad == BUSHING_N_M_S_RAD
+    muscles = len(reduction.muscle_names)
+    y = batch.states[0].copy()
+    dy = np.empty_like(y)
+    derivatives(y, batch.time_s, kernel_tables(reduction), np.zeros(1), np.full((muscles, 1), 0.4),
+                -load_n_m, np.zeros(muscles), dy)
     model.realizeAcceleration(state)
     opensim_rad_s2 = model.getCoordinateSet().get(cycling.CRANK_COORDINATE).getAccelerationValue(state)
     assert abs(y[1]) > 0.5  # rad/s: the crank turns
     assert dy[1] == pytest.approx(opensim_rad_s2, rel=1e-6, abs=1e-6)
     # ReducedPlant.record's bushing torque, forward-positive, is Cycling.record's
     assert reduction.damping_n_m_s_rad * y[1] == pytest.approx(cycling.bushing_torque_n_m(model, state), rel=1e-9)
+
+
+def test_metabolic_probes_are_opensims(cache_dir):
+    """Every Umberger 2010 probe fessim adds (total and each term alone), per muscle, as OpenSim's
+    computeProbeInputs at the same moving state, excitation ahead of activation."""
+    reduction, batch, model, state = moving_state(cache_dir, 0.4, 0.0)
+    model.realizeDynamics(state)
+    reduced = batch.probe_inputs()
+    assert len(reduced) == 4
+    for i in range(model.getProbeSet().getSize()):
+        probe = osim.Umberger2010MuscleMetabolicsProbe.safeDownCast(model.getProbeSet().get(i))
+        expected = probe.computeProbeInputs(state).to_numpy()
+        assert reduced[probe.getName()][0] == pytest.approx(expected, rel=1e-6, abs=1e-9)
+    assert np.ptp(reduced["umberger2010_heat_sl"][0][2:]) > 1.0  # the muscles differ: not all at a floor
 
 
 def run_open_loop(plant, observe, duration_s: float, profile: bool = False) -> np.ndarray:

@@ -8,7 +8,9 @@ import numpy as np
 
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, advance_batch
+from fessim.sim.reduced.energetics import probe_inputs
 from fessim.sim.reduced.hermite import periodic
+from fessim.sim.reduced.outputs import muscle_outputs
 from fessim.sim.reduced.reduction import Reduction
 
 # RK4 step (s): 20 per 20 ms control period (bench/bench_reduced.py --steps measured the choice).
@@ -99,6 +101,16 @@ class ReducedBatch:
         bypass = parameters[:, millard.BYPASS] > 0.5
         raw = np.where(bypass, self.inputs_now(), self.states[:, FIRST_FIBRE + muscles:])
         return np.clip(raw, parameters[:, millard.MIN_ACTIVATION], 1.0)
+
+    def muscle_outputs(self) -> np.ndarray:
+        """Each muscle's quantities now (N, M, sim.reduced.outputs.OUTPUTS), as OpenSim reports them."""
+        return muscle_outputs(self.states, self.time_s, self.tables, self.times_s, self.levels, self.guesses)
+
+    def probe_inputs(self) -> dict[str, np.ndarray]:
+        """Each Umberger 2010 probe's computeProbeInputs now (W), per plant (N, ...), by probe name."""
+        outputs = self.muscle_outputs()
+        return {probe["name"]: probe_inputs(probe, outputs, self.reduction.muscle_names, self.reduction.parameters)
+                for probe in self.reduction.probes}
 
     def state_values(self, i: int = 0) -> np.ndarray:
         """Plant i's full OpenSim state vector (reduction.state_labels order): coordinates and

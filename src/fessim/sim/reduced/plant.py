@@ -103,6 +103,12 @@ class ReducedPlant:
         activations = self._batch.activations()[0]
         return {self.reduction.muscle_names[m]: float(activations[m]) for m in self._driven}
 
+    def probe_inputs(self) -> dict[str, np.ndarray]:
+        """Each Umberger 2010 metabolic probe of the model, as its computeProbeInputs returns it (W):
+        [total, basal, one per muscle] by probe name (fessim.energetics reads these). Read before
+        the next apply, as from the OpenSim plant: the inputs are those that drove the state."""
+        return {name: values[0] for name, values in self._batch.probe_inputs().items()}
+
     def state_values(self) -> np.ndarray:
         """The full OpenSim state vector in state_labels order."""
         return self._batch.state_values(0)

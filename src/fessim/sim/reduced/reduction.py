@@ -22,11 +22,12 @@ import opensim as osim
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.curves import CURVE_POINTS, distinct_curves, muscle_curves
 from fessim.sim.reduced.forces import inventory
+from fessim.sim.reduced.probes import metabolic_probes
 from fessim.sim.reduced.sampling import sample_crank
 from fessim.sim.reduced.tables import crank_tables, path_tables
 
 # Bump when the tables' meaning changes, so old cache files are not reused.
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 # Crank grid (points per turn): cubic Hermite through OpenSim's values and exact slopes; at 720
 # points the length tables are within 1e-9 m of OpenSim mid-interval (bench_reduced.py --grid).
 GRID_POINTS = 720
@@ -45,6 +46,7 @@ class Reduction:
     muscle_names: list[str]
     state_labels: list[str]
     handling: list[str]
+    probes: list[dict]  # Umberger 2010 probes' settings (sim.reduced.probes)
     actuators: dict[str, float]
     damping_n_m_s_rad: float
     build_time_s: float
@@ -124,6 +126,7 @@ def build_reduction(model: osim.Model, key: str, crank_name: str, extra_actuator
     crank = model.getCoordinateSet().get(crank_name)
     crank_body = crank.getJoint().getChildFrame().findBaseFrame().getName()
     found = inventory(model, crank_body, extra_actuators)
+    probes, skipped_probes = metabolic_probes(model, state)
     samples = sample_crank(model, state, crank_name, grid_points)
     if samples.muscle_names != found.muscles:
         raise NotImplementedError("the model has muscles outside its ForceSet order")
@@ -134,7 +137,7 @@ def build_reduction(model: osim.Model, key: str, crank_name: str, extra_actuator
     return Reduction(
         key=key, crank_name=crank_name, crank_body=crank_body, coordinate_names=samples.coordinate_names,
         crank_index=samples.crank_index, muscle_names=found.muscles, state_labels=labels,
-        handling=found.handling, actuators=found.actuators, damping_n_m_s_rad=found.damping_n_m_s_rad,
+        handling=found.handling + skipped_probes, probes=probes, actuators=found.actuators, damping_n_m_s_rad=found.damping_n_m_s_rad,
         build_time_s=time.perf_counter() - started, step_rad=samples.step_rad,
         coordinates=np.stack([samples.coordinates_rad, samples.jacobian], axis=2),
         **crank_tables(samples), **path_tables(samples),

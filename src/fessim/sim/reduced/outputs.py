@@ -1,0 +1,48 @@
+"""Each muscle's quantities at the current states, as OpenSim's muscle reports them (for the
+energetics and the muscle records), compiled for N plants."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from fessim.sim.reduced import millard
+from fessim.sim.reduced.dynamics import CRANK_Q, FIRST_FIBRE, drive
+from fessim.sim.reduced.hermite import curve
+
+# columns of muscle_outputs
+ACTIVATION, EXCITATION, NORM_FIBER_LENGTH, FIBER_VELOCITY_M_S, ACTIVE_FL, ACTIVE_FORCE_N, TENDON_FORCE_N = range(7)
+OUTPUTS = 7
+
+
+@numba.njit(cache=True)
+def muscle_outputs(states, t_s, tables, times_s, levels, guesses) -> np.ndarray:
+    """(N, M, OUTPUTS): activation (clamped), the input (excitation, or the bypassed activation's
+    input), normalised fibre length, fibre velocity (m/s), active force-length multiplier, active
+    fibre force (N) and tendon force (N); a clamped fibre has velocity and active force 0."""
+    (step_rad, inertia, inertia_rate, gravity, length, split, splits, parameters, curves, curve_index,
+     curve_x0, curve_dx, damping_n_m_s_rad) = tables
+    muscles = parameters.shape[0]
+    out = np.empty((states.shape[0], muscles, OUTPUTS))
+    for i in range(states.shape[0]):
+        y = states[i]
+        for m in range(muscles):
+            path_m = millard.path_length(length, split, splits, m, step_rad, y[CRANK_Q])[0]
+            excitation = drive(times_s[i], levels[i], m, t_s)
+            raw = excitation if parameters[m, millard.BYPASS] > 0.5 else y[FIRST_FIBRE + muscles + m]
+            activation = millard.clamp_activation(parameters, m, raw)
+            velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_index, curve_x0, curve_dx, m,
+                                                           y[FIRST_FIBRE + m], path_m, activation, guesses[i, m])
+            lce = max(y[FIRST_FIBRE + m], parameters[m, millard.MIN_FIBER_M])
+            length_n = lce / parameters[m, millard.OPTIMAL_M]
+            active = curve(curves, curve_index[m, millard.ACTIVE], curve_x0, curve_dx, length_n)[0]
+            clamped = lce <= parameters[m, millard.MIN_FIBER_M] and normalised <= 0.0
+            fv = 1.0 if clamped else curve(curves, curve_index[m, millard.VELOCITY], curve_x0, curve_dx, normalised)[0]
+            out[i, m, ACTIVATION] = activation
+            out[i, m, EXCITATION] = excitation
+            out[i, m, NORM_FIBER_LENGTH] = length_n
+            out[i, m, FIBER_VELOCITY_M_S] = velocity
+            out[i, m, ACTIVE_FL] = active
+            out[i, m, ACTIVE_FORCE_N] = 0.0 if clamped else parameters[m, millard.FISO_N] * activation * active * fv
+            out[i, m, TENDON_FORCE_N] = tendon_n
+    return out
