@@ -228,3 +228,20 @@ def test_cache_is_reused_and_rebuilt_when_the_model_changes(cache_dir, monkeypat
 def test_bypassed_activation_must_match_the_model(cache_dir):
     with pytest.raises(ValueError, match="ignore_activation_dynamics"):
         ReducedPlant(tricycle(), GROUPS, ignore_activation_dynamics=True, cache_dir=cache_dir)
+
+
+def test_a_batch_steps_independent_plants(reduction):
+    """Plants of one batch with different inputs move as each would alone; a reset plant starts over."""
+    muscles = len(reduction.muscle_names)
+    levels = np.array([np.full(muscles, 0.2), np.full(muscles, 0.6)])
+    together = ReducedBatch(reduction, 2)
+    together.hold(levels)
+    together.advance(0.2)
+    for i in range(2):
+        alone = ReducedBatch(reduction, 1)
+        alone.hold(levels[i:i + 1])
+        alone.advance(0.2)
+        np.testing.assert_array_equal(alone.states[0], together.states[i])
+    assert together.crank_velocity_rad_s()[0] != together.crank_velocity_rad_s()[1]
+    together.reset([1])
+    np.testing.assert_array_equal(together.states[1], ReducedBatch(reduction, 1).states[0])

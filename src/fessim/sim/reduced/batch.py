@@ -56,6 +56,7 @@ class ReducedBatch:
             initial[FIRST_FIBRE + m] = reduction.initial_state[self._fibre[m]]
             if self._activation[m] >= 0:
                 initial[FIRST_FIBRE + muscles + m] = reduction.initial_state[self._activation[m]]
+        self.initial = initial
         self.states = np.tile(initial, (plants, 1))
         self.time_s = reduction.initial_time_s
         self.guesses = np.zeros((plants, muscles))
@@ -66,6 +67,22 @@ class ReducedBatch:
     @property
     def plants(self) -> int:
         return self.states.shape[0]
+
+    def reset(self, plants) -> None:
+        """Put the given plants (indices or a boolean mask) back in the initial state, alive; the
+        batch's clock goes on (the dynamics do not depend on time, only the inputs do)."""
+        self.states[plants] = self.initial
+        self.guesses[plants] = 0.0
+        self.alive[plants] = True
+
+    def crank_angle_rad(self) -> np.ndarray:
+        """Each plant's crank angle, thesis convention: 0 = right pedal up, forward, [0, 2 pi)."""
+        angle = np.mod(-self.states[:, CRANK_Q], 2 * math.pi)
+        return np.where(angle >= 2 * math.pi, 0.0, angle)
+
+    def crank_velocity_rad_s(self) -> np.ndarray:
+        """Each plant's forward crank velocity (rad/s)."""
+        return -self.states[:, CRANK_U]
 
     def hold(self, levels: np.ndarray) -> None:
         """Hold each muscle's input (N, M) constant until the next advance."""
