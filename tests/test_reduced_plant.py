@@ -104,14 +104,15 @@ def with_probes(model: osim.Model) -> osim.Model:
     return model
 
 
-def moving_state(cache_dir, level: float, load_n_m: float):
+def moving_state(cache_dir, level: float, load_n_m: float, **options):
     """A reduced plant 0.3 s into a run with every muscle's input at `level`, and OpenSim's model
-    (bushing, probes, the same inputs and load) set to its state."""
-    reduction = reduce_model(with_probes(tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD)), cache_dir=cache_dir)
+    (bushing, probes, the same inputs and load, other TricycleOptions) set to its state."""
+    options = {"bushing_damping_n_m_s_rad": BUSHING_N_M_S_RAD, **options}
+    reduction = reduce_model(with_probes(tricycle(**options)), cache_dir=cache_dir)
     batch = ReducedBatch(reduction, 1)
     batch.hold(np.full((1, len(reduction.muscle_names)), level))
     batch.advance(0.3)  # moving, fibres and activations off their initial values
-    model = with_probes(tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD))
+    model = with_probes(tricycle(**options))
     held_inputs(model, level)
     load = osim.PrescribedController()
     load.addActuator(model.getActuators().get(cycling.LOAD_ACTUATOR))
@@ -122,11 +123,13 @@ def moving_state(cache_dir, level: float, load_n_m: float):
     return reduction, batch, model, state
 
 
-def test_crank_acceleration_is_opensims(cache_dir):
+@pytest.mark.parametrize("rigid", [(), ("vasti", "glut_max", "iliopsoas")])
+def test_crank_acceleration_is_opensims(cache_dir, rigid):
     """At a moving state with every muscle active, a load and a bushing, the kernel's crank
-    acceleration is OpenSim's: every force OpenSim applies is applied."""
+    acceleration is OpenSim's: every force OpenSim applies is applied (also with some muscles'
+    tendons rigid, whose forces then depend on the crank's speed)."""
     load_n_m = 3.0
-    reduction, batch, model, state = moving_state(cache_dir, 0.4, load_n_m)
+    reduction, batch, model, state = moving_state(cache_dir, 0.4, load_n_m, rigid_tendon_muscles=rigid)
     assert reduction.damping_n_m_s_rad == BUSHING_N_M_S_RAD
     muscles = len(reduction.muscle_names)
     y = batch.states[0].copy()

@@ -53,7 +53,8 @@ class ReducedBatch:
         initial[CRANK_Q] = reduction.initial_state[self._crank_value]
         initial[CRANK_U] = reduction.initial_state[self._crank_speed]
         for m in range(muscles):
-            initial[FIRST_FIBRE + m] = reduction.initial_state[self._fibre[m]]
+            if self._fibre[m] >= 0:  # elastic tendon
+                initial[FIRST_FIBRE + m] = reduction.initial_state[self._fibre[m]]
             if self._activation[m] >= 0:
                 initial[FIRST_FIBRE + muscles + m] = reduction.initial_state[self._activation[m]]
         self.initial = initial
@@ -144,7 +145,8 @@ class ReducedBatch:
             values[_label_index(labels, f"/{name}/speed")] = rate * u
         muscles = len(reduction.muscle_names)
         for m in range(muscles):
-            values[self._fibre[m]] = self.states[i, FIRST_FIBRE + m]
+            if self._fibre[m] >= 0:
+                values[self._fibre[m]] = self.states[i, FIRST_FIBRE + m]
             if self._activation[m] >= 0:
                 values[self._activation[m]] = self.states[i, FIRST_FIBRE + muscles + m]
         return values

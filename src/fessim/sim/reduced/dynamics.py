@@ -1,7 +1,8 @@
 """The crank equation and its integration, compiled with numba for N plants in one call.
 
 One plant's state y = [q, q', lce_1..lce_M, a_1..a_M] (crank coordinate in OpenSim's sign, rad
-and rad/s; fibre lengths, m; activation states, used only by muscles with activation dynamics):
+and rad/s; fibre lengths, m, used only by elastic-tendon muscles; activation states, used only by
+muscles with activation dynamics):
 
     I(q) q'' + 1/2 I'(q) q'^2 = G(q) - sum_m F_m dL_m/dq + Q_actuators - c q'
 
@@ -75,11 +76,16 @@ def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: 
         else:
             activation = millard.clamp_activation(parameters, m, y[a_index])
             dy[a_index] = millard.activation_rate(parameters, m, y[a_index], drive_level)
-        velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_index, curve_x0, curve_dx, m,
-                                                       y[FIRST_FIBRE + m], path_m, activation, guesses[m])
-        if not math.isnan(normalised):
-            guesses[m] = normalised
-        dy[FIRST_FIBRE + m] = velocity
+        if parameters[m, millard.RIGID] > 0.5:
+            tendon_n = millard.rigid_fibre(parameters, curves, curve_index, curve_x0, curve_dx, m, path_m,
+                                           rate_m_rad * u, activation)[2]
+            dy[FIRST_FIBRE + m] = 0.0  # no fibre state
+        else:
+            velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_index, curve_x0, curve_dx, m,
+                                                           y[FIRST_FIBRE + m], path_m, activation, guesses[m])
+            if not math.isnan(normalised):
+                guesses[m] = normalised
+            dy[FIRST_FIBRE + m] = velocity
         generalised -= tendon_n * rate_m_rad
     dy[CRANK_Q] = u
     dy[CRANK_U] = generalised / periodic_at(inertia, step_rad, k, s)[0]

@@ -1,14 +1,14 @@
 """Every force element of the model, and how the reduction applies it.
 
-- Millard2012EquilibriumMuscle (elastic tendon): a muscle of the kernel, driven or not (the
-  unstimulated muscles' passive and minimum-activation forces included).
+- Millard2012EquilibriumMuscle (elastic or rigid tendon): a muscle of the kernel, driven or not
+  (the unstimulated muscles' passive and minimum-activation forces included).
 - TorqueActuator between ground and the crank about Z (the crank load): generalised force on the
   crank coordinate = coefficient x control.
 - BushingForce between ground and the crank: only its rotational damping about Z can act (the pin
   keeps the frames' origins together and the other rotations at 0): -c q'. Rotational stiffness
   about Z is refused.
-- Anything else, and a muscle of another class or with a rigid tendon, is refused
-  (NotImplementedError) rather than left out. A force with appliesForce off is skipped.
+- Anything else, a muscle of another class among them, is refused (NotImplementedError) rather
+  than left out. A force with appliesForce off is skipped.
 """
 
 from __future__ import annotations
@@ -43,10 +43,9 @@ def inventory(model: osim.Model, crank_body: str, extra_actuators: tuple[str, ..
             continue
         if kind == "Millard2012EquilibriumMuscle":
             muscle = osim.Millard2012EquilibriumMuscle.safeDownCast(force)
-            if muscle.get_ignore_tendon_compliance():
-                raise NotImplementedError(f"{name}: rigid-tendon Millard muscles are not in the reduction")
+            tendon = "rigid" if muscle.get_ignore_tendon_compliance() else "elastic"
             found.muscles.append(name)
-            found.handling.append(f"{name} ({kind}): elastic-tendon muscle of the kernel")
+            found.handling.append(f"{name} ({kind}): {tendon}-tendon muscle of the kernel")
         elif kind == "TorqueActuator" and name in extra_actuators:
             actuator = osim.TorqueActuator.safeDownCast(force)
             axis = actuator.getAxis()

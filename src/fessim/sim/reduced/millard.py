@@ -1,4 +1,5 @@
-"""Millard2012EquilibriumMuscle with an elastic tendon and fibre damping, as OpenSim 4.6 computes it.
+"""Millard2012EquilibriumMuscle with fibre damping, as OpenSim 4.6 computes it (elastic tendons;
+rigid ones, ignore_tendon_compliance, in `rigid_fibre`).
 
 Per muscle, compiled with numba:
 - the fibre length used is the state clamped below at the minimum fibre length;
@@ -25,8 +26,9 @@ from fessim.sim.reduced.hermite import curve, hermite, periodic_node
 
 # columns of the muscle parameter table
 FISO_N, OPTIMAL_M, SLACK_M, HEIGHT_M, VMAX_OPTIMAL_S, DAMPING, MIN_FIBER_M, TAU_ACT_S, TAU_DEACT_S, \
-    MIN_ACTIVATION, BYPASS, MAX_SIN_PENNATION = range(12)
-PARAMETERS = 12
+    MIN_ACTIVATION, BYPASS, MAX_SIN_PENNATION, RIGID, PENNATION_MIN_M, PENNATION_MIN_ALONG_M = range(15)
+PARAMETERS = 15
+SIGNIFICANT_REAL = float(np.finfo(float).eps ** 0.875)  # SimTK::SignificantReal
 # columns of the muscle-to-curve-table index (sim.reduced.curves.CURVES order)
 ACTIVE, VELOCITY, PASSIVE, TENDON = range(4)
 NEWTON_TOLERANCE = 1e-12  # of F_iso
@@ -105,6 +107,39 @@ def fibre(parameters: np.ndarray, curves: np.ndarray, curve_index: np.ndarray, x
     if lce <= parameters[m, MIN_FIBER_M] and velocity <= 0.0:
         velocity = 0.0
     return velocity, fiso * tendon, v
+
+
+@numba.njit(cache=True, inline="always")
+def rigid_fibre(parameters: np.ndarray, curves: np.ndarray, curve_index: np.ndarray, x0: np.ndarray, dx: np.ndarray,
+                m: int, path_m: float, path_speed_m_s: float, activation: float) -> tuple[float, float, float, float]:
+    """A rigid-tendon muscle m (ignore_tendon_compliance): fibre length (m), fibre velocity (m/s),
+    tendon force (N) and normalised fibre velocity, from the path alone (OpenSim 4.6's rules: the
+    fibre length from the pennation model at the slack tendon, clamped; a buckling tendon or a
+    clamped fibre has velocity 0; the fibre force is never compressive)."""
+    height = parameters[m, HEIGHT_M]
+    along = path_m - parameters[m, SLACK_M]
+    if along >= parameters[m, PENNATION_MIN_ALONG_M]:
+        lce = math.sqrt(height * height + along * along)
+    else:
+        lce = parameters[m, PENNATION_MIN_M]
+    lce = max(lce, parameters[m, MIN_FIBER_M])
+    cos_phi = 1.0
+    if height > 0.0:
+        sin_phi = min(height / lce, parameters[m, MAX_SIN_PENNATION])
+        cos_phi = math.sqrt(1.0 - sin_phi * sin_phi)
+    optimal = parameters[m, OPTIMAL_M]
+    velocity = 0.0
+    if path_m - lce * cos_phi >= parameters[m, SLACK_M] - SIGNIFICANT_REAL:  # not buckling
+        velocity = path_speed_m_s * cos_phi
+    if lce <= parameters[m, MIN_FIBER_M] and velocity <= 0.0:
+        return lce, 0.0, 0.0, 0.0
+    normalised = velocity / (optimal * parameters[m, VMAX_OPTIMAL_S])
+    fv = curve(curves, curve_index[m, VELOCITY], x0, dx, normalised)[0]
+    length_n = lce / optimal
+    active = curve(curves, curve_index[m, ACTIVE], x0, dx, length_n)[0]
+    passive = curve(curves, curve_index[m, PASSIVE], x0, dx, length_n)[0]
+    force = max(parameters[m, FISO_N] * (activation * active * fv + passive + parameters[m, DAMPING] * normalised), 0.0)
+    return lce, velocity, force * cos_phi, normalised
 
 
 @numba.njit(cache=True, inline="always")

@@ -7,7 +7,7 @@ import numba
 import numpy as np
 
 from fessim.sim.reduced import millard
-from fessim.sim.reduced.dynamics import CRANK_Q, FIRST_FIBRE, drive
+from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, drive
 from fessim.sim.reduced.hermite import curve
 
 # columns of muscle_outputs
@@ -27,13 +27,17 @@ def muscle_outputs(states, t_s, tables, times_s, levels, guesses) -> np.ndarray:
     for i in range(states.shape[0]):
         y = states[i]
         for m in range(muscles):
-            path_m = millard.path_length(length, split, splits, m, step_rad, y[CRANK_Q])[0]
+            path_m, rate_m_rad = millard.path_length(length, split, splits, m, step_rad, y[CRANK_Q])
             excitation = drive(times_s[i], levels[i], m, t_s)
             raw = excitation if parameters[m, millard.BYPASS] > 0.5 else y[FIRST_FIBRE + muscles + m]
             activation = millard.clamp_activation(parameters, m, raw)
-            velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_index, curve_x0, curve_dx, m,
-                                                           y[FIRST_FIBRE + m], path_m, activation, guesses[i, m])
-            lce = max(y[FIRST_FIBRE + m], parameters[m, millard.MIN_FIBER_M])
+            if parameters[m, millard.RIGID] > 0.5:
+                lce, velocity, tendon_n, normalised = millard.rigid_fibre(
+                    parameters, curves, curve_index, curve_x0, curve_dx, m, path_m, rate_m_rad * y[CRANK_U], activation)
+            else:
+                velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_index, curve_x0, curve_dx, m,
+                                                               y[FIRST_FIBRE + m], path_m, activation, guesses[i, m])
+                lce = max(y[FIRST_FIBRE + m], parameters[m, millard.MIN_FIBER_M])
             length_n = lce / parameters[m, millard.OPTIMAL_M]
             active = curve(curves, curve_index[m, millard.ACTIVE], curve_x0, curve_dx, length_n)[0]
             clamped = lce <= parameters[m, millard.MIN_FIBER_M] and normalised <= 0.0

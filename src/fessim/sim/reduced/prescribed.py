@@ -15,16 +15,22 @@ def _muscle_rates(fibre_m, activation, t_s, q0_rad, speed_rad_s, inputs, length,
                   parameters, curves, index, x0, dx, guesses, fibre_rate, activation_rate, tendon_n):
     q = q0_rad + speed_rad_s * t_s
     for m in range(parameters.shape[0]):
-        path_m = millard.path_length(length, split, splits, m, step_rad, q)[0]
+        path_m, rate_m_rad = millard.path_length(length, split, splits, m, step_rad, q)
         if parameters[m, millard.BYPASS] > 0.5:
             a = millard.clamp_activation(parameters, m, inputs[m])
             activation_rate[m] = 0.0
         else:
             a = millard.clamp_activation(parameters, m, activation[m])
             activation_rate[m] = millard.activation_rate(parameters, m, activation[m], inputs[m])
-        velocity, force, normalised = millard.fibre(parameters, curves, index, x0, dx, m, fibre_m[m], path_m, a, guesses[m])
-        guesses[m] = normalised
-        fibre_rate[m] = velocity
+        if parameters[m, millard.RIGID] > 0.5:
+            fibre_m[m], _, force, _ = millard.rigid_fibre(parameters, curves, index, x0, dx, m, path_m,
+                                                          rate_m_rad * speed_rad_s, a)
+            fibre_rate[m] = 0.0
+        else:
+            velocity, force, normalised = millard.fibre(parameters, curves, index, x0, dx, m, fibre_m[m], path_m, a,
+                                                        guesses[m])
+            guesses[m] = normalised
+            fibre_rate[m] = velocity
         tendon_n[m] = force
 
 
@@ -64,7 +70,8 @@ def muscle_trajectory(reduction: Reduction, q0_rad: float, speed_rad_s: float, f
                       activation0: np.ndarray, inputs: np.ndarray, times_s: np.ndarray,
                       steps_per_sample: int = 20) -> tuple[np.ndarray, np.ndarray]:
     """Fibre lengths (m, clamped as OpenSim reports them) and tendon forces (N), (T, M), at
-    times_s (from 0) with the crank at q0 + speed t and each muscle's input held (RK4)."""
+    times_s (from 0) with the crank at q0 + speed t and each muscle's input held (RK4); a
+    rigid-tendon muscle's fibre length comes from its path (fibre0_m is not used for it)."""
     return _trajectory(q0_rad, speed_rad_s, np.asarray(fibre0_m, float), np.asarray(activation0, float),
                        np.asarray(inputs, float), np.asarray(times_s, float), steps_per_sample,
                        reduction.length, reduction.split, reduction.splits, reduction.step_rad,

@@ -27,7 +27,7 @@ from fessim.sim.reduced.sampling import sample_crank
 from fessim.sim.reduced.tables import crank_tables, path_tables
 
 # Bump when the tables' meaning changes, so old cache files are not reused.
-FORMAT_VERSION = 3
+FORMAT_VERSION = 4
 # Crank grid (points per turn): cubic Hermite through OpenSim's values and exact slopes; at 720
 # points the length tables are within 1e-9 m of OpenSim mid-interval (bench_reduced.py --grid).
 GRID_POINTS = 720
@@ -163,5 +163,11 @@ def muscle_parameters(muscle: osim.Millard2012EquilibriumMuscle) -> np.ndarray:
     row[millard.TAU_DEACT_S] = muscle.getDeactivationTimeConstant()
     row[millard.MIN_ACTIVATION] = muscle.getMinimumActivation()
     row[millard.BYPASS] = float(muscle.get_ignore_activation_dynamics())
-    row[millard.MAX_SIN_PENNATION] = math.sin(muscle.get_maximum_pennation_angle())
+    max_pennation = muscle.get_maximum_pennation_angle()
+    row[millard.MAX_SIN_PENNATION] = math.sin(max_pennation)
+    row[millard.RIGID] = float(muscle.get_ignore_tendon_compliance())
+    # MuscleFixedWidthPennationModel's own minimum fibre length, and along the tendon
+    row[millard.PENNATION_MIN_M] = (row[millard.HEIGHT_M] / math.sin(max_pennation) if max_pennation > millard.SIGNIFICANT_REAL
+                                    else 0.01 * muscle.getOptimalFiberLength())
+    row[millard.PENNATION_MIN_ALONG_M] = row[millard.PENNATION_MIN_M] * math.cos(max_pennation)
     return row
