@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from fessim.sim.reduced import millard
-from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, advance_batch
+from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, advance_batch, inputs_at
 from fessim.sim.reduced.energetics import probe_inputs
 from fessim.sim.reduced.hermite import periodic
 from fessim.sim.reduced.outputs import muscle_outputs
@@ -105,12 +105,7 @@ class ReducedBatch:
 
     def inputs_now(self) -> np.ndarray:
         """Each muscle's input at the current time (N, M)."""
-        out = np.empty(self.levels.shape[:2])
-        for i in range(self.plants):
-            times = self.times_s[i]
-            for m in range(out.shape[1]):
-                out[i, m] = self.levels[i, m, 0] if times.size == 1 else np.interp(self.time_s, times, self.levels[i, m])
-        return out
+        return inputs_at(self.times_s, self.levels, self.time_s)
 
     def activations(self) -> np.ndarray:
         """Activation of every muscle as it acts (N, M): the input or the state, clamped to [a_min, 1]."""

@@ -54,6 +54,16 @@ def drive(times_s: np.ndarray, levels: np.ndarray, m: int, t_s: float) -> float:
     return levels[m, k] + (levels[m, k + 1] - levels[m, k]) * (t_s - times_s[k]) / span
 
 
+@numba.njit(cache=True)
+def inputs_at(times_s: np.ndarray, levels: np.ndarray, t_s: float) -> np.ndarray:
+    """Every plant's muscle inputs (N, M) at t_s, from profiles times_s (N, K), levels (N, M, K)."""
+    out = np.empty(levels.shape[:2])
+    for i in range(levels.shape[0]):
+        for m in range(levels.shape[1]):
+            out[i, m] = drive(times_s[i], levels[i], m, t_s)
+    return out
+
+
 @numba.njit(cache=True, inline="always")
 def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: np.ndarray,
                 actuator_n_m: float, guesses: np.ndarray, dy: np.ndarray) -> None:
