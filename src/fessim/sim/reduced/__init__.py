@@ -1,7 +1,14 @@
 """The tricycle reduced to its one degree of freedom, sampled from the OpenSim model fessim builds.
 
-ReducedPlant: the OpenSim plant's interface; ReducedBatch: N plants in one compiled call;
-reduce_model: the tables (cached on disk by the model's XML hash).
+- `reduce_model(model)`: the Reduction (crank-space tables, muscle parameters and curves, probes),
+  sampled with OpenSim and cached on disk under a hash of the model's XML.
+- `ReducedPlant(model, group_muscles, ignore_activation_dynamics=...)`: the OpenSim plant's
+  interface (apply, apply_profile, advance, observe, record, activations, state_values,
+  probe_inputs) over one plant.
+- `ReducedBatch(reduction, plants)`: N plants stepped in one compiled call (hold, follow,
+  advance, reset, crank_angle_rad, crank_velocity_rad_s, activations, probe_inputs).
+
+OpenSim stays the referee: tests/test_reduced_plant.py and bench/bench_reduced.py compare them.
 """
 
 from fessim.sim.reduced.batch import ReducedBatch

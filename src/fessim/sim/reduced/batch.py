@@ -49,6 +49,8 @@ class ReducedBatch:
         self._crank_speed = _label_index(labels, f"/{reduction.crank_name}/speed")
         self._fibre = [_label_index(labels, f"/{name}/fiber_length") for name in reduction.muscle_names]
         self._activation = [_label_index(labels, f"/{name}/activation") for name in reduction.muscle_names]
+        self._coordinate_labels = [(_label_index(labels, f"/{name}/value"), _label_index(labels, f"/{name}/speed"))
+                                   for name in reduction.coordinate_names]
         initial = np.zeros(2 + 2 * muscles)
         initial[CRANK_Q] = reduction.initial_state[self._crank_value]
         initial[CRANK_U] = reduction.initial_state[self._crank_speed]
@@ -130,14 +132,13 @@ class ReducedBatch:
         speeds rebuilt from the crank by the sampled tables, muscle states from the kernel."""
         reduction = self.reduction
         values = reduction.initial_state.copy()
-        labels = reduction.state_labels
         q, u = self.states[i, CRANK_Q], self.states[i, CRANK_U]
-        for j, name in enumerate(reduction.coordinate_names):
+        for j, (value_index, speed_index) in enumerate(self._coordinate_labels):
             value, rate = periodic(reduction.coordinates[j], reduction.step_rad, q)
             if j == reduction.crank_index:
                 value, rate = q, 1.0
-            values[_label_index(labels, f"/{name}/value")] = value
-            values[_label_index(labels, f"/{name}/speed")] = rate * u
+            values[value_index] = value
+            values[speed_index] = rate * u
         muscles = len(reduction.muscle_names)
         for m in range(muscles):
             if self._fibre[m] >= 0:
