@@ -64,7 +64,7 @@ def inputs_at(times_s: np.ndarray, levels: np.ndarray, t_s: float) -> np.ndarray
     return out
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: np.ndarray,
                 actuator_n_m: float, guesses: np.ndarray, dy: np.ndarray) -> None:
     """dy/dt of one plant into dy; updates the fibre-velocity Newton guesses."""
