@@ -248,3 +248,18 @@ def test_a_batch_steps_independent_plants(reduction):
     assert together.crank_velocity_rad_s()[0] != together.crank_velocity_rad_s()[1]
     together.reset([1])
     np.testing.assert_array_equal(together.states[1], ReducedBatch(reduction, 1).states[0])
+
+
+@pytest.mark.parametrize("angle_deg", [120.0, 300.0])
+def test_reset_at_another_crank_angle_is_opensims(reduction, angle_deg):
+    """A plant reset to another crank angle has OpenSim's state there: the legs assembled onto the
+    turned crank (fessim.envs.initial_pose) and the muscles equilibrated."""
+    from fessim.envs.initial_pose import crank_turned_to
+    from fessim.plant import Plant
+
+    reference = Plant(tricycle(), GROUPS, 1e-6, cycling.pedal_gap_m, extra_actuators=(cycling.LOAD_ACTUATOR,),
+                      check_fits=crank_turned_to(angle_deg))
+    batch = ReducedBatch(reduction, 1)
+    batch.reset([0], math.radians(angle_deg))
+    assert batch.crank_angle_rad()[0] == pytest.approx(math.radians(angle_deg), abs=1e-9)
+    np.testing.assert_allclose(batch.state_values(0), reference.state_values(), rtol=1e-6, atol=1e-8)

@@ -9,6 +9,7 @@ import numpy as np
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, advance_batch, inputs_at
 from fessim.sim.reduced.energetics import probe_inputs
+from fessim.sim.reduced.equilibrium import static_fibre_lengths
 from fessim.sim.reduced.hermite import periodic
 from fessim.sim.reduced.outputs import muscle_outputs
 from fessim.sim.reduced.reduction import Reduction
@@ -71,10 +72,26 @@ class ReducedBatch:
     def plants(self) -> int:
         return self.states.shape[0]
 
-    def reset(self, plants) -> None:
-        """Put the given plants (indices or a boolean mask) back in the initial state, alive; the
-        batch's clock goes on (the dynamics do not depend on time, only the inputs do)."""
-        self.states[plants] = self.initial
+    def reset(self, plants, crank_angle_rad: float | None = None) -> None:
+        """Put the given plants (indices or a boolean mask) back in the initial state, alive; with
+        crank_angle_rad (thesis convention), the crank turned forward to it from the initial angle,
+        at rest, its muscles equilibrated there (as fessim.envs.initial_pose with OpenSim's
+        equilibrateMuscles). The batch's clock goes on (the dynamics depend on time only through
+        the inputs)."""
+        state = self.initial.copy()
+        if crank_angle_rad is not None:
+            start_q = self.initial[CRANK_Q]
+            state[CRANK_Q] = start_q - (crank_angle_rad + start_q) % (2 * math.pi)
+            state[CRANK_U] = 0.0
+            muscles = len(self.reduction.muscle_names)
+            parameters = self.reduction.parameters
+            # the activations equilibrateMuscles sees: the states', or a bypassed muscle's zero input
+            activations = np.where(parameters[:, millard.BYPASS] > 0.5, 0.0, state[FIRST_FIBRE + muscles:])
+            r = self.reduction
+            state[FIRST_FIBRE:FIRST_FIBRE + muscles] = static_fibre_lengths(
+                state[CRANK_Q], activations, r.length, r.split, r.splits, r.step_rad, r.parameters, r.curves,
+                r.curve_index, r.curve_x0, r.curve_dx)
+        self.states[plants] = state
         self.guesses[plants] = 0.0
         self.alive[plants] = True
 

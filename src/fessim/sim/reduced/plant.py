@@ -28,13 +28,16 @@ class ReducedPlant:
     group_muscles: muscle names per stimulated group. ignore_activation_dynamics: whether the model
     bypasses the driven muscles' activation dynamics (it must say the same).
     step_s: the integrator's largest step (s).
+    initial_crank_angle_rad: start there (thesis convention), at rest with the muscles equilibrated,
+        as the environments' initial_pose (fessim.envs.initial_pose) does with OpenSim.
     """
 
     constraint_gap_m = 0.0  # the reduction satisfies the constraints exactly
 
     def __init__(self, model: osim.Model, group_muscles: Mapping[str, tuple[str, ...]], *,
                  ignore_activation_dynamics: bool, extra_actuators=(LOAD_ACTUATOR,),
-                 cache_dir: Path | None = None, step_s: float = DEFAULT_STEP_S):
+                 cache_dir: Path | None = None, step_s: float = DEFAULT_STEP_S,
+                 initial_crank_angle_rad: float | None = None):
         self.reduction = reduce_model(model, CRANK_COORDINATE, tuple(extra_actuators),
                                       DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
         names = self.reduction.muscle_names
@@ -47,6 +50,8 @@ class ReducedPlant:
                 raise ValueError(f"{names[m]}: ignore_activation_dynamics is "
                                  f"{not ignore_activation_dynamics} in the model")
         self._batch = ReducedBatch(self.reduction, 1, step_s)
+        if initial_crank_angle_rad is not None:
+            self._batch.reset([0], initial_crank_angle_rad)
         self._levels = np.zeros(len(names))
         self._controls = {name: 0.0 for name in self.reduction.actuators}
         self.state_labels = list(self.reduction.state_labels)
