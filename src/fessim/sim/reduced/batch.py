@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from fessim.sim.reduced import millard
+import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, advance_batch, inputs_at
 from fessim.sim.reduced.energetics import probe_inputs
 from fessim.sim.reduced.equilibrium import static_fibre_lengths

@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-from fessim.sim.reduced import millard
+import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.hermite import periodic_at, periodic_node
 
 CRANK_Q, CRANK_U, FIRST_FIBRE = 0, 1, 2

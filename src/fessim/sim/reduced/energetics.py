@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fessim.sim.reduced import millard
+import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.outputs import (ACTIVATION, ACTIVE_FL, ACTIVE_FORCE_N, EXCITATION, FIBER_VELOCITY_M_S,
                                         NORM_FIBER_LENGTH)
 

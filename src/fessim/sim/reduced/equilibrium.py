@@ -9,7 +9,7 @@ import math
 import numba
 import numpy as np
 
-from fessim.sim.reduced import millard
+import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.hermite import curve
 
 BISECTIONS = 80

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from fessim.sim.reduced import millard
+import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, drive
 from fessim.sim.reduced.hermite import curve
 

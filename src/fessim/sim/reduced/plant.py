@@ -10,7 +10,7 @@ import opensim as osim
 
 from fessim.controllers.contract import Observation
 from fessim.exercises.cycling import CRANK_COORDINATE, LOAD_ACTUATOR, crank_angle_rad
-from fessim.sim.reduced import millard
+import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.batch import DEFAULT_STEP_S, ReducedBatch
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
 from fessim.sim.reduced.reduction import DEFAULT_CACHE_DIR, reduce_model

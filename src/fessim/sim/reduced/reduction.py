@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import opensim as osim
 
-from fessim.sim.reduced import millard
+import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.curves import CURVE_POINTS, distinct_curves, muscle_curves
 from fessim.sim.reduced.forces import inventory
 from fessim.sim.reduced.probes import metabolic_probes
