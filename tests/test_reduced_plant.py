@@ -29,11 +29,20 @@ def tricycle(**options) -> osim.Model:
     return cycling.build_tricycle(cycling.TricycleOptions(**options))
 
 
-def opensim_plant(model, accuracy: float):
+def opensim_plant(model, accuracy: float, drive_points: int | None = None):
     """fessim's OpenSim plant (the referee) on a model."""
     from fessim.sim.opensim_plant import OpenSimPlant
 
-    return OpenSimPlant(model, GROUPS, accuracy, cycling.pedal_gap_m, extra_actuators=(cycling.LOAD_ACTUATOR,))
+    return OpenSimPlant(model, GROUPS, accuracy, cycling.pedal_gap_m, extra_actuators=(cycling.LOAD_ACTUATOR,),
+                        drive_points=drive_points)
+
+
+def bypassed(model: osim.Model) -> osim.Model:
+    """The model with the driven muscles' activation dynamics bypassed, as under an FES model."""
+    from fessim.sim.opensim_plant import bypass_activation_dynamics
+
+    bypass_activation_dynamics(model, cycling.DRIVEN_MUSCLES)
+    return model
 
 
 @pytest.fixture(scope="module")
@@ -89,44 +98,89 @@ def test_muscles_follow_opensim_on_a_prescribed_crank(reduction):
     assert np.max(np.abs(reduced_tendon - tendon) / np.maximum(np.abs(tendon), floor_n)) < 1e-4
 
 
-def test_crank_acceleration_is_opensims(cache_dir):
-    """At a moving state with every muscle active, a load and a bushing, the kernel's crank
-    acceleration is OpenSim's: every force OpenSim applies is applied."""
-    reduction = reduce_model(tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD), cache_dir=cache_dir)
-    assert reduction.damping_n_m_s_rad == BUSHING_N_M_S_RAD
+def with_probes(model: osim.Model) -> osim.Model:
+    """The model with fessim's Umberger 2010 probes on the driven muscles."""
+    from fessim.sim.metabolics import add_metabolics_probe
+
+    add_metabolics_probe(model, cycling.DRIVEN_MUSCLES)
+    return model
+
+
+def moving_state(cache_dir, level: float, load_n_m: float, **options):
+    """A reduced plant 0.3 s into a run with every muscle's input at `level`, and OpenSim's model
+    (bushing, probes, the same inputs and load, other TricycleOptions) set to its state."""
+    options = {"bushing_damping_n_m_s_rad": BUSHING_N_M_S_RAD, **options}
+    reduction = reduce_model(with_probes(tricycle(**options)), cache_dir=cache_dir)
     batch = ReducedBatch(reduction, 1)
-    muscles = len(reduction.muscle_names)
-    batch.hold(np.full((1, muscles), 0.4))
+    batch.hold(np.full((1, len(reduction.muscle_names)), level))
     batch.advance(0.3)  # moving, fibres and activations off their initial values
-    load_n_m = 3.0
-    y = batch.states[0].copy()
-    dy = np.empty_like(y)
-    derivatives(y, batch.time_s, kernel_tables(reduction), np.zeros(1), np.full((muscles, 1), 0.4),
-                -load_n_m, np.zeros(muscles), dy)
-    model = tricycle(bushing_damping_n_m_s_rad=BUSHING_N_M_S_RAD)
-    held_inputs(model, 0.4)
+    model = with_probes(tricycle(**options))
+    held_inputs(model, level)
     load = osim.PrescribedController()
     load.addActuator(model.getActuators().get(cycling.LOAD_ACTUATOR))
     load.prescribeControlForActuator(cycling.LOAD_ACTUATOR, osim.Constant(load_n_m))
     model.addController(load)
     state = model.initSystem()
     model.setStateVariableValues(state, osim.Vector(batch.state_values(0).tolist()))
+    return reduction, batch, model, state
+
+
+@pytest.mark.parametrize("rigid", [(), ("vasti", "glut_max", "iliopsoas")])
+def test_crank_acceleration_is_opensims(cache_dir, rigid):
+    """At a moving state with every muscle active, a load and a bushing, the kernel's crank
+    acceleration is OpenSim's: every force OpenSim applies is applied (also with some muscles'
+    tendons rigid, whose forces then depend on the crank's speed)."""
+    load_n_m = 3.0
+    reduction, batch, model, state = moving_state(cache_dir, 0.4, load_n_m, rigid_tendon_muscles=rigid)
+    assert reduction.damping_n_m_s_rad == BUSHING_N_M_S_RAD
+    muscles = len(reduction.muscle_names)
+    y = batch.states[0].copy()
+    dy = np.empty_like(y)
+    derivatives(y, batch.time_s, kernel_tables(reduction), np.zeros(1), np.full((muscles, 1), 0.4),
+                -load_n_m, np.zeros(muscles), dy)
     model.realizeAcceleration(state)
     opensim_rad_s2 = model.getCoordinateSet().get(cycling.CRANK_COORDINATE).getAccelerationValue(state)
     assert abs(y[1]) > 0.5  # rad/s: the crank turns
     assert dy[1] == pytest.approx(opensim_rad_s2, rel=1e-6, abs=1e-6)
+    # ReducedPlant.record's bushing torque, forward-positive, is Cycling.record's
+    assert reduction.damping_n_m_s_rad * y[1] == pytest.approx(cycling.bushing_torque_n_m(model, state), rel=1e-9)
 
 
-def run_open_loop(plant, observe, duration_s: float) -> np.ndarray:
-    """Constant command 0.5 through QHG-PI's windows; crank velocity (rad/s) at each control instant."""
+def test_metabolic_probes_are_opensims(cache_dir):
+    """Every Umberger 2010 probe fessim adds (total and each term alone), per muscle, as OpenSim's
+    computeProbeInputs at the same moving state, excitation ahead of activation."""
+    reduction, batch, model, state = moving_state(cache_dir, 0.4, 0.0)
+    model.realizeDynamics(state)
+    reduced = batch.probe_inputs()
+    assert len(reduced) == 4
+    for i in range(model.getProbeSet().getSize()):
+        probe = osim.Umberger2010MuscleMetabolicsProbe.safeDownCast(model.getProbeSet().get(i))
+        expected = probe.computeProbeInputs(state).to_numpy()
+        assert reduced[probe.getName()][0] == pytest.approx(expected, rel=1e-6, abs=1e-9)
+    assert np.ptp(reduced["umberger2010_heat_sl"][0][2:]) > 1.0  # the muscles differ: not all at a floor
+
+
+def run_open_loop(plant, observe, duration_s: float, profile: bool = False) -> np.ndarray:
+    """Constant command 0.5 through QHG-PI's windows; crank velocity (rad/s) at each control
+    instant. profile: drive through 3-point piecewise-linear profiles ramping from the previous
+    level to the new one, as an FES model's force."""
     preset = PRESETS["qhg-pi"]
     fsc = CrankAngleFSC(preset.windows_deg, opposing_gain=preset.opposing_gain, opposing_groups=preset.opposing_groups)
     velocities = []
+    previous = {g: 0.0 for g in GROUPS}
     for k in range(round(duration_s / 0.02)):
         observation = observe()
         velocities.append(observation.crank_velocity_rad_s)
-        plant.apply(fsc.step(observation, 0.5), {cycling.LOAD_ACTUATOR: 0.0})
-        plant.advance((k + 1) * 0.02)
+        stimulation = fsc.step(observation, 0.5)
+        levels = {g: stimulation.get(g, 0.0) for g in GROUPS}
+        t0_s, t1_s = k * 0.02, (k + 1) * 0.02
+        if profile:
+            plant.apply_profile([t0_s, t0_s + 0.005, t1_s], {g: [previous[g], levels[g], levels[g]] for g in GROUPS},
+                                {cycling.LOAD_ACTUATOR: 0.0})
+        else:
+            plant.apply(levels, {cycling.LOAD_ACTUATOR: 0.0})
+        plant.advance(t1_s)
+        previous = levels
     return np.array(velocities)
 
 
@@ -142,6 +196,19 @@ def test_open_loop_two_seconds_like_opensim(cache_dir):
     assert np.degrees(opensim_rad_s[-1]) > 100.0  # the crank was driven, not resting
     assert reduced.state_values().shape == (len(reference.state_labels),)
     assert reduced.state_labels == reference.state_labels
+
+
+def test_fes_mode_two_seconds_like_opensim(cache_dir):
+    """Activation bypassed and driven through piecewise-linear profiles (FES model mode): crank
+    velocity within 0.05 deg/s RMS of OpenSim at 1e-6, and the same activations at the end."""
+    reduced = ReducedPlant(bypassed(tricycle()), GROUPS, ignore_activation_dynamics=True, cache_dir=cache_dir)
+    reference = opensim_plant(bypassed(tricycle()), 1e-6, drive_points=3)
+    reduced_rad_s = run_open_loop(reduced, reduced.observe, 2.0, profile=True)
+    opensim_rad_s = run_open_loop(reference, lambda: cycling.observe(reference.model, reference.state), 2.0,
+                                  profile=True)
+    assert np.degrees(np.sqrt(np.mean((reduced_rad_s - opensim_rad_s) ** 2))) < 0.05
+    assert reduced.activations() == pytest.approx(reference.activations(), abs=1e-12)
+    assert max(reduced.activations().values()) == pytest.approx(0.5)
 
 
 def test_cache_is_reused_and_rebuilt_when_the_model_changes(cache_dir, monkeypatch):
@@ -166,3 +233,35 @@ def test_cache_is_reused_and_rebuilt_when_the_model_changes(cache_dir, monkeypat
 def test_bypassed_activation_must_match_the_model(cache_dir):
     with pytest.raises(ValueError, match="ignore_activation_dynamics"):
         ReducedPlant(tricycle(), GROUPS, ignore_activation_dynamics=True, cache_dir=cache_dir)
+
+
+def test_a_batch_steps_independent_plants(reduction):
+    """Plants of one batch with different inputs move as each would alone; a reset plant starts over."""
+    muscles = len(reduction.muscle_names)
+    levels = np.array([np.full(muscles, 0.2), np.full(muscles, 0.6)])
+    together = ReducedBatch(reduction, 2)
+    together.hold(levels)
+    together.advance(0.2)
+    for i in range(2):
+        alone = ReducedBatch(reduction, 1)
+        alone.hold(levels[i:i + 1])
+        alone.advance(0.2)
+        np.testing.assert_array_equal(alone.states[0], together.states[i])
+    assert together.crank_velocity_rad_s()[0] != together.crank_velocity_rad_s()[1]
+    together.reset([1])
+    np.testing.assert_array_equal(together.states[1], ReducedBatch(reduction, 1).states[0])
+
+
+@pytest.mark.parametrize("angle_deg", [120.0, 300.0])
+def test_reset_at_another_crank_angle_is_opensims(reduction, angle_deg):
+    """A plant reset to another crank angle has OpenSim's state there: the legs assembled onto the
+    turned crank (fessim.exercises.crank_pose) and the muscles equilibrated."""
+    from fessim.exercises.crank_pose import crank_turned_to
+    from fessim.sim.opensim_plant import OpenSimPlant
+
+    reference = OpenSimPlant(tricycle(), GROUPS, 1e-6, cycling.pedal_gap_m, extra_actuators=(cycling.LOAD_ACTUATOR,),
+                               check_fits=crank_turned_to(angle_deg))
+    batch = ReducedBatch(reduction, 1)
+    batch.reset([0], math.radians(angle_deg))
+    assert batch.crank_angle_rad()[0] == pytest.approx(math.radians(angle_deg), abs=1e-9)
+    np.testing.assert_allclose(batch.state_values(0), reference.state_values(), rtol=1e-6, atol=1e-8)

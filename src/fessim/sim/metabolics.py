@@ -112,10 +112,29 @@ def body_mass_kg(model: osim.Model, exclude_bodies=()) -> float:
                if bodies.get(i).getName() not in excluded)
 
 
+def energetics_row(muscle_names, masses_kg: np.ndarray, per_muscle_w: Mapping[str, np.ndarray],
+                   fibre_power_w: np.ndarray) -> dict[str, float]:
+    """The trace's energetics columns (MetabolicsReader's docstring lists them) from each probe kind's
+    per-muscle power (W, muscle_names order), the muscles' masses (kg) and their fibre power
+    -F_active v_fibre (W): the same row for every engine."""
+    total_mass_kg = float(masses_kg.sum())
+    row: dict[str, float] = {}
+    power_w = {}
+    for kind, values_w in per_muscle_w.items():
+        power_w[kind] = float(values_w.sum())
+        for muscle, value in zip(muscle_names, values_w / masses_kg):
+            row[f"{kind}_{muscle}_w_kg"] = float(value)
+        row[f"{kind}_total_w_kg"] = power_w[kind] / total_mass_kg
+    row["metabolic_total_w"] = power_w["metabolic"]
+    row["work_rate_positive_w"] = power_w["work_rate"]
+    row["work_rate_negative_w"] = float(np.minimum(fibre_power_w, 0.0).sum())
+    return row
+
+
 class MetabolicsReader:
     """Reads the energetics of `muscle_names` from a state of a model holding the probes.
 
-    Build it after the model's system is initialised (after Plant). `read(state)` returns, per
+    Build it after the model's system is initialised (after OpenSimPlant). `read(state)` returns, per
     muscle m, in W/kg of that muscle: metabolic_{m}_w_kg (eq 4.4, reported probe), heat_am_{m}_w_kg
     (activation-maintenance heat), heat_sl_{m}_w_kg (shortening-lengthening heat), work_rate_{m}_w_kg
     (positive fibre work rate); the same four as *_total_w_kg over the muscles' total mass; and in W:
@@ -128,7 +147,6 @@ class MetabolicsReader:
         self.masses_kg = muscle_masses_kg(model, self.muscle_names)
         self._model = model
         self._mass_kg = np.array([self.masses_kg[m] for m in self.muscle_names])
-        self._total_mass_kg = float(self._mass_kg.sum())
         self._probes = {kind: _probe(model, kind) for kind in PROBES}
         self._output_index = {}
         for kind, probe in self._probes.items():
@@ -144,17 +162,8 @@ class MetabolicsReader:
         Realizes the state to Dynamics first: about 0.3 ms a read on the tricycle.
         """
         self._model.realizeDynamics(state)
-        row: dict[str, float] = {}
-        power_w = {}
-        for kind, probe in self._probes.items():
-            per_muscle_w = probe.computeProbeInputs(state).to_numpy()[self._output_index[kind]]
-            power_w[kind] = float(per_muscle_w.sum())
-            for muscle, value in zip(self.muscle_names, per_muscle_w / self._mass_kg):
-                row[f"{kind}_{muscle}_w_kg"] = float(value)
-            row[f"{kind}_total_w_kg"] = power_w[kind] / self._total_mass_kg
-        fibre_power_w = [-max(m.getActiveFiberForce(state), 0.0) * m.getFiberVelocity(state)
-                         for m in self._muscles]
-        row["metabolic_total_w"] = power_w["metabolic"]
-        row["work_rate_positive_w"] = power_w["work_rate"]
-        row["work_rate_negative_w"] = float(sum(min(p, 0.0) for p in fibre_power_w))
-        return row
+        per_muscle_w = {kind: probe.computeProbeInputs(state).to_numpy()[self._output_index[kind]]
+                        for kind, probe in self._probes.items()}
+        fibre_power_w = np.array([-max(m.getActiveFiberForce(state), 0.0) * m.getFiberVelocity(state)
+                                  for m in self._muscles])
+        return energetics_row(self.muscle_names, self._mass_kg, per_muscle_w, fibre_power_w)

@@ -47,7 +47,9 @@ def build_plant(scenario: Scenario, exercise: Exercise, model, groups, fes_layer
 
         return ReducedPlant(model, {g: exercise.group_muscles(g) for g in groups},
                             ignore_activation_dynamics=fes_layer is not None,
-                            extra_actuators=tuple(exercise.extra_actuators))
+                            extra_actuators=tuple(exercise.extra_actuators),
+                            metabolics_muscles=tuple(metabolics_muscles),
+                            equipment_bodies=tuple(exercise.equipment_bodies))
     check_fits = _posed(initial_pose, exercise.check_fits) if initial_pose else exercise.check_fits
     return OpenSimPlant(model, {g: exercise.group_muscles(g) for g in groups},
                  scenario.simulation.accuracy, exercise.constraint_gap_m,

@@ -6,9 +6,12 @@ import math
 
 import numpy as np
 
-from fessim.sim.reduced import millard
-from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, advance_batch
+import fessim.sim.reduced.millard as millard
+from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, advance_batch, inputs_at
+from fessim.sim.reduced.energetics import probe_inputs
+from fessim.sim.reduced.equilibrium import static_fibre_lengths
 from fessim.sim.reduced.hermite import periodic
+from fessim.sim.reduced.outputs import muscle_outputs
 from fessim.sim.reduced.reduction import Reduction
 
 # RK4 step (s): 20 per 20 ms control period (bench/bench_reduced.py --steps measured the choice).
@@ -47,13 +50,17 @@ class ReducedBatch:
         self._crank_speed = _label_index(labels, f"/{reduction.crank_name}/speed")
         self._fibre = [_label_index(labels, f"/{name}/fiber_length") for name in reduction.muscle_names]
         self._activation = [_label_index(labels, f"/{name}/activation") for name in reduction.muscle_names]
+        self._coordinate_labels = [(_label_index(labels, f"/{name}/value"), _label_index(labels, f"/{name}/speed"))
+                                   for name in reduction.coordinate_names]
         initial = np.zeros(2 + 2 * muscles)
         initial[CRANK_Q] = reduction.initial_state[self._crank_value]
         initial[CRANK_U] = reduction.initial_state[self._crank_speed]
         for m in range(muscles):
-            initial[FIRST_FIBRE + m] = reduction.initial_state[self._fibre[m]]
+            if self._fibre[m] >= 0:  # elastic tendon
+                initial[FIRST_FIBRE + m] = reduction.initial_state[self._fibre[m]]
             if self._activation[m] >= 0:
                 initial[FIRST_FIBRE + muscles + m] = reduction.initial_state[self._activation[m]]
+        self.initial = initial
         self.states = np.tile(initial, (plants, 1))
         self.time_s = reduction.initial_time_s
         self.guesses = np.zeros((plants, muscles))
@@ -64,6 +71,38 @@ class ReducedBatch:
     @property
     def plants(self) -> int:
         return self.states.shape[0]
+
+    def reset(self, plants, crank_angle_rad: float | None = None) -> None:
+        """Put the given plants (indices or a boolean mask) back in the initial state, alive; with
+        crank_angle_rad (thesis convention), the crank turned forward to it from the initial angle,
+        at rest, its muscles equilibrated there (as fessim.envs.initial_pose with OpenSim's
+        equilibrateMuscles). The batch's clock goes on (the dynamics depend on time only through
+        the inputs)."""
+        state = self.initial.copy()
+        if crank_angle_rad is not None:
+            start_q = self.initial[CRANK_Q]
+            state[CRANK_Q] = start_q - (crank_angle_rad + start_q) % (2 * math.pi)
+            state[CRANK_U] = 0.0
+            muscles = len(self.reduction.muscle_names)
+            parameters = self.reduction.parameters
+            # the activations equilibrateMuscles sees: the states', or a bypassed muscle's zero input
+            activations = np.where(parameters[:, millard.BYPASS] > 0.5, 0.0, state[FIRST_FIBRE + muscles:])
+            r = self.reduction
+            state[FIRST_FIBRE:FIRST_FIBRE + muscles] = static_fibre_lengths(
+                state[CRANK_Q], activations, r.length, r.split, r.splits, r.step_rad, r.parameters, r.curves,
+                r.curve_index, r.curve_x0, r.curve_dx)
+        self.states[plants] = state
+        self.guesses[plants] = 0.0
+        self.alive[plants] = True
+
+    def crank_angle_rad(self) -> np.ndarray:
+        """Each plant's crank angle, thesis convention: 0 = right pedal up, forward, [0, 2 pi)."""
+        angle = np.mod(-self.states[:, CRANK_Q], 2 * math.pi)
+        return np.where(angle >= 2 * math.pi, 0.0, angle)
+
+    def crank_velocity_rad_s(self) -> np.ndarray:
+        """Each plant's forward crank velocity (rad/s)."""
+        return -self.states[:, CRANK_U]
 
     def hold(self, levels: np.ndarray) -> None:
         """Hold each muscle's input (N, M) constant until the next advance."""
@@ -85,12 +124,7 @@ class ReducedBatch:
 
     def inputs_now(self) -> np.ndarray:
         """Each muscle's input at the current time (N, M)."""
-        out = np.empty(self.levels.shape[:2])
-        for i in range(self.plants):
-            times = self.times_s[i]
-            for m in range(out.shape[1]):
-                out[i, m] = self.levels[i, m, 0] if times.size == 1 else np.interp(self.time_s, times, self.levels[i, m])
-        return out
+        return inputs_at(self.times_s, self.levels, self.time_s)
 
     def activations(self) -> np.ndarray:
         """Activation of every muscle as it acts (N, M): the input or the state, clamped to [a_min, 1]."""
@@ -100,22 +134,32 @@ class ReducedBatch:
         raw = np.where(bypass, self.inputs_now(), self.states[:, FIRST_FIBRE + muscles:])
         return np.clip(raw, parameters[:, millard.MIN_ACTIVATION], 1.0)
 
+    def muscle_outputs(self) -> np.ndarray:
+        """Each muscle's quantities now (N, M, sim.reduced.outputs.OUTPUTS), as OpenSim reports them."""
+        return muscle_outputs(self.states, self.time_s, self.tables, self.times_s, self.levels, self.guesses)
+
+    def probe_inputs(self) -> dict[str, np.ndarray]:
+        """Each Umberger 2010 probe's computeProbeInputs now (W), per plant (N, ...), by probe name."""
+        outputs = self.muscle_outputs()
+        return {probe["name"]: probe_inputs(probe, outputs, self.reduction.muscle_names, self.reduction.parameters)
+                for probe in self.reduction.probes}
+
     def state_values(self, i: int = 0) -> np.ndarray:
         """Plant i's full OpenSim state vector (reduction.state_labels order): coordinates and
         speeds rebuilt from the crank by the sampled tables, muscle states from the kernel."""
         reduction = self.reduction
         values = reduction.initial_state.copy()
-        labels = reduction.state_labels
         q, u = self.states[i, CRANK_Q], self.states[i, CRANK_U]
-        for j, name in enumerate(reduction.coordinate_names):
+        for j, (value_index, speed_index) in enumerate(self._coordinate_labels):
             value, rate = periodic(reduction.coordinates[j], reduction.step_rad, q)
             if j == reduction.crank_index:
                 value, rate = q, 1.0
-            values[_label_index(labels, f"/{name}/value")] = value
-            values[_label_index(labels, f"/{name}/speed")] = rate * u
+            values[value_index] = value
+            values[speed_index] = rate * u
         muscles = len(reduction.muscle_names)
         for m in range(muscles):
-            values[self._fibre[m]] = self.states[i, FIRST_FIBRE + m]
+            if self._fibre[m] >= 0:
+                values[self._fibre[m]] = self.states[i, FIRST_FIBRE + m]
             if self._activation[m] >= 0:
                 values[self._activation[m]] = self.states[i, FIRST_FIBRE + muscles + m]
         return values

@@ -1,7 +1,8 @@
 """The crank equation and its integration, compiled with numba for N plants in one call.
 
 One plant's state y = [q, q', lce_1..lce_M, a_1..a_M] (crank coordinate in OpenSim's sign, rad
-and rad/s; fibre lengths, m; activation states, used only by muscles with activation dynamics):
+and rad/s; fibre lengths, m, used only by elastic-tendon muscles; activation states, used only by
+muscles with activation dynamics):
 
     I(q) q'' + 1/2 I'(q) q'^2 = G(q) - sum_m F_m dL_m/dq + Q_actuators - c q'
 
@@ -10,9 +11,18 @@ input over a control period is piecewise linear in time (a constant is two equal
 excitation of its activation dynamics or, with ignore_activation_dynamics, its activation.
 
 Integration: classical Runge-Kutta 4 with a fixed step that divides the control period, so steps
-land on the control instants (the choice and its measurements: bench/bench_reduced.py).
+land on the control instants. The elastic tendons' fibre dynamics relax at up to several
+thousand per second, which makes RK4 unstable above about 1.2 ms: 1 ms is the default
+(bench/bench_reduced.py --steps, 30 s against OpenSim at 1e-6: 1 ms 0.003 deg/s RMS, 1.25 ms
+0.20, 2 ms 0.40, 2.5 ms 17). Measured and dropped: a Rosenbrock-W (ROS2) with the muscle states'
+own stiffness, 0.21 deg/s RMS off at 1 ms and 4 deg/s at 5 ms (second order is too coarse here);
+an exponential RK4 (Cox-Matthews) linearised on each muscle state, 0.03 deg/s at 2 ms but
+unstable or far off at 4-10 ms.
+
 numba because the kernel is scalar code over muscles and plants: it compiles to machine code
 with no Python per step, caches to disk, and needs no build step or compiler on the user's side.
+Its cache is invalidated by a change to a function's own file only: after editing hermite.py or
+millard.py in a working copy, delete the __pycache__/*.nbi and *.nbc files of this package.
 """
 
 from __future__ import annotations
@@ -22,8 +32,8 @@ import math
 import numba
 import numpy as np
 
-from fessim.sim.reduced import millard
-from fessim.sim.reduced.hermite import periodic
+import fessim.sim.reduced.millard as millard
+from fessim.sim.reduced.hermite import periodic_at, periodic_node
 
 CRANK_Q, CRANK_U, FIRST_FIBRE = 0, 1, 2
 
@@ -44,7 +54,17 @@ def drive(times_s: np.ndarray, levels: np.ndarray, m: int, t_s: float) -> float:
     return levels[m, k] + (levels[m, k + 1] - levels[m, k]) * (t_s - times_s[k]) / span
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
+def inputs_at(times_s: np.ndarray, levels: np.ndarray, t_s: float) -> np.ndarray:
+    """Every plant's muscle inputs (N, M) at t_s, from profiles times_s (N, K), levels (N, M, K)."""
+    out = np.empty(levels.shape[:2])
+    for i in range(levels.shape[0]):
+        for m in range(levels.shape[1]):
+            out[i, m] = drive(times_s[i], levels[i], m, t_s)
+    return out
+
+
+@numba.njit(cache=True)
 def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: np.ndarray,
                 actuator_n_m: float, guesses: np.ndarray, dy: np.ndarray) -> None:
     """dy/dt of one plant into dy; updates the fibre-velocity Newton guesses."""
@@ -53,10 +73,11 @@ def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: 
     muscles = parameters.shape[0]
     q = y[CRANK_Q]
     u = y[CRANK_U]
-    generalised = periodic(gravity, step_rad, q)[0] - 0.5 * periodic(inertia_rate, step_rad, q)[0] * u * u
+    k, s = periodic_node(q, step_rad, inertia.shape[0])  # one grid lookup for every table
+    generalised = periodic_at(gravity, step_rad, k, s)[0] - 0.5 * periodic_at(inertia_rate, step_rad, k, s)[0] * u * u
     generalised += actuator_n_m - damping_n_m_s_rad * u
     for m in range(muscles):
-        path_m, rate_m_rad = millard.path_length(length, split, splits, m, step_rad, q)
+        path_m, rate_m_rad = millard.path_length_at(length, split, splits, m, step_rad, k, s)
         drive_level = drive(times_s, levels, m, t_s)
         a_index = FIRST_FIBRE + muscles + m
         if parameters[m, millard.BYPASS] > 0.5:
@@ -65,14 +86,19 @@ def derivatives(y: np.ndarray, t_s: float, tables, times_s: np.ndarray, levels: 
         else:
             activation = millard.clamp_activation(parameters, m, y[a_index])
             dy[a_index] = millard.activation_rate(parameters, m, y[a_index], drive_level)
-        velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_index, curve_x0, curve_dx, m,
-                                                       y[FIRST_FIBRE + m], path_m, activation, guesses[m])
-        if not math.isnan(normalised):
-            guesses[m] = normalised
-        dy[FIRST_FIBRE + m] = velocity
+        if parameters[m, millard.RIGID] > 0.5:
+            tendon_n = millard.rigid_fibre(parameters, curves, curve_index, curve_x0, curve_dx, m, path_m,
+                                           rate_m_rad * u, activation)[2]
+            dy[FIRST_FIBRE + m] = 0.0  # no fibre state
+        else:
+            velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_index, curve_x0, curve_dx, m,
+                                                           y[FIRST_FIBRE + m], path_m, activation, guesses[m])
+            if not math.isnan(normalised):
+                guesses[m] = normalised
+            dy[FIRST_FIBRE + m] = velocity
         generalised -= tendon_n * rate_m_rad
     dy[CRANK_Q] = u
-    dy[CRANK_U] = generalised / periodic(inertia, step_rad, q)[0]
+    dy[CRANK_U] = generalised / periodic_at(inertia, step_rad, k, s)[0]
 
 
 @numba.njit(cache=True)

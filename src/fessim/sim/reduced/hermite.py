@@ -32,7 +32,7 @@ def curve(tables: np.ndarray, c: int, x0: np.ndarray, dx: np.ndarray, x: float) 
     position = (x - start) / width
     if position <= 0.0:
         return tables[c, 0, 0] + tables[c, 0, 1] * (x - start), tables[c, 0, 1]
-    if position >= n - 1:
+    if not position < n - 1:  # beyond the end, or NaN (which then stays NaN, inside the table)
         return tables[c, n - 1, 0] + tables[c, n - 1, 1] * (x - start - (n - 1) * width), tables[c, n - 1, 1]
     k = int(position)
     return hermite(tables[c, k, 0], tables[c, k, 1], tables[c, k + 1, 0], tables[c, k + 1, 1], width, position - k)
@@ -42,16 +42,21 @@ def curve(tables: np.ndarray, c: int, x0: np.ndarray, dx: np.ndarray, x: float) 
 def periodic_node(q: float, dx: float, n: int) -> tuple[int, float]:
     """Interval index and fraction of angle q on a periodic grid of n nodes dx apart."""
     position = (q / dx) % n
+    if not position < n:  # rounding of a tiny negative q, or NaN (which then stays NaN, inside the table)
+        return n - 1, position - (n - 1)
     k = int(position)
-    if k >= n:  # rounding of a tiny negative q
-        k = n - 1
     return k, position - k
+
+
+@numba.njit(cache=True, inline="always")
+def periodic_at(table: np.ndarray, dx: float, k: int, s: float) -> tuple[float, float]:
+    """Value and slope of a periodic table (n, 2) at fraction s of interval k."""
+    k1 = k + 1 if k + 1 < table.shape[0] else 0
+    return hermite(table[k, 0], table[k, 1], table[k1, 0], table[k1, 1], dx, s)
 
 
 @numba.njit(cache=True, inline="always")
 def periodic(table: np.ndarray, dx: float, q: float) -> tuple[float, float]:
     """Value and slope of a periodic table (n, 2) at angle q."""
-    n = table.shape[0]
-    k, s = periodic_node(q, dx, n)
-    k1 = k + 1 if k + 1 < n else 0
-    return hermite(table[k, 0], table[k, 1], table[k1, 0], table[k1, 1], dx, s)
+    k, s = periodic_node(q, dx, table.shape[0])
+    return periodic_at(table, dx, k, s)

@@ -9,8 +9,10 @@ import numpy as np
 import opensim as osim
 
 from fessim.controllers.contract import Observation
-from fessim.exercises.cycling import CRANK_COORDINATE, crank_angle_rad
+from fessim.exercises.cycling import CRANK_COORDINATE, LOAD_ACTUATOR, crank_angle_rad
+from fessim.sim.metabolics import PROBES, body_mass_kg, energetics_row
 from fessim.sim.plant import PlantFailure
+from fessim.sim.reduced.outputs import ACTIVE_FORCE_N, FIBER_VELOCITY_M_S
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.batch import DEFAULT_STEP_S, ReducedBatch
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
@@ -29,28 +31,38 @@ class ReducedPlant:
     group_muscles: muscle names per stimulated group. ignore_activation_dynamics: whether the model
     bypasses the driven muscles' activation dynamics (it must say the same).
     step_s: the integrator's largest step (s).
+    initial_crank_angle_rad: start there (thesis convention), at rest with the muscles equilibrated,
+        as the environments' initial_pose (fessim.envs.initial_pose) does with OpenSim.
     """
 
     constraint_gap_m = 0.0  # the reduction satisfies the constraints exactly
-    masses: dict = {}  # no metabolic probes on this engine (yet)
 
     def __init__(self, model: osim.Model, group_muscles: Mapping[str, tuple[str, ...]], *,
-                 ignore_activation_dynamics: bool, extra_actuators=("crank_load",),
-                 cache_dir: Path | None = None, step_s: float = DEFAULT_STEP_S):
+                 ignore_activation_dynamics: bool, extra_actuators=(LOAD_ACTUATOR,),
+                 cache_dir: Path | None = None, step_s: float = DEFAULT_STEP_S,
+                 initial_crank_angle_rad: float | None = None, metabolics_muscles: tuple[str, ...] = (),
+                 equipment_bodies: tuple[str, ...] = ()):
         self.reduction = reduce_model(model, CRANK_COORDINATE, tuple(extra_actuators),
                                       DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
         names = self.reduction.muscle_names
         self.group_muscles = {group: tuple(muscles) for group, muscles in group_muscles.items()}
-        self._driven = [names.index(m) for muscles in self.group_muscles.values() for m in muscles]
+        self._group_index = {group: np.array([names.index(m) for m in muscles], dtype=int)
+                             for group, muscles in self.group_muscles.items()}
+        self._driven = [m for indices in self._group_index.values() for m in indices]
         for m in self._driven:
             if bool(self.reduction.parameters[m, millard.BYPASS]) != ignore_activation_dynamics:
                 raise ValueError(f"{names[m]}: ignore_activation_dynamics is "
                                  f"{not ignore_activation_dynamics} in the model")
         self._batch = ReducedBatch(self.reduction, 1, step_s)
+        if initial_crank_angle_rad is not None:
+            self._batch.reset([0], initial_crank_angle_rad)
         self._levels = np.zeros(len(names))
         self._controls = {name: 0.0 for name in self.reduction.actuators}
         self.state_labels = list(self.reduction.state_labels)
         self.model_name = model.getName()
+        self._metabolics = _ProbeColumns(self.reduction, metabolics_muscles) if metabolics_muscles else None
+        self.masses = ({"muscle_masses_kg": self._metabolics.masses_kg,
+                        "body_mass_kg": body_mass_kg(model, equipment_bodies)} if self._metabolics else {})
 
     @property
     def time_s(self) -> float:
@@ -61,15 +73,12 @@ class ReducedPlant:
         self._batch.actuator_n_m[0] = sum(self.reduction.actuators[name] * control
                                           for name, control in self._controls.items())
 
-    def _muscle_indices(self, group: str) -> list[int]:
-        return [self.reduction.muscle_names.index(m) for m in self.group_muscles[group]]
-
     def apply(self, stimulation: Mapping[str, float], actuator_controls: Mapping[str, float] | None = None) -> None:
         """Hold each group's level on its muscles (excitation, or activation when bypassed) and each
         actuator's control (N m, crank_load forward-positive) until the next advance; groups not
         given keep their level."""
         for group, level in stimulation.items():
-            self._levels[self._muscle_indices(group)] = level
+            self._levels[self._group_index[group]] = level
         self._batch.hold(self._levels[None, :])
         self._set_controls(actuator_controls)
 
@@ -80,7 +89,7 @@ class ReducedPlant:
         times = np.asarray(times_s, dtype=float)
         levels = np.repeat(self._batch.inputs_now()[0][:, None], times.size, axis=1)
         for group, values in levels_by_group.items():
-            levels[self._muscle_indices(group)] = np.asarray(values, dtype=float)
+            levels[self._group_index[group]] = np.asarray(values, dtype=float)
         self._levels = levels[:, -1].copy()
         self._batch.follow(times[None, :], levels[None, :, :])
         self._set_controls(actuator_controls)
@@ -100,17 +109,47 @@ class ReducedPlant:
     def record(self, controls: Mapping[str, float]) -> dict[str, float]:
         """The crank load actuator's control and the bushing's torque, forward-positive (N m)."""
         bushing_n_m = self.reduction.damping_n_m_s_rad * float(self._batch.states[0, CRANK_U])
-        return {"load_torque_n_m": controls.get("crank_load", 0.0) + bushing_n_m}
+        return {"load_torque_n_m": controls.get(LOAD_ACTUATOR, 0.0) + bushing_n_m}
 
     def energetics(self) -> dict[str, float]:
-        """No Umberger probes on this engine yet: {}."""
-        return {}
+        """The Umberger probes' rates of the current state, as the OpenSim plant reports them
+        (fessim.sim.metabolics.energetics_row; {} without metabolics_muscles). Read before the next apply."""
+        if self._metabolics is None:
+            return {}
+        return self._metabolics.row(self.probe_inputs(), self._batch.muscle_outputs()[0])
 
     def activations(self) -> dict[str, float]:
         """Activation of every driven muscle."""
         activations = self._batch.activations()[0]
         return {self.reduction.muscle_names[m]: float(activations[m]) for m in self._driven}
 
+    def probe_inputs(self) -> dict[str, np.ndarray]:
+        """Each Umberger 2010 metabolic probe of the model, as its computeProbeInputs returns it (W):
+        [total, basal, one per muscle] by probe name (fessim.sim.metabolics reads these). Read before
+        the next apply, as from the OpenSim plant: the inputs are those that drove the state."""
+        return {name: values[0] for name, values in self._batch.probe_inputs().items()}
+
     def state_values(self) -> np.ndarray:
         """The full OpenSim state vector in state_labels order."""
         return self._batch.state_values(0)
+
+
+class _ProbeColumns:
+    """Where each metabolics muscle sits in the reduction's probe vectors ([total, basal, muscles...])
+    and in its muscle table, and the muscles' masses as the probes hold them."""
+
+    def __init__(self, reduction, muscle_names):
+        self.muscle_names = tuple(muscle_names)
+        probes = {probe["name"]: probe for probe in reduction.probes}
+        self._index = {kind: np.array([2 + probes[name]["muscles"].index(m) for m in self.muscle_names])
+                       for kind, (name, _) in PROBES.items()}
+        reported = probes[PROBES["metabolic"][0]]
+        self.masses_kg = {m: reported["mass_kg"][reported["muscles"].index(m)] for m in self.muscle_names}
+        self._mass_kg = np.array([self.masses_kg[m] for m in self.muscle_names])
+        self._muscle = np.array([reduction.muscle_names.index(m) for m in self.muscle_names])
+
+    def row(self, probe_inputs: dict[str, np.ndarray], outputs: np.ndarray) -> dict[str, float]:
+        per_muscle_w = {kind: probe_inputs[name][self._index[kind]] for kind, (name, _) in PROBES.items()}
+        muscles = outputs[self._muscle]
+        fibre_power_w = -np.maximum(muscles[:, ACTIVE_FORCE_N], 0.0) * muscles[:, FIBER_VELOCITY_M_S]
+        return energetics_row(self.muscle_names, self._mass_kg, per_muscle_w, fibre_power_w)
