@@ -148,7 +148,7 @@ class FESEnv(gym.Env):
         _, fsc = scenario.controller.build(self.control_period_s)
         fes_layer = build.stimulation_layer(scenario.stimulation, fsc.groups, self.control_period_s)
         model, _ = prepare_model(scenario, exercise, fsc.groups, fes_layer, energetics=False)
-        plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer, initial_pose)
+        plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer, initial_pose, initial_phase_deg=angle_deg)
         environment = build.environment(scenario.environment, scenario.seed)
         self._period = ControlPeriod(
             plant, exercise, environment, fsc,

@@ -9,6 +9,7 @@ environment step is exactly a step of `fessim run`.
 
 from __future__ import annotations
 
+import math
 from typing import Callable, Mapping
 
 from fessim.config.scenario import Scenario
@@ -34,10 +35,13 @@ def prepare_model(scenario: Scenario, exercise: Exercise, groups, fes_layer: Sti
 
 
 def build_plant(scenario: Scenario, exercise: Exercise, model, groups, fes_layer: StimulationLayer | None,
-                initial_pose: Callable | None = None, metabolics_muscles: tuple[str, ...] = ()) -> Plant:
-    """The plant of a prepared model, with the scenario's integrator settings.
+                initial_pose: Callable | None = None, metabolics_muscles: tuple[str, ...] = (),
+                initial_phase_deg: float | None = None) -> Plant:
+    """The plant of a prepared model on the scenario's engine, with its integrator settings.
 
     metabolics_muscles: the muscles whose energetics the plant reports (probes added by prepare_model).
+    initial_phase_deg: where the reduced engine starts its coordinate (the crank, thesis convention;
+    None: the model's pose); OpenSim moves its state with initial_pose instead.
 
     initial_pose(model, state): moves the assembled state before it is checked and equilibrated
     (e.g. the environments' random initial crank angle).
@@ -49,6 +53,7 @@ def build_plant(scenario: Scenario, exercise: Exercise, model, groups, fes_layer
                             ignore_activation_dynamics=fes_layer is not None,
                             extra_actuators=tuple(exercise.extra_actuators),
                             metabolics_muscles=tuple(metabolics_muscles),
+                            initial_crank_angle_rad=None if initial_phase_deg is None else math.radians(initial_phase_deg),
                             equipment_bodies=tuple(exercise.equipment_bodies))
     check_fits = _posed(initial_pose, exercise.check_fits) if initial_pose else exercise.check_fits
     return OpenSimPlant(model, {g: exercise.group_muscles(g) for g in groups},
