@@ -8,7 +8,7 @@ import numpy as np
 
 import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, advance_batch, inputs_at
-from fessim.sim.reduced.energetics import probe_inputs
+from fessim.sim.reduced.energetics import probe_inputs, probe_tables
 from fessim.sim.reduced.equilibrium import static_fibre_lengths
 from fessim.sim.reduced.hermite import periodic
 from fessim.sim.reduced.outputs import muscle_outputs
@@ -140,9 +140,11 @@ class ReducedBatch:
 
     def probe_inputs(self) -> dict[str, np.ndarray]:
         """Each Umberger 2010 probe's computeProbeInputs now (W), per plant (N, ...), by probe name."""
-        outputs = self.muscle_outputs()
-        return {probe["name"]: probe_inputs(probe, outputs, self.reduction.muscle_names, self.reduction.parameters)
-                for probe in self.reduction.probes}
+        tables = getattr(self, "_probe_tables", None)  # the reduction's probes, packed at the first call
+        if tables is None:
+            r = self.reduction
+            tables = self._probe_tables = probe_tables(r.probes, r.muscle_names, r.parameters)
+        return probe_inputs(tables, self.muscle_outputs())
 
     def state_values(self, i: int = 0) -> np.ndarray:
         """Plant i's full OpenSim state vector (reduction.state_labels order): coordinates and

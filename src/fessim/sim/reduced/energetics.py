@@ -11,75 +11,184 @@ As OpenSim 4.6 computes it, per muscle (W/kg, then times the probe's muscle mass
 - forbid_negative_total_power raises the shortening heat to keep the total >= 0; the total heat
   is at least 1 W/kg when enforce_minimum_heat_rate_per_muscle and both heats are on;
 - the probe's vector: [total, basal, muscles...] (basal = coefficient x system mass^exponent).
+
+`probe_tables` packs the probes' settings into arrays once (per reduction); `probe_inputs` then
+computes every probe for N plants in one compiled call: the three terms of a muscle once for all
+probes that share its settings (muscles, fibre fractions, masses, factors, negative work and
+recruitment model: fessim's four probes differ in their term switches only), in the same
+operations and order as the formulas above, then each probe from its switches; a probe's total
+sums its muscles in order.
 """
 
 from __future__ import annotations
 
+import math
+from typing import NamedTuple
+
+import numba
 import numpy as np
 
 import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.outputs import (ACTIVATION, ACTIVE_FL, ACTIVE_FORCE_N, EXCITATION, FIBER_VELOCITY_M_S,
                                         NORM_FIBER_LENGTH)
 
+# columns of ProbeTables.switches (per probe) and .group_switches, .group_factors (per group of probes)
+AM_ON, SL_ON, WORK_ON, FORBID_NEGATIVE, MINIMUM_HEAT = range(5)
+NEGATIVE_WORK, BHARGAVA = range(2)
+AEROBIC, SCALING = range(2)
 
-def probe_inputs(probe: dict, outputs: np.ndarray, muscle_names: list[str], parameters: np.ndarray) -> np.ndarray:
-    """The probe's computeProbeInputs for each plant (N, 2 + its muscles, or N, 1 when it reports
-    the total only), in W, from muscle_outputs (N, M, OUTPUTS) of sim.reduced.outputs."""
-    index = [muscle_names.index(m) for m in probe["muscles"]]
-    o = outputs[:, index, :]
-    scaling = probe["muscle_effort_scaling_factor"]
-    activation = scaling * o[..., ACTIVATION]
-    excitation = scaling * o[..., EXCITATION]
-    active_force_n = np.maximum(scaling * o[..., ACTIVE_FORCE_N], 0.0)
-    length_n = o[..., NORM_FIBER_LENGTH]
-    velocity_m_s = o[..., FIBER_VELOCITY_M_S]
-    active_fl = o[..., ACTIVE_FL]
-    optimal_m = parameters[index, millard.OPTIMAL_M]
-    vmax = parameters[index, millard.VMAX_OPTIMAL_S]
-    mass_kg = np.array(probe["mass_kg"])
-    slow = np.broadcast_to(np.array(probe["slow_twitch_fraction"]), excitation.shape).copy()
-    if probe["use_Bhargava_recruitment_model"]:
-        u_slow = slow * np.sin(0.5 * np.pi * excitation)
-        u_fast = (1 - slow) * (1 - np.cos(0.5 * np.pi * excitation))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            slow = np.where(excitation == 0, 1.0, u_slow / (u_slow + u_fast))
-    a_dep = np.where(excitation > activation, excitation, 0.5 * (excitation + activation))
-    aerobic = probe["aerobic_factor"]
-    forbid = probe["forbid_negative_total_power"]
-    beyond_optimal = length_n > 1.0
-    zero = np.zeros_like(excitation)
-    maintenance = zero
-    if forbid or probe["activation_maintenance_rate_on"]:
-        unscaled = 128 * (1 - slow) + 25
-        maintenance = aerobic * a_dep ** 0.6 * np.where(beyond_optimal, 0.4 * unscaled + 0.6 * unscaled * active_fl,
-                                                        unscaled)
-    shortening = zero
-    v_n = velocity_m_s / optimal_m
-    if forbid or probe["shortening_rate_on"]:
-        alpha_slow = 100 / (vmax / 2.5)
-        alpha_fast = 153 / vmax
-        concentric = aerobic * a_dep ** 2 * (np.minimum(-alpha_slow * v_n, 100.0) * slow - alpha_fast * v_n * (1 - slow))
-        eccentric = aerobic * a_dep * (4.0 if probe["include_negative_mechanical_work"] else 0.3) * alpha_slow * v_n
-        shortening = np.where(v_n <= 0, concentric, eccentric) * np.where(beyond_optimal, active_fl, 1.0)
-    work = zero
-    if forbid or probe["mechanical_work_rate_on"]:
-        work = np.where(probe["include_negative_mechanical_work"] | (velocity_m_s <= 0),
-                        -active_force_n * velocity_m_s, 0.0) / mass_kg
-    if forbid:
-        shortening = shortening - np.minimum(maintenance + shortening + work, 0.0)
-    if probe["activation_maintenance_rate_on"] and probe["shortening_rate_on"]:
-        total = maintenance + shortening
-        if probe["enforce_minimum_heat_rate_per_muscle"]:
-            total = np.maximum(total, 1.0)
-    else:
-        total = ((maintenance if probe["activation_maintenance_rate_on"] else zero)
-                 + (shortening if probe["shortening_rate_on"] else zero))
-    if probe["mechanical_work_rate_on"]:
-        total = total + work
-    per_muscle_w = total * mass_kg
-    basal_w = probe["basal_coefficient"] * probe["system_mass_kg"] ** probe["basal_exponent"] if probe["basal_rate_on"] else 0.0
-    result = np.empty((outputs.shape[0], 2 + len(index)))
-    result[:, 0] = basal_w + per_muscle_w.sum(axis=1)
-    result[:, 1] = basal_w
-    result[:, 2:] = per_muscle_w
-    return result[:, :1] if probe["report_total_metabolics_only"] else result
+
+class ProbeTables(NamedTuple):
+    """The probes' settings as arrays. Probes sharing everything but their switches form a group:
+    group g's muscles are entries first[g]:first[g + 1] of muscle (indices into the reduction's
+    muscles), slow_fraction and mass_kg, its probes probe[probe_first[g]:probe_first[g + 1]].
+    Probe p's vector is columns column[p]: column[p] + width[p] of the kernel's one output array."""
+    names: tuple[str, ...]
+    width: tuple[int, ...]  # 1 when the probe reports its total only, else 2 + its muscles
+    column: np.ndarray  # (P,) int64
+    switches: np.ndarray  # (P, 5) bool
+    basal_w: np.ndarray  # (P,) the probe's basal rate (W), 0 when off
+    first: np.ndarray  # (G + 1,) int64
+    probe_first: np.ndarray  # (G + 1,) int64
+    probe: np.ndarray  # (P,) int64: the probes by group
+    group_switches: np.ndarray  # (G, 2) bool
+    group_factors: np.ndarray  # (G, 2): aerobic factor, muscle effort scaling factor
+    muscle: np.ndarray  # (muscles of all groups,) int64
+    slow_fraction: np.ndarray
+    mass_kg: np.ndarray
+    optimal_m: np.ndarray  # (M,) every muscle's optimal fibre length
+    alpha_slow: np.ndarray  # (M,) 100 / (V_max / 2.5), V_max in optimal lengths/s
+    alpha_fast: np.ndarray  # (M,) 153 / V_max
+    columns: int
+
+
+def probe_tables(probes: list[dict], muscle_names: list[str], parameters: np.ndarray) -> ProbeTables:
+    """The probes (sim.reduced.probes dicts) packed for probe_inputs."""
+    column, width, switches, basal_w, groups = [], [], [], [], {}
+    columns = 0
+    for p, probe in enumerate(probes):
+        column.append(columns)
+        columns += 2 + len(probe["muscles"])
+        width.append(1 if probe["report_total_metabolics_only"] else 2 + len(probe["muscles"]))
+        switches.append([probe["activation_maintenance_rate_on"], probe["shortening_rate_on"],
+                         probe["mechanical_work_rate_on"], probe["forbid_negative_total_power"],
+                         probe["enforce_minimum_heat_rate_per_muscle"]])
+        basal_w.append(probe["basal_coefficient"] * probe["system_mass_kg"] ** probe["basal_exponent"]
+                       if probe["basal_rate_on"] else 0.0)
+        key = (tuple(muscle_names.index(m) for m in probe["muscles"]), tuple(probe["slow_twitch_fraction"]),
+               tuple(probe["mass_kg"]), probe["aerobic_factor"], probe["muscle_effort_scaling_factor"],
+               probe["include_negative_mechanical_work"], probe["use_Bhargava_recruitment_model"])
+        groups.setdefault(key, []).append(p)
+    first, probe_first, order, group_switches, group_factors, muscle, slow, mass = [0], [0], [], [], [], [], [], []
+    vmax = np.array(parameters[:, millard.VMAX_OPTIMAL_S], dtype=float)
+    for (index, fractions, masses, aerobic, scaling, negative, bhargava), members in groups.items():
+        muscle += index
+        slow += fractions
+        mass += masses
+        first.append(len(muscle))
+        order += members
+        probe_first.append(len(order))
+        group_switches.append([negative, bhargava])
+        group_factors.append([aerobic, scaling])
+    return ProbeTables(
+        names=tuple(probe["name"] for probe in probes), width=tuple(width), column=np.array(column, dtype=np.int64),
+        switches=np.array(switches, dtype=bool).reshape(-1, 5), basal_w=np.array(basal_w, dtype=float),
+        first=np.array(first, dtype=np.int64), probe_first=np.array(probe_first, dtype=np.int64),
+        probe=np.array(order, dtype=np.int64), group_switches=np.array(group_switches, dtype=bool).reshape(-1, 2),
+        group_factors=np.array(group_factors, dtype=float).reshape(-1, 2), muscle=np.array(muscle, dtype=np.int64),
+        slow_fraction=np.array(slow, dtype=float), mass_kg=np.array(mass, dtype=float),
+        optimal_m=np.ascontiguousarray(parameters[:, millard.OPTIMAL_M], dtype=float),
+        alpha_slow=100 / (vmax / 2.5), alpha_fast=153 / vmax, columns=columns)
+
+
+@numba.njit(cache=True, inline="always")
+def _maximum(a, b):
+    """np.maximum: NaN if either is."""
+    return a if a >= b or math.isnan(a) else b
+
+
+@numba.njit(cache=True, inline="always")
+def _minimum(a, b):
+    """np.minimum: NaN if either is."""
+    return a if a <= b or math.isnan(a) else b
+
+
+@numba.njit(cache=True, error_model="numpy")  # numpy's floating-point errors: 0/0 is NaN, not an exception
+def _probes(outputs, column, switches, basal_w, first, probe_first, probe, group_switches, group_factors, muscle,
+            slow_fraction, mass_kg, optimal_m, alpha_slow, alpha_fast, columns):
+    """(N, columns): each probe's [total, basal, muscles...] (W) at its columns."""
+    plants = outputs.shape[0]
+    out = np.empty((plants, columns))
+    sum_w = np.empty(probe.shape[0])
+    for g in range(first.shape[0] - 1):
+        negative, bhargava = group_switches[g, NEGATIVE_WORK], group_switches[g, BHARGAVA]
+        aerobic, scaling = group_factors[g, AEROBIC], group_factors[g, SCALING]
+        lengthening = 4.0 if negative else 0.3
+        for i in range(plants):
+            for k in range(probe_first[g], probe_first[g + 1]):
+                sum_w[k] = 0.0
+            for j in range(first[g], first[g + 1]):
+                m = muscle[j]
+                activation = scaling * outputs[i, m, ACTIVATION]
+                excitation = scaling * outputs[i, m, EXCITATION]
+                active_force_n = _maximum(scaling * outputs[i, m, ACTIVE_FORCE_N], 0.0)
+                length_n = outputs[i, m, NORM_FIBER_LENGTH]
+                velocity_m_s = outputs[i, m, FIBER_VELOCITY_M_S]
+                active_fl = outputs[i, m, ACTIVE_FL]
+                slow = slow_fraction[j]
+                if bhargava:
+                    if excitation == 0:
+                        slow = 1.0
+                    else:
+                        u_slow = slow * np.sin(0.5 * np.pi * excitation)
+                        u_fast = (1 - slow) * (1 - np.cos(0.5 * np.pi * excitation))
+                        slow = u_slow / (u_slow + u_fast)
+                a_dep = excitation if excitation > activation else 0.5 * (excitation + activation)
+                beyond_optimal = length_n > 1.0
+                # the three terms, whichever probe of the group uses them
+                unscaled = 128 * (1 - slow) + 25
+                maintenance = aerobic * a_dep ** 0.6 * (0.4 * unscaled + 0.6 * unscaled * active_fl
+                                                        if beyond_optimal else unscaled)
+                v_n = velocity_m_s / optimal_m[m]
+                if v_n <= 0:
+                    shortening = aerobic * (a_dep * a_dep) * (_minimum(-alpha_slow[m] * v_n, 100.0) * slow
+                                                              - alpha_fast[m] * v_n * (1 - slow))
+                else:
+                    shortening = aerobic * a_dep * lengthening * alpha_slow[m] * v_n
+                if beyond_optimal:
+                    shortening = shortening * active_fl
+                work = -active_force_n * velocity_m_s / mass_kg[j] if negative or velocity_m_s <= 0 else 0.0
+                # each probe from its switches
+                for k in range(probe_first[g], probe_first[g + 1]):
+                    p = probe[k]
+                    am_on, sl_on, work_on = switches[p, AM_ON], switches[p, SL_ON], switches[p, WORK_ON]
+                    heat_sl = shortening
+                    if switches[p, FORBID_NEGATIVE]:
+                        heat_sl = shortening - _minimum(maintenance + shortening + work, 0.0)
+                    if am_on and sl_on:
+                        total = maintenance + heat_sl
+                        if switches[p, MINIMUM_HEAT]:
+                            total = _maximum(total, 1.0)
+                    else:
+                        total = (maintenance if am_on else 0.0) + (heat_sl if sl_on else 0.0)
+                    if work_on:
+                        total = total + work
+                    per_muscle_w = total * mass_kg[j]
+                    out[i, column[p] + 2 + j - first[g]] = per_muscle_w
+                    sum_w[k] += per_muscle_w
+            for k in range(probe_first[g], probe_first[g + 1]):
+                p = probe[k]
+                out[i, column[p]] = basal_w[p] + sum_w[k]
+                out[i, column[p] + 1] = basal_w[p]
+    return out
+
+
+def probe_inputs(tables: ProbeTables, outputs: np.ndarray) -> dict[str, np.ndarray]:
+    """Each probe's computeProbeInputs for each plant (N, 2 + its muscles, or N, 1 when it reports
+    the total only), in W, by probe name, from muscle_outputs (N, M, OUTPUTS) of sim.reduced.outputs
+    (views of one array)."""
+    t = tables
+    out = _probes(outputs, t.column, t.switches, t.basal_w, t.first, t.probe_first, t.probe, t.group_switches,
+                  t.group_factors, t.muscle, t.slow_fraction, t.mass_kg, t.optimal_m, t.alpha_slow, t.alpha_fast,
+                  t.columns)
+    return {name: out[:, c:c + w] for name, c, w in zip(t.names, t.column.tolist(), t.width)}
