@@ -127,7 +127,7 @@ def energetics_row(muscle_names, masses_kg: np.ndarray, per_muscle_w: Mapping[st
         row[f"{kind}_total_w_kg"] = power_w[kind] / total_mass_kg
     row["metabolic_total_w"] = power_w["metabolic"]
     row["work_rate_positive_w"] = power_w["work_rate"]
-    row["work_rate_negative_w"] = float(np.minimum(fibre_power_w, 0.0).sum())
+    row["work_rate_negative_w"] = float(sum(min(p, 0.0) for p in fibre_power_w))  # in order, as before engines
     return row
 
 
