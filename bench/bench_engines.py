@@ -1,6 +1,7 @@
 """The reduced engine against OpenSim through the whole loop (fessim.simulate), side by side in one run.
 
-    python bench/bench_engines.py presets      every cycling preset, 30 s, excitation: section 5.3 metrics
+    python bench/bench_engines.py presets      every cycling preset, 30 s, excitation: section 5.3 and 5.4
+                                               metrics of both engines against OpenSim at Merson 1e-6
     python bench/bench_engines.py ding2007     QHG-PI under ding2007: the first 5 s, and 30 s on OpenSim
                                                against itself at two accuracies (chaos)
     python bench/bench_engines.py speed        CPU time of the default 30 s scenario; one environment
@@ -43,26 +44,39 @@ def off(reduced: float, opensim: float, unit: str) -> str:
     return f"{100 * (reduced / opensim - 1):+.2f} %" if opensim else f"{reduced - opensim:+.3g}"
 
 
+TIGHT = {"integrator": "runge-kutta-merson", "accuracy": 1e-6}  # the reduced engine's accuracy, on OpenSim
+
+
+def worst(run, reference) -> tuple[str, str, bool]:
+    """The metric furthest from the reference's (as a share of the issue's 2 % or 0.5 deg/s), its
+    difference, and whether every metric is within those bounds."""
+    worst_score, text, name, ok = -1.0, "", "", True
+    for metric in METRICS:
+        if metric not in reference.metrics:  # e.g. no gluteus under the QH presets
+            continue
+        a, b = run.metrics[metric], reference.metrics[metric]
+        near_zero_velocity = metric.endswith("deg_s") and abs(b) < 25.0
+        score = abs(a - b) / 0.5 if near_zero_velocity else (abs(a / b - 1) if b else abs(a - b)) / 0.02
+        ok &= score <= 1.0
+        if score > worst_score:
+            worst_score, text, name = score, off(a, b, "deg_s" if near_zero_velocity else ""), metric
+    return name, text, ok
+
+
 def presets() -> None:
-    print("every cycling preset, 30 s, excitation, default integrator: reduced against OpenSim")
-    print("| preset | worst metric | its difference | within 2 % or 0.5 deg/s | CPU OpenSim (s) | CPU reduced (s) |")
+    print("every cycling preset, 30 s, excitation: each engine against OpenSim at Runge-Kutta-Merson 1e-6")
+    print("| preset | reduced: worst metric, difference | within 2 % / 0.5 deg/s | OpenSim default: worst metric, "
+          "difference | within | CPU s: OpenSim 1e-6 / default / reduced |")
     print("| --- | --- | --- | --- | --- | --- |")
     for preset in PRESETS:
         data = {"controller": {"name": preset}}
+        tight, tight_cpu_s = simulate({**data, "simulation": TIGHT}, "opensim")
         opensim, opensim_cpu_s = simulate(data, "opensim")
         reduced, reduced_cpu_s = simulate(data, "reduced")
-        worst, worst_text, ok = None, "", True
-        for metric in METRICS:
-            a, b = reduced.metrics[metric], opensim.metrics[metric]
-            unit = "deg_s" if metric.endswith("deg_s") else ""
-            relative = abs(a / b - 1) if b else abs(a - b)
-            inside = (abs(a - b) <= 0.5) if unit == "deg_s" and abs(b) < 25.0 else relative <= 0.02
-            ok &= inside
-            score = abs(a - b) / 0.5 if unit == "deg_s" and abs(b) < 25.0 else relative / 0.02
-            if worst is None or score > worst:
-                worst, worst_text, worst_metric = score, off(a, b, unit), metric
-        print(f"| {preset} | {worst_metric} | {worst_text} | {'yes' if ok else 'no'} | {opensim_cpu_s:.1f} | "
-              f"{reduced_cpu_s:.2f} |")
+        r_name, r_text, r_ok = worst(reduced, tight)
+        o_name, o_text, o_ok = worst(opensim, tight)
+        print(f"| {preset} | {r_name} {r_text} | {'yes' if r_ok else 'no'} | {o_name} {o_text} | "
+              f"{'yes' if o_ok else 'no'} | {tight_cpu_s:.1f} / {opensim_cpu_s:.1f} / {reduced_cpu_s:.2f} |")
 
 
 def velocity_rms_deg_s(a, b, until_s: float) -> float:
