@@ -75,7 +75,7 @@ class ReducedBatch:
     def reset(self, plants, crank_angle_rad: float | None = None) -> None:
         """Put the given plants (indices or a boolean mask) back in the initial state, alive; with
         crank_angle_rad (thesis convention), the crank turned forward to it from the initial angle,
-        at rest, its muscles equilibrated there (as fessim.envs.initial_pose with OpenSim's
+        at rest, its muscles equilibrated there (as fessim.exercises.crank_pose with OpenSim's
         equilibrateMuscles). The batch's clock goes on (the dynamics depend on time only through
         the inputs)."""
         state = self.initial.copy()

@@ -32,7 +32,7 @@ class ReducedPlant:
     bypasses the driven muscles' activation dynamics (it must say the same).
     step_s: the integrator's largest step (s).
     initial_crank_angle_rad: start there (thesis convention), at rest with the muscles equilibrated,
-        as the environments' initial_pose (fessim.envs.initial_pose) does with OpenSim.
+        as the environments' initial_pose (fessim.exercises.crank_pose) does with OpenSim.
     """
 
     constraint_gap_m = 0.0  # the reduction satisfies the constraints exactly
