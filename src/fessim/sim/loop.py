@@ -1,7 +1,7 @@
 """simulate(scenario): the closed loop of Figure 4.2, recorded into one trace table.
 
     reference -> low-level controller -> finite-state controller -> [fatigue (P)]
-        -> [stimulator -> FES muscle model] -> OpenSim plant -> sensors (+ noise, P) -> ...
+        -> [stimulator -> FES muscle model] -> plant (OpenSim, or the reduced engine) -> sensors (+ noise, P) -> ...
 
 The bracketed blocks are optional: without an FES model the FSC's output is the muscles' excitation,
 as in the thesis. Metrics, figures and results folders all read the trace this produces; it and

@@ -17,7 +17,7 @@ from fessim.exercises import Exercise
 from fessim.inputs.modifications import Environment
 from fessim.sim.metabolics import add_metabolics_probe
 from fessim.sim.opensim_plant import OpenSimPlant, bypass_activation_dynamics
-from fessim.sim.plant import Plant
+from fessim.sim.plant import Plant, PlantFailure
 from fessim.stimulation.layer import StimulationLayer
 
 
@@ -49,12 +49,14 @@ def build_plant(scenario: Scenario, exercise: Exercise, model, groups, fes_layer
     if scenario.simulation.engine == "reduced":
         from fessim.sim.reduced import ReducedPlant  # numba kernels: compiled (and cached) when first asked for
 
-        return ReducedPlant(model, {g: exercise.group_muscles(g) for g in groups},
-                            ignore_activation_dynamics=fes_layer is not None,
-                            extra_actuators=tuple(exercise.extra_actuators),
-                            metabolics_muscles=tuple(metabolics_muscles),
-                            initial_crank_angle_rad=None if initial_phase_deg is None else math.radians(initial_phase_deg),
-                            equipment_bodies=tuple(exercise.equipment_bodies))
+        try:
+            return ReducedPlant(
+                model, {g: exercise.group_muscles(g) for g in groups}, ignore_activation_dynamics=fes_layer is not None,
+                extra_actuators=tuple(exercise.extra_actuators), metabolics_muscles=tuple(metabolics_muscles),
+                equipment_bodies=tuple(exercise.equipment_bodies),
+                initial_crank_angle_rad=None if initial_phase_deg is None else math.radians(initial_phase_deg))
+        except NotImplementedError as error:  # a force or probe the reduction does not carry
+            raise PlantFailure(f"the reduced engine cannot reduce this model: {error}") from error
     check_fits = _posed(initial_pose, exercise.check_fits) if initial_pose else exercise.check_fits
     return OpenSimPlant(model, {g: exercise.group_muscles(g) for g in groups},
                  scenario.simulation.accuracy, exercise.constraint_gap_m,

@@ -29,8 +29,14 @@ import numba
 import numpy as np
 
 import fessim.sim.reduced.millard as millard
-from fessim.sim.reduced.outputs import (ACTIVATION, ACTIVE_FL, ACTIVE_FORCE_N, EXCITATION, FIBER_VELOCITY_M_S,
-                                        NORM_FIBER_LENGTH)
+from fessim.sim.reduced.outputs import (
+    ACTIVATION,
+    ACTIVE_FL,
+    ACTIVE_FORCE_N,
+    EXCITATION,
+    FIBER_VELOCITY_M_S,
+    NORM_FIBER_LENGTH,
+)
 
 # columns of ProbeTables.switches (per probe) and .group_switches, .group_factors (per group of probes)
 AM_ON, SL_ON, WORK_ON, FORBID_NEGATIVE, MINIMUM_HEAT = range(5)

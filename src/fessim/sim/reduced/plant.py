@@ -12,10 +12,10 @@ from fessim.controllers.contract import Observation
 from fessim.exercises.cycling import CRANK_COORDINATE, LOAD_ACTUATOR, crank_angle_rad
 from fessim.sim.metabolics import PROBES, body_mass_kg, energetics_row
 from fessim.sim.plant import PlantFailure
-from fessim.sim.reduced.outputs import ACTIVE_FORCE_N, FIBER_VELOCITY_M_S
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.batch import DEFAULT_STEP_S, ReducedBatch
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
+from fessim.sim.reduced.outputs import ACTIVE_FORCE_N, FIBER_VELOCITY_M_S
 from fessim.sim.reduced.reduction import DEFAULT_CACHE_DIR, reduce_model
 
 
