@@ -369,8 +369,9 @@ def reproduce(
             runs = study_runs(data)
         except ScenarioError as error:
             raise _bad_input(str(error)) from None
-        label = " ".join([f"equipment {preset}"] * (len(presets) > 1) + [f"engine {engine_name}"] * (len(engines) > 1))
-        where = folder if len(variants) == 1 else folder / label.replace("equipment ", "").replace("engine ", "").replace(" ", "-")
+        varied = [("equipment", preset)] * (len(presets) > 1) + [("engine", engine_name)] * (len(engines) > 1)
+        label = " ".join(f"{what} {value}" for what, value in varied)  # e.g. "equipment lab-2016 engine reduced"
+        where = folder / "-".join(value for _, value in varied) if varied else folder
         variant_started = time.perf_counter()
         table = _run_study_with_progress(runs, where, scheduler, workers)
         claims = check_claims(table, thesis_claims, where)
