@@ -94,3 +94,28 @@ def test_summary_columns_leave_out_per_muscle_signals_only():
                "work_rate_total_w_kg", "heat_am_glut_max_l_w_kg", "work_rate_positive_w", "stim_RQ"]
     assert summary_columns(columns) == ["time_s", "metabolic_total_w_kg", "work_rate_total_w_kg",
                                         "work_rate_positive_w", "stim_RQ"]
+
+
+def test_a_ctrl_c_as_a_chunk_is_written_keeps_each_row_once(tmp_path, monkeypatch):
+    """Ctrl-C arriving while a chunk is written (here: from inside the write) acts once the chunk is
+    marked written, so closing the trace does not write it again (it once held the chunk twice)."""
+    import os
+    import signal
+
+    import pyarrow.parquet as pq
+
+    write_table = pq.ParquetWriter.write_table
+
+    def write_then_ctrl_c(self, table, *args, **kwargs):
+        write_table(self, table, *args, **kwargs)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    monkeypatch.setattr(pq.ParquetWriter, "write_table", write_then_ctrl_c)
+    recorder = TraceRecorder(tmp_path / "trace.parquet", chunk_rows=3)
+    rows = _rows(4)
+    with pytest.raises(KeyboardInterrupt):
+        for row in rows:
+            recorder.append(row)
+    monkeypatch.setattr(pq.ParquetWriter, "write_table", write_table)
+    trace = recorder.close({"status": "interrupted"})
+    pd.testing.assert_frame_equal(trace, pd.DataFrame(rows[:3]), check_dtype=False)

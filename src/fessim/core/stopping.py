@@ -53,3 +53,15 @@ def stop_signals_interrupt():
     finally:
         for number, old in previous.items():
             signal.signal(number, old)
+
+
+@contextmanager
+def stop_signals_deferred():
+    """Hold Ctrl-C, SIGTERM and SIGHUP while the block runs, so a stop never lands half-way through
+    it (e.g. after a chunk is written but before it is marked written); a signal received meanwhile
+    acts as the block ends."""
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, EXIT_CODE_BY_SIGNAL)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)

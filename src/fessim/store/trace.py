@@ -21,6 +21,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from fessim.core.stopping import stop_signals_deferred
+
 # Where pandas keeps a DataFrame's attrs in a Parquet file, so pd.read_parquet restores them.
 PANDAS_ATTRS_KEY = "PANDAS_ATTRS"
 # 1000 control steps (20 s at 50 Hz) per chunk: about 0.7 MB of buffers for a cycling trace.
@@ -127,15 +129,16 @@ class TraceRecorder:
         table = pa.table({name: (pa.array(self._texts[name], pa.string()) if name in self._text_columns
                                  else pa.array(self._numbers[name][:n].copy(), pa.float64()))
                           for name in self._columns})
-        if self.path is None:
-            self._tables.append(table)
-        else:
-            if self._writer is None:
-                self.path.parent.mkdir(parents=True, exist_ok=True)
-                # No stored Arrow schema: readers then take the file's key-value metadata, where
-                # close() puts the attrs, as the schema's (float64 and text need nothing more).
-                self._writer = pq.ParquetWriter(self._partial, table.schema, store_schema=False)
-            self._writer.write_table(table)
-        for texts in self._texts.values():
-            texts.clear()
-        self._filled = 0
+        with stop_signals_deferred():  # a Ctrl-C between writing the chunk and emptying it wrote it twice
+            if self.path is None:
+                self._tables.append(table)
+            else:
+                if self._writer is None:
+                    self.path.parent.mkdir(parents=True, exist_ok=True)
+                    # No stored Arrow schema: readers then take the file's key-value metadata, where
+                    # close() puts the attrs, as the schema's (float64 and text need nothing more).
+                    self._writer = pq.ParquetWriter(self._partial, table.schema, store_schema=False)
+                self._writer.write_table(table)
+            for texts in self._texts.values():
+                texts.clear()
+            self._filled = 0
