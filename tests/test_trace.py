@@ -111,11 +111,14 @@ def test_a_ctrl_c_as_a_chunk_is_written_keeps_each_row_once(tmp_path, monkeypatc
         os.kill(os.getpid(), signal.SIGINT)
 
     monkeypatch.setattr(pq.ParquetWriter, "write_table", write_then_ctrl_c)
+    # Python's own Ctrl-C (dask_jobqueue, once imported by another test, makes SIGINT call sys.exit)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     recorder = TraceRecorder(tmp_path / "trace.parquet", chunk_rows=3)
     rows = _rows(4)
     with pytest.raises(KeyboardInterrupt):
         for row in rows:
             recorder.append(row)
+    signal.signal(signal.SIGINT, previous)
     monkeypatch.setattr(pq.ParquetWriter, "write_table", write_table)
     trace = recorder.close({"status": "interrupted"})
     pd.testing.assert_frame_equal(trace, pd.DataFrame(rows[:3]), check_dtype=False)

@@ -5,6 +5,7 @@ as 'interrupted', with everything recorded so far written, and the exit code say
 from __future__ import annotations
 
 import signal
+import threading
 from contextlib import contextmanager
 
 # Exit codes of the shell's convention, 128 + the signal number.
@@ -59,9 +60,24 @@ def stop_signals_interrupt():
 def stop_signals_deferred():
     """Hold Ctrl-C, SIGTERM and SIGHUP while the block runs, so a stop never lands half-way through
     it (e.g. after a chunk is written but before it is marked written); a signal received meanwhile
-    acts as the block ends."""
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, EXIT_CODE_BY_SIGNAL)
+    acts as the block ends, through the handler it would have met. Python runs signal handlers in the
+    main thread only, so elsewhere the block simply runs."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {number: signal.getsignal(number) for number in EXIT_CODE_BY_SIGNAL}
+    previous = {number: handler for number, handler in previous.items() if handler is not None}  # not Python's
+    received: list[tuple[int, object]] = []
+    for number in previous:
+        signal.signal(number, lambda number, frame: received.append((number, frame)))
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+        for number, frame in received:
+            handler = previous[number]
+            if callable(handler):
+                handler(number, frame)
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(number)
