@@ -34,7 +34,7 @@ from fessim.sim.reduced import ReducedBatch, ReducedPlant, reduce_model
 from fessim.sim.reduced.curves import muscle_curves
 from fessim.sim.reduced.hermite import curve, periodic
 from fessim.sim.reduced.millard import path_length
-from fessim.sim.reduced.prescribed import muscle_trajectory
+from fessim.sim.reduced.prescribed import muscle_trajectory, opensim_trajectory
 from fessim.sim.reduced.sampling import sample_crank
 from fessim.sim.reduced.tables import crank_tables, path_tables
 
@@ -198,34 +198,12 @@ def step_sizes(duration_s: float) -> None:
 
 def muscles_on_prescribed_crank() -> None:
     reduction = reduce_model(tricycle())
-    model = tricycle()
-    crank = model.updCoordinateSet().get(cycling.CRANK_COORDINATE)
     q0_rad, speed_rad_s, level = 0.13164497932633598, -math.radians(450.0), 0.5
-    crank.setPrescribedFunction(osim.LinearFunction(speed_rad_s, q0_rad))
-    crank.setDefaultIsPrescribed(True)
-    controller = osim.PrescribedController()
-    for name in reduction.muscle_names:
-        controller.addActuator(model.getMuscles().get(name))
-        controller.prescribeControlForActuator(name, osim.Constant(level))
-    model.addController(controller)
-    state = model.initSystem()
-    model.equilibrateMuscles(state)
-    muscles = [model.getMuscles().get(name) for name in reduction.muscle_names]
-    fibre0 = [m.getFiberLength(state) for m in muscles]
-    activation0 = [m.getActivation(state) for m in muscles]
     times_s = np.arange(1, 101) * 0.01
-    manager = osim.Manager(model)
-    manager.setIntegratorAccuracy(1e-10)
-    manager.initialize(state)
-    fibre, tendon = [], []
-    for t_s in times_s:
-        state = manager.integrate(t_s)
-        model.realizeDynamics(state)
-        fibre.append([m.getFiberLength(state) for m in muscles])
-        tendon.append([m.getTendonForce(state) for m in muscles])
-    fibre, tendon = np.array(fibre), np.array(tendon)
+    fibre0, activation0, fibre, tendon = opensim_trajectory(
+        tricycle(), cycling.CRANK_COORDINATE, reduction.muscle_names, q0_rad, speed_rad_s, level, times_s)
     reduced_fibre, reduced_tendon = muscle_trajectory(reduction, q0_rad, speed_rad_s, fibre0, activation0,
-                                                      np.full(len(muscles), level), times_s, 100)
+                                                      np.full(len(fibre0), level), times_s, 100)
     floor_n = 1e-3 * reduction.parameters[:, 0]
     print("| muscle | fibre length, largest relative error | tendon force, largest relative error | peak force (N) |")
     print("|---|---|---|---|")

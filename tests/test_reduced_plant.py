@@ -19,7 +19,7 @@ from fessim.sim.reduced import ReducedBatch, ReducedPlant, reduce_model
 from fessim.sim.reduced import reduction as reduction_module
 from fessim.sim.reduced.batch import kernel_tables
 from fessim.sim.reduced.dynamics import derivatives
-from fessim.sim.reduced.prescribed import muscle_trajectory
+from fessim.sim.reduced.prescribed import muscle_trajectory, opensim_trajectory
 
 GROUPS = {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS}
 BUSHING_N_M_S_RAD = 0.5
@@ -69,30 +69,12 @@ def test_muscles_follow_opensim_on_a_prescribed_crank(reduction):
     """Fibre length and tendon force of every muscle within 1e-4 of OpenSim's (relative; forces
     below 1e-3 F_iso compared to 1e-3 F_iso) over one second at 450 deg/s, through the switches of
     gastroc's, rect_fem's and vasti's conditional path points."""
-    model = tricycle()
-    crank = model.updCoordinateSet().get(cycling.CRANK_COORDINATE)
     q0_rad, speed_rad_s, level = 0.13164497932633598, -math.radians(450.0), 0.5
-    crank.setPrescribedFunction(osim.LinearFunction(speed_rad_s, q0_rad))
-    crank.setDefaultIsPrescribed(True)
-    held_inputs(model, level)
-    state = model.initSystem()
-    model.equilibrateMuscles(state)
-    muscles = [model.getMuscles().get(name) for name in reduction.muscle_names]
-    fibre0 = [m.getFiberLength(state) for m in muscles]
-    activation0 = [m.getActivation(state) for m in muscles]
     times_s = np.arange(1, 51) * 0.02
-    manager = osim.Manager(model)
-    manager.setIntegratorAccuracy(1e-10)
-    manager.initialize(state)
-    fibre, tendon = [], []
-    for t_s in times_s:
-        state = manager.integrate(t_s)
-        model.realizeDynamics(state)
-        fibre.append([m.getFiberLength(state) for m in muscles])
-        tendon.append([m.getTendonForce(state) for m in muscles])
-    fibre, tendon = np.array(fibre), np.array(tendon)
+    fibre0, activation0, fibre, tendon = opensim_trajectory(
+        tricycle(), cycling.CRANK_COORDINATE, reduction.muscle_names, q0_rad, speed_rad_s, level, times_s)
     reduced_fibre, reduced_tendon = muscle_trajectory(
-        reduction, q0_rad, speed_rad_s, fibre0, activation0, np.full(len(muscles), level), times_s, 100)
+        reduction, q0_rad, speed_rad_s, fibre0, activation0, np.full(len(fibre0), level), times_s, 100)
     floor_n = 1e-3 * reduction.parameters[:, 0]
     assert np.max(np.abs(reduced_fibre - fibre) / fibre) < 1e-4
     assert np.max(np.abs(reduced_tendon - tendon) / np.maximum(np.abs(tendon), floor_n)) < 1e-4

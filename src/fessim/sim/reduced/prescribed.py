@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+import opensim as osim
 
 import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.reduction import Reduction
@@ -77,3 +78,34 @@ def muscle_trajectory(reduction: Reduction, q0_rad: float, speed_rad_s: float, f
                        reduction.length, reduction.split, reduction.splits, reduction.step_rad,
                        reduction.parameters, reduction.curves, reduction.curve_index, reduction.curve_x0,
                        reduction.curve_dx)
+
+
+def opensim_trajectory(model: osim.Model, crank_coordinate: str, muscle_names, q0_rad: float, speed_rad_s: float,
+                       level: float, times_s: np.ndarray):
+    """OpenSim's side of the check: `model` (built, not initialised) with the crank prescribed as
+    q0 + speed t and every muscle's input held at `level`, integrated at accuracy 1e-10. Returns the
+    initial fibre lengths (m) and activations, then fibre lengths (m) and tendon forces (N) at times_s
+    (len(times_s), muscles), in muscle_names order."""
+    crank = model.updCoordinateSet().get(crank_coordinate)
+    crank.setPrescribedFunction(osim.LinearFunction(speed_rad_s, q0_rad))
+    crank.setDefaultIsPrescribed(True)
+    controller = osim.PrescribedController()
+    for name in muscle_names:
+        controller.addActuator(model.getMuscles().get(name))
+        controller.prescribeControlForActuator(name, osim.Constant(level))
+    model.addController(controller)
+    state = model.initSystem()
+    model.equilibrateMuscles(state)
+    muscles = [model.getMuscles().get(name) for name in muscle_names]
+    fibre0 = [m.getFiberLength(state) for m in muscles]
+    activation0 = [m.getActivation(state) for m in muscles]
+    manager = osim.Manager(model)
+    manager.setIntegratorAccuracy(1e-10)
+    manager.initialize(state)
+    fibre, tendon = [], []
+    for t_s in times_s:
+        state = manager.integrate(t_s)
+        model.realizeDynamics(state)
+        fibre.append([m.getFiberLength(state) for m in muscles])
+        tendon.append([m.getTendonForce(state) for m in muscles])
+    return fibre0, activation0, np.array(fibre), np.array(tendon)
