@@ -138,13 +138,14 @@ class ReducedBatch:
         """Each muscle's quantities now (N, M, sim.reduced.outputs.OUTPUTS), as OpenSim reports them."""
         return muscle_outputs(self.states, self.time_s, self.tables, self.times_s, self.levels, self.guesses)
 
-    def probe_inputs(self) -> dict[str, np.ndarray]:
-        """Each Umberger 2010 probe's computeProbeInputs now (W), per plant (N, ...), by probe name."""
+    def probe_inputs(self, outputs: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Each Umberger 2010 probe's computeProbeInputs now (W), per plant (N, ...), by probe name;
+        outputs: muscle_outputs() when the caller already has them."""
         tables = getattr(self, "_probe_tables", None)  # the reduction's probes, packed at the first call
         if tables is None:
             r = self.reduction
             tables = self._probe_tables = probe_tables(r.probes, r.muscle_names, r.parameters)
-        return probe_inputs(tables, self.muscle_outputs())
+        return probe_inputs(tables, self.muscle_outputs() if outputs is None else outputs)
 
     def state_values(self, i: int = 0) -> np.ndarray:
         """Plant i's full OpenSim state vector (reduction.state_labels order): coordinates and

@@ -116,7 +116,9 @@ class ReducedPlant:
         (fessim.sim.metabolics.energetics_row; {} without metabolics_muscles). Read before the next apply."""
         if self._metabolics is None:
             return {}
-        return self._metabolics.row(self.probe_inputs(), self._batch.muscle_outputs()[0])
+        outputs = self._batch.muscle_outputs()  # once, for the probes and the fibre power
+        probes = {name: values[0] for name, values in self._batch.probe_inputs(outputs).items()}
+        return self._metabolics.row(probes, outputs[0])
 
     def activations(self) -> dict[str, float]:
         """Activation of every driven muscle."""
