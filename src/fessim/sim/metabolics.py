@@ -33,6 +33,7 @@ state must be read with the excitation that drove it: read before applying the n
 
 from __future__ import annotations
 
+
 from typing import Mapping
 
 import numpy as np
@@ -112,23 +113,29 @@ def body_mass_kg(model: osim.Model, exclude_bodies=()) -> float:
                if bodies.get(i).getName() not in excluded)
 
 
-def energetics_row(muscle_names, masses_kg: np.ndarray, per_muscle_w: Mapping[str, np.ndarray],
-                   fibre_power_w: np.ndarray) -> dict[str, float]:
-    """The trace's energetics columns (MetabolicsReader's docstring lists them) from each probe kind's
-    per-muscle power (W, muscle_names order), the muscles' masses (kg) and their fibre power
-    -F_active v_fibre (W): the same row for every engine."""
-    total_mass_kg = float(masses_kg.sum())
-    row: dict[str, float] = {}
-    power_w = {}
-    for kind, values_w in per_muscle_w.items():
-        power_w[kind] = float(values_w.sum())
-        for muscle, value in zip(muscle_names, values_w / masses_kg):
-            row[f"{kind}_{muscle}_w_kg"] = float(value)
-        row[f"{kind}_total_w_kg"] = power_w[kind] / total_mass_kg
-    row["metabolic_total_w"] = power_w["metabolic"]
-    row["work_rate_positive_w"] = power_w["work_rate"]
-    row["work_rate_negative_w"] = float(sum(min(p, 0.0) for p in fibre_power_w))  # in order, as before engines
-    return row
+class EnergeticsRow:
+    """The trace's energetics columns (MetabolicsReader's docstring lists them) of one run's muscles,
+    the same row for every engine. Column names and the muscles' total mass are made once: a step
+    costs a few numpy calls, not one per muscle."""
+
+    def __init__(self, muscle_names, masses_kg: np.ndarray):
+        self.muscle_names = tuple(muscle_names)
+        self._masses_kg = np.asarray(masses_kg, dtype=float)
+        self._total_mass_kg = float(self._masses_kg.sum())
+        self._names = [name for kind in PROBES
+                       for name in [f"{kind}_{muscle}_w_kg" for muscle in self.muscle_names] + [f"{kind}_total_w_kg"]]
+
+    def __call__(self, per_muscle_w: np.ndarray, fibre_power_w: np.ndarray) -> dict[str, float]:
+        """The row from each probe kind's per-muscle power (W; (kinds, muscles) in PROBES and
+        muscle_names order) and the muscles' fibre power -F_active v_fibre (W)."""
+        power_w = per_muscle_w.sum(axis=1)
+        per_kg = np.concatenate([per_muscle_w / self._masses_kg, (power_w / self._total_mass_kg)[:, None]], axis=1)
+        row = dict(zip(self._names, per_kg.ravel().tolist()))
+        kinds = list(PROBES)
+        row["metabolic_total_w"] = float(power_w[kinds.index("metabolic")])
+        row["work_rate_positive_w"] = float(power_w[kinds.index("work_rate")])
+        row["work_rate_negative_w"] = float(sum(np.minimum(fibre_power_w, 0.0).tolist()))  # in order, as before
+        return row
 
 
 class MetabolicsReader:
@@ -146,7 +153,7 @@ class MetabolicsReader:
         self.muscle_names = tuple(muscle_names)
         self.masses_kg = muscle_masses_kg(model, self.muscle_names)
         self._model = model
-        self._mass_kg = np.array([self.masses_kg[m] for m in self.muscle_names])
+        self._row = EnergeticsRow(self.muscle_names, np.array([self.masses_kg[m] for m in self.muscle_names]))
         self._probes = {kind: _probe(model, kind) for kind in PROBES}
         self._output_index = {}
         for kind, probe in self._probes.items():
@@ -162,8 +169,8 @@ class MetabolicsReader:
         Realizes the state to Dynamics first: about 0.3 ms a read on the tricycle.
         """
         self._model.realizeDynamics(state)
-        per_muscle_w = {kind: probe.computeProbeInputs(state).to_numpy()[self._output_index[kind]]
-                        for kind, probe in self._probes.items()}
+        per_muscle_w = np.array([probe.computeProbeInputs(state).to_numpy()[self._output_index[kind]]
+                                 for kind, probe in self._probes.items()])
         fibre_power_w = np.array([-max(m.getActiveFiberForce(state), 0.0) * m.getFiberVelocity(state)
                                   for m in self._muscles])
-        return energetics_row(self.muscle_names, self._mass_kg, per_muscle_w, fibre_power_w)
+        return self._row(per_muscle_w, fibre_power_w)

@@ -10,7 +10,7 @@ fatigued Km.
 
 Integration: the sum S = sum_i lambda_i R_i exp(-(t - t_i)/tau_c) and CN are linear between pulses and advance
 exactly, S(t0 + s) = S0 e^(-s/tau_c), CN(t0 + s) = e^(-s/tau_c) (CN0 + S0 s/tau_c); F and the fatigue states
-advance by classic RK4 in equal steps of at most max_step_s between pulses.
+advance by classic RK4 in equal steps of at most max_step_s between pulses, compiled by numba.
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar
+
+import numba
 
 from fessim.stimulation.device import Channel, StimulationError
 from fessim.stimulation.model import ResponseModel, steady_force_n, with_overrides
@@ -73,6 +75,7 @@ class DingModel(ResponseModel):
         self.parameters = with_overrides(self.PARAMETERS, overrides, self.name)
         self.fatigue = fatigue
         self.max_step_s = max_step_s
+        self._reference: tuple[DingParameters, float] | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -129,75 +132,24 @@ class DingModel(ResponseModel):
 
     def _rk4(self, steps: int, h: float) -> None:
         p = self.parameters
-        tau_c, tau2 = p.tau_c_s, p.tau2_s
-        ag, tau1, km = self.a_n_per_s * self.force_gain, self.tau1_s, self.km
-        e_half = math.exp(-0.5 * h / tau_c)
-        e_full = e_half * e_half
-        half_h, h_over_tau_c = 0.5 * h, h / tau_c
-        cn, s, f = self.cn, self.calcium_sum, self.f_n
-        for _ in range(steps):
-            cn_mid = e_half * (cn + 0.5 * s * h_over_tau_c)
-            cn_end = e_full * (cn + s * h_over_tau_c)
-            x = cn / (km + cn)
-            k1 = ag * x - f / (tau1 + tau2 * x)
-            x = cn_mid / (km + cn_mid)
-            g_mid, d_mid = ag * x, tau1 + tau2 * x
-            k2 = g_mid - (f + half_h * k1) / d_mid
-            k3 = g_mid - (f + half_h * k2) / d_mid
-            x = cn_end / (km + cn_end)
-            k4 = ag * x - (f + h * k3) / (tau1 + tau2 * x)
-            f += h * (k1 + 2.0 * (k2 + k3) + k4) / 6.0
-            cn, s = cn_end, s * e_full
-        self.cn, self.calcium_sum, self.f_n = cn, s, f
+        self.cn, self.calcium_sum, self.f_n = _rk4_force(
+            steps, h, p.tau_c_s, p.tau2_s, self.a_n_per_s * self.force_gain, self.tau1_s, self.km,
+            self.cn, self.calcium_sum, self.f_n)
 
     def _rk4_fatigue(self, steps: int, h: float) -> None:
         p = self.parameters
-        tau_c, tau2, g = p.tau_c_s, p.tau2_s, self.force_gain
-        a_rest, tau1_rest, km_rest, rate = p.a_rest_n_per_s, p.tau1_rest_s, p.km_rest, 1.0 / p.tau_fat_s
-        alpha_a, alpha_tau1, alpha_km = p.alpha_a_per_s2, p.alpha_tau1_per_n, p.alpha_km_per_s_n
-        e_half = math.exp(-0.5 * h / tau_c)
-        e_full = e_half * e_half
-        half_h, h_over_tau_c, h_6 = 0.5 * h, h / tau_c, h / 6.0
-        cn, s, f = self.cn, self.calcium_sum, self.f_n
-        a, tau1, km = self.a_n_per_s, self.tau1_s, self.km
-        for _ in range(steps):
-            cn_mid = e_half * (cn + 0.5 * s * h_over_tau_c)
-            cn_end = e_full * (cn + s * h_over_tau_c)
-            x = cn / (km + cn)
-            f1 = a * g * x - f / (tau1 + tau2 * x)
-            a1 = alpha_a * f - (a - a_rest) * rate
-            t1 = alpha_tau1 * f - (tau1 - tau1_rest) * rate
-            m1 = alpha_km * f - (km - km_rest) * rate
-            f2s, a2s, t2s, m2s = f + half_h * f1, a + half_h * a1, tau1 + half_h * t1, km + half_h * m1
-            x = cn_mid / (m2s + cn_mid)
-            f2 = a2s * g * x - f2s / (t2s + tau2 * x)
-            a2 = alpha_a * f2s - (a2s - a_rest) * rate
-            t2 = alpha_tau1 * f2s - (t2s - tau1_rest) * rate
-            m2 = alpha_km * f2s - (m2s - km_rest) * rate
-            f3s, a3s, t3s, m3s = f + half_h * f2, a + half_h * a2, tau1 + half_h * t2, km + half_h * m2
-            x = cn_mid / (m3s + cn_mid)
-            f3 = a3s * g * x - f3s / (t3s + tau2 * x)
-            a3 = alpha_a * f3s - (a3s - a_rest) * rate
-            t3 = alpha_tau1 * f3s - (t3s - tau1_rest) * rate
-            m3 = alpha_km * f3s - (m3s - km_rest) * rate
-            f4s, a4s, t4s, m4s = f + h * f3, a + h * a3, tau1 + h * t3, km + h * m3
-            x = cn_end / (m4s + cn_end)
-            f4 = a4s * g * x - f4s / (t4s + tau2 * x)
-            a4 = alpha_a * f4s - (a4s - a_rest) * rate
-            t4 = alpha_tau1 * f4s - (t4s - tau1_rest) * rate
-            m4 = alpha_km * f4s - (m4s - km_rest) * rate
-            f += h_6 * (f1 + 2.0 * (f2 + f3) + f4)
-            a += h_6 * (a1 + 2.0 * (a2 + a3) + a4)
-            tau1 += h_6 * (t1 + 2.0 * (t2 + t3) + t4)
-            km += h_6 * (m1 + 2.0 * (m2 + m3) + m4)
-            cn, s = cn_end, s * e_full
-        self.cn, self.calcium_sum, self.f_n = cn, s, f
-        self.a_n_per_s, self.tau1_s, self.km = a, tau1, km
+        (self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km) = _rk4_force_fatigue(
+            steps, h, p.tau_c_s, p.tau2_s, self.force_gain, p.a_rest_n_per_s, p.tau1_rest_s, p.km_rest,
+            1.0 / p.tau_fat_s, p.alpha_a_per_s2, p.alpha_tau1_per_n, p.alpha_km_per_s_n,
+            self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km)
 
     @property
     def reference_force_n(self) -> float:
         """The unfatigued steady force at the channel's saturation (see the class docstring)."""
-        return _reference_force_n(type(self), self.parameters, self.channel, self.max_step_s)
+        if self._reference is None or self._reference[0] is not self.parameters:  # read at every drive sample
+            self._reference = (self.parameters, _reference_force_n(type(self), self.parameters, self.channel,
+                                                                   self.max_step_s))
+        return self._reference[1]
 
     @property
     def force_n(self) -> float:
@@ -225,3 +177,69 @@ def _reference_force_n(cls: type[DingModel], parameters: DingParameters, channel
         raise StimulationError("saturation", f"{channel.saturation:g} ({channel.modulated}) gives no force "
                                              f"in {cls.name}")
     return force_n
+
+
+# The RK4 loops between pulses, compiled by numba without fast-math (the arithmetic Python did, in its order):
+# a 30-minute session takes millions of these steps.
+
+@numba.njit(cache=True)
+def _rk4_force(steps, h, tau_c, tau2, ag, tau1, km, cn, s, f):
+    """CN, S and F after `steps` RK4 steps of h with the fatigue states held (ag = A g)."""
+    e_half = math.exp(-0.5 * h / tau_c)
+    e_full = e_half * e_half
+    half_h, h_over_tau_c = 0.5 * h, h / tau_c
+    for _ in range(steps):
+        cn_mid = e_half * (cn + 0.5 * s * h_over_tau_c)
+        cn_end = e_full * (cn + s * h_over_tau_c)
+        x = cn / (km + cn)
+        k1 = ag * x - f / (tau1 + tau2 * x)
+        x = cn_mid / (km + cn_mid)
+        g_mid, d_mid = ag * x, tau1 + tau2 * x
+        k2 = g_mid - (f + half_h * k1) / d_mid
+        k3 = g_mid - (f + half_h * k2) / d_mid
+        x = cn_end / (km + cn_end)
+        k4 = ag * x - (f + h * k3) / (tau1 + tau2 * x)
+        f += h * (k1 + 2.0 * (k2 + k3) + k4) / 6.0
+        cn, s = cn_end, s * e_full
+    return cn, s, f
+
+
+@numba.njit(cache=True)
+def _rk4_force_fatigue(steps, h, tau_c, tau2, g, a_rest, tau1_rest, km_rest, rate, alpha_a, alpha_tau1, alpha_km,
+                       cn, s, f, a, tau1, km):
+    """CN, S, F, A, tau1 and Km after `steps` RK4 steps of h (rate = 1 / tau_fat)."""
+    e_half = math.exp(-0.5 * h / tau_c)
+    e_full = e_half * e_half
+    half_h, h_over_tau_c, h_6 = 0.5 * h, h / tau_c, h / 6.0
+    for _ in range(steps):
+        cn_mid = e_half * (cn + 0.5 * s * h_over_tau_c)
+        cn_end = e_full * (cn + s * h_over_tau_c)
+        x = cn / (km + cn)
+        f1 = a * g * x - f / (tau1 + tau2 * x)
+        a1 = alpha_a * f - (a - a_rest) * rate
+        t1 = alpha_tau1 * f - (tau1 - tau1_rest) * rate
+        m1 = alpha_km * f - (km - km_rest) * rate
+        f2s, a2s, t2s, m2s = f + half_h * f1, a + half_h * a1, tau1 + half_h * t1, km + half_h * m1
+        x = cn_mid / (m2s + cn_mid)
+        f2 = a2s * g * x - f2s / (t2s + tau2 * x)
+        a2 = alpha_a * f2s - (a2s - a_rest) * rate
+        t2 = alpha_tau1 * f2s - (t2s - tau1_rest) * rate
+        m2 = alpha_km * f2s - (m2s - km_rest) * rate
+        f3s, a3s, t3s, m3s = f + half_h * f2, a + half_h * a2, tau1 + half_h * t2, km + half_h * m2
+        x = cn_mid / (m3s + cn_mid)
+        f3 = a3s * g * x - f3s / (t3s + tau2 * x)
+        a3 = alpha_a * f3s - (a3s - a_rest) * rate
+        t3 = alpha_tau1 * f3s - (t3s - tau1_rest) * rate
+        m3 = alpha_km * f3s - (m3s - km_rest) * rate
+        f4s, a4s, t4s, m4s = f + h * f3, a + h * a3, tau1 + h * t3, km + h * m3
+        x = cn_end / (m4s + cn_end)
+        f4 = a4s * g * x - f4s / (t4s + tau2 * x)
+        a4 = alpha_a * f4s - (a4s - a_rest) * rate
+        t4 = alpha_tau1 * f4s - (t4s - tau1_rest) * rate
+        m4 = alpha_km * f4s - (m4s - km_rest) * rate
+        f += h_6 * (f1 + 2.0 * (f2 + f3) + f4)
+        a += h_6 * (a1 + 2.0 * (a2 + a3) + a4)
+        tau1 += h_6 * (t1 + 2.0 * (t2 + t3) + t4)
+        km += h_6 * (m1 + 2.0 * (m2 + m3) + m4)
+        cn, s = cn_end, s * e_full
+    return cn, s, f, a, tau1, km

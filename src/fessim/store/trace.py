@@ -1,7 +1,7 @@
 """The trace of one run, recorded column by column in chunks so memory stays flat however long the run.
 
-Each control step appends one row (a mapping of column name to a number or a string). Rows fill
-preallocated numpy columns; a full chunk becomes one Parquet row group, appended to the trace file
+Each control step appends one row (a mapping of column name to a number or a string), kept as a
+list of its numbers (one C-level pass over the columns) until a chunk is full; a full chunk becomes one Parquet row group, appended to the trace file
 when there is one, or kept as an Arrow table in memory otherwise. `close()` returns the trace:
 all of it in memory, or from a file its measures' columns only (`summary_columns`): an hour's
 per-muscle columns would more than double the memory a run needs at its end.
@@ -10,7 +10,6 @@ per-muscle columns would more than double the memory a run needs at its end.
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 from pathlib import Path
@@ -66,7 +65,8 @@ class TraceRecorder:
         self._columns: list[str] | None = None
         self._known: frozenset[str] = frozenset()
         self._text_columns: set[str] = set()
-        self._numbers: dict[str, np.ndarray] = {}
+        self._number_columns: list[str] = []
+        self._numbers: list[list] = []  # per row, its numbers in _number_columns order (None: missing)
         self._texts: dict[str, list[str]] = {}
         self._filled = 0
         self._tables: list[pa.Table] = []
@@ -80,9 +80,7 @@ class TraceRecorder:
         elif not self._known.issuperset(row):
             unknown = sorted(set(row) - self._known)
             raise ValueError(f"trace column(s) {', '.join(unknown)} appeared after the first step")
-        i = self._filled
-        for name, values in self._numbers.items():
-            values[i] = row.get(name, math.nan)
+        self._numbers.append(list(map(row.get, self._number_columns)))
         for name, texts in self._texts.items():
             texts.append(str(row.get(name, "")))
         self._filled += 1
@@ -118,16 +116,16 @@ class TraceRecorder:
         self._columns = list(row)
         self._known = frozenset(self._columns)
         self._text_columns = {name for name, value in row.items() if isinstance(value, str)}
-        self._numbers = {name: np.full(self.chunk_rows, math.nan) for name in self._columns
-                         if name not in self._text_columns}
+        self._number_columns = [name for name in self._columns if name not in self._text_columns]
         self._texts = {name: [] for name in self._columns if name in self._text_columns}
 
     def _flush(self) -> None:
         if self._filled == 0:
             return
-        n = self._filled
+        numbers = np.array(self._numbers, dtype=float).reshape(self._filled, -1)  # None becomes NaN
+        number_column = {name: j for j, name in enumerate(self._number_columns)}
         table = pa.table({name: (pa.array(self._texts[name], pa.string()) if name in self._text_columns
-                                 else pa.array(self._numbers[name][:n].copy(), pa.float64()))
+                                 else pa.array(numbers[:, number_column[name]].copy(), pa.float64()))
                           for name in self._columns})
         with stop_signals_deferred():  # a Ctrl-C between writing the chunk and emptying it wrote it twice
             if self.path is None:
@@ -141,4 +139,5 @@ class TraceRecorder:
                 self._writer.write_table(table)
             for texts in self._texts.values():
                 texts.clear()
+            self._numbers.clear()
             self._filled = 0

@@ -10,7 +10,7 @@ import opensim as osim
 
 from fessim.controllers.contract import Observation
 from fessim.exercises.cycling import CRANK_COORDINATE, LOAD_ACTUATOR, crank_angle_rad
-from fessim.sim.metabolics import PROBES, body_mass_kg, energetics_row
+from fessim.sim.metabolics import PROBES, EnergeticsRow, body_mass_kg
 from fessim.sim.plant import PlantFailure
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.batch import DEFAULT_STEP_S, ReducedBatch
@@ -49,6 +49,7 @@ class ReducedPlant:
         self._group_index = {group: np.array([names.index(m) for m in muscles], dtype=int)
                              for group, muscles in self.group_muscles.items()}
         self._driven = [m for indices in self._group_index.values() for m in indices]
+        self._driven_names = [names[m] for m in self._driven]
         for m in self._driven:
             if bool(self.reduction.parameters[m, millard.BYPASS]) != ignore_activation_dynamics:
                 raise ValueError(f"{names[m]}: ignore_activation_dynamics is "
@@ -113,7 +114,7 @@ class ReducedPlant:
 
     def energetics(self) -> dict[str, float]:
         """The Umberger probes' rates of the current state, as the OpenSim plant reports them
-        (fessim.sim.metabolics.energetics_row; {} without metabolics_muscles). Read before the next apply."""
+        (fessim.sim.metabolics.EnergeticsRow; {} without metabolics_muscles). Read before the next apply."""
         if self._metabolics is None:
             return {}
         outputs = self._batch.muscle_outputs()  # once, for the probes and the fibre power
@@ -122,8 +123,7 @@ class ReducedPlant:
 
     def activations(self) -> dict[str, float]:
         """Activation of every driven muscle."""
-        activations = self._batch.activations()[0]
-        return {self.reduction.muscle_names[m]: float(activations[m]) for m in self._driven}
+        return dict(zip(self._driven_names, self._batch.activations()[0, self._driven].tolist()))
 
     def probe_inputs(self) -> dict[str, np.ndarray]:
         """Each Umberger 2010 metabolic probe of the model, as its computeProbeInputs returns it (W):
@@ -143,15 +143,15 @@ class _ProbeColumns:
     def __init__(self, reduction, muscle_names):
         self.muscle_names = tuple(muscle_names)
         probes = {probe["name"]: probe for probe in reduction.probes}
-        self._index = {kind: np.array([2 + probes[name]["muscles"].index(m) for m in self.muscle_names])
-                       for kind, (name, _) in PROBES.items()}
+        self._index = [(name, np.array([2 + probes[name]["muscles"].index(m) for m in self.muscle_names]))
+                       for name, _ in PROBES.values()]
         reported = probes[PROBES["metabolic"][0]]
         self.masses_kg = {m: reported["mass_kg"][reported["muscles"].index(m)] for m in self.muscle_names}
-        self._mass_kg = np.array([self.masses_kg[m] for m in self.muscle_names])
+        self._row = EnergeticsRow(self.muscle_names, np.array([self.masses_kg[m] for m in self.muscle_names]))
         self._muscle = np.array([reduction.muscle_names.index(m) for m in self.muscle_names])
 
     def row(self, probe_inputs: dict[str, np.ndarray], outputs: np.ndarray) -> dict[str, float]:
-        per_muscle_w = {kind: probe_inputs[name][self._index[kind]] for kind, (name, _) in PROBES.items()}
+        per_muscle_w = np.array([probe_inputs[name][index] for name, index in self._index])
         muscles = outputs[self._muscle]
         fibre_power_w = -np.maximum(muscles[:, ACTIVE_FORCE_N], 0.0) * muscles[:, FIBER_VELOCITY_M_S]
-        return energetics_row(self.muscle_names, self._mass_kg, per_muscle_w, fibre_power_w)
+        return self._row(per_muscle_w, fibre_power_w)
