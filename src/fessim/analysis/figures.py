@@ -86,6 +86,15 @@ def plot_cycling_session(trace: pd.DataFrame, path: Path, title: str = "") -> No
     figure.savefig(path, dpi=120)
 
 
+def _stacked_layout(figure: Figure, left_in: float = 1.05, right_in: float = 0.15, top_in: float = 0.35,
+                    bottom_in: float = 0.5) -> None:
+    """Margins for panels stacked on a shared time axis (inches: two-line y labels on the left, the
+    title on top, the time axis below)."""
+    width_in, height_in = figure.get_size_inches()
+    figure.subplots_adjust(left=left_in / width_in, right=1 - right_in / width_in, top=1 - top_in / height_in,
+                           bottom=bottom_in / height_in, hspace=0.12)
+
+
 def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     """Stimulation per group and leg, crank angle with the ideal angle, velocity with the reference;
     under an FES model, each group's force capacity too. A run longer than SESSION_FIGURE_AFTER_S
@@ -114,7 +123,7 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     axes[0].legend(loc="upper right", fontsize="small")
     angle_axis, velocity_axis = axes[-2], axes[-1]
     angle_axis.plot(time_s, wrapped_degrees(trace["crank_angle_rad"]), color="tab:blue", lw=0.6,
-                    label="crank (OpenSim)")
+                    label="crank")
     angle_axis.plot(time_s, wrapped_degrees(trace["ideal_crank_angle_rad"]), color="tab:red",
                     lw=0.6, label="ideal (at the reference velocity)")
     if "oscillator_angle_rad" in trace:
@@ -123,7 +132,7 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     angle_axis.set_ylabel("crank angle (deg)")
     angle_axis.legend(loc="upper right", fontsize="small")
     velocity_axis.plot(time_s, trace["crank_velocity_rad_s"] * 180 / math.pi, color="tab:blue",
-                       lw=0.8, label="crank (OpenSim)")
+                       lw=0.8, label="crank")
     velocity_axis.plot(time_s, trace["reference_velocity_rad_s"] * 180 / math.pi,
                        color="tab:red", lw=0.8, label="reference")
     if "oscillator_velocity_rad_s" in trace:
@@ -133,7 +142,7 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     velocity_axis.legend(loc="lower right", fontsize="small")
     if title:
         axes[0].set_title(title)
-    figure.tight_layout()
+    _stacked_layout(figure)  # tight_layout's search costs about a third of the figure
     figure.savefig(path, dpi=120)
 
 

@@ -182,7 +182,7 @@ class ResultsFolder:
         if csv:
             run.trace.to_csv(self.path / "trace.csv", index=False)
         if len(run.summary):
-            plot(run.summary, self.path / "figure.png", title=f"{run.scenario.controller.name} ({run.status})")
+            plot(run.summary, self.path / "figure.png", title=figure_title(run.scenario, run.status))
         self._write_json({
             "status": run.status,
             "reason": run.reason,
@@ -240,3 +240,13 @@ class ResultsFolder:
     def _write_json(self, content: dict) -> None:
         """Write metrics.json atomically: a killed process never leaves half a file."""
         write_text_atomically(self.path / "metrics.json", json.dumps(content, indent=2) + "\n")
+
+
+def figure_title(scenario: "Scenario", status: str) -> str:
+    """A run figure's title: the controller, the FES model and the engine when not the defaults, the status."""
+    parts = [scenario.controller.name]
+    if scenario.stimulation_model != "excitation":
+        parts.append(scenario.stimulation_model)
+    if scenario.simulation.engine != "opensim":
+        parts.append(f"{scenario.simulation.engine} engine")
+    return f"{', '.join(parts)} ({status})"
