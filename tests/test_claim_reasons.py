@@ -7,7 +7,7 @@ from claim_study import cycling_study, rowing_summary
 from fessim.thesis.claim import Claim
 from fessim.thesis.claims import CLAIMS, ROWING_CLAIMS, check_claims, claims_side_by_side_markdown
 
-FALLBACKS = ("the reason needs the missing run", "the reason cannot be computed")
+FALLBACKS = ("the reason needs the missing", "the reason cannot be computed")
 
 
 def summary(rows):
@@ -57,7 +57,7 @@ def test_a_reason_that_cannot_find_its_run_says_which():
                      for e in ("none", "fatigue T_r 30 s")])
     result = claim.evaluate(table)
     assert result.holds is False
-    assert result.explanation == "the reason needs the missing run trace of qh-manual / fatigue T_r 30 s (no study folder)"
+    assert result.explanation == "the reason needs the missing trace of qh-manual / fatigue T_r 30 s (no study folder)"
 
 
 def test_a_reason_that_crashes_is_not_hidden():

@@ -84,3 +84,12 @@ def test_angle_plots_break_at_each_wrap_instead_of_drawing_across():
     degrees = wrapped_degrees(pd.Series([math.radians(d) for d in (350.0, 355.0, 2.0, 7.0, 12.0)]))
     assert np.isnan(degrees[2])
     assert degrees[[0, 1, 3, 4]] == pytest.approx([350.0, 355.0, 7.0, 12.0])
+
+
+def test_a_metric_a_short_run_cannot_measure_says_so_not_missing_run():
+    table = summary([{"controller": "qh-pi2", "environment": "none", "overshoot_deg_s": float("nan"),
+                      "status": "completed"}])
+    with pytest.raises(Missing, match="overshoot_deg_s of qh-pi2 / none / 1.80 m not measured: is the run shorter"):
+        value(table, "qh-pi2", "none", "overshoot_deg_s")
+    with pytest.raises(Missing, match="run qh-pi1 / none / 1.80 m is not in the study"):
+        value(table, "qh-pi1", "none", "overshoot_deg_s")

@@ -91,3 +91,10 @@ def test_a_short_run_keeps_its_trace():
     assert last.crank_velocity_rad_s == pytest.approx(3.3775237689684707, rel=1e-9)
     assert last.metabolic_total_w == pytest.approx(246.76588263955162, rel=1e-9)
     assert trace.stim_RH.max() == pytest.approx(0.2851896747802529, rel=1e-9)
+
+
+def test_the_default_stimulation_given_explicitly_hashes_as_the_default():
+    unnamed = build_scenario({})
+    explicit = build_scenario({"stimulation": {"model": "excitation"}})
+    assert explicit.stimulation is None and explicit.digest() == unnamed.digest() == PINNED["cycling"][1]
+    assert build_scenario({"stimulation": {"model": "excitation", "update_period_s": 0.005}}).digest() != unnamed.digest()

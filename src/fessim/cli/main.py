@@ -378,7 +378,9 @@ def reproduce(
         settings = runs[0].scenario.simulation
         used = (f"fidelity {fidelity}: integrator {settings.integrator}, accuracy {settings.accuracy:g}, "
                 f"{'rigid' if settings.rigid_tendons else 'elastic'} tendons"
-                + (f", equipment {preset}" if tricycles else "") + f", engine {engine_name}")
+                + (f", equipment {preset}" if tricycles else "") + f", engine {engine_name}"
+                + (f"; runs shortened to {duration:g} s (claims whose window lies beyond are not evaluated)"
+                   if duration is not None else ""))
         console.print(f"simulated with {used} ({time.perf_counter() - variant_started:.0f} s)")
         page = write_report(where, table, title=f"fessim reproduces the thesis's {exercise} study",
                             claims_html=claims_table_html({"measured here": claims}))

@@ -466,6 +466,13 @@ class Scenario(BaseModel):
                                   **given_simulation}
         return data
 
+    @field_validator("stimulation")
+    @classmethod
+    def _default_stimulation_is_none(cls, stimulation: StimulationSpec | None) -> StimulationSpec | None:
+        """A [stimulation] table that only restates the defaults (e.g. `--stimulation excitation`) is the
+        scenario without one: the same run, so the same hash and results folder."""
+        return None if stimulation == StimulationSpec() else stimulation
+
     @field_validator("exercise")
     @classmethod
     def _known_exercise(cls, name: str) -> str:

@@ -22,11 +22,16 @@ BUSHINGS = ("none", "bushing 1", "bushing 2", "bushing 3", "bushing 4", "bushing
 
 def value(table: pd.DataFrame, controller: str, environment: str, metric: str, subject: str = BASE) -> float:
     """One metric of one completed run of the summary; Missing otherwise."""
-    rows = table[(table.controller == controller) & (table.environment == environment)
-                 & (table.subject == subject) & (table.status == "completed")]
-    if rows.empty or metric not in rows or pd.isna(rows[metric].iloc[0]):
-        raise Missing(f"{controller} / {environment} / {subject}")
-    return float(rows[metric].iloc[0])
+    run = f"{controller} / {environment} / {subject}"
+    rows = table[(table.controller == controller) & (table.environment == environment) & (table.subject == subject)]
+    if rows.empty:
+        raise Missing(f"run {run} is not in the study")
+    completed = rows[rows.status == "completed"]
+    if completed.empty:
+        raise Missing(f"run {run} {rows.status.iloc[0]}")
+    if metric not in completed or pd.isna(completed[metric].iloc[0]):
+        raise Missing(f"{metric} of {run} not measured: is the run shorter than the metric's window?")
+    return float(completed[metric].iloc[0])
 
 
 def status(table: pd.DataFrame, controller: str, environment: str, subject: str) -> str:

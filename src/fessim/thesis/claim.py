@@ -35,7 +35,7 @@ class Claim:
             if not holds:
                 explanation = self.explain(table, study_dir)
         except Missing as missing:
-            measured, holds = f"missing run: {missing}", None
+            measured, holds = f"not evaluated: {missing}", None
         except (ValueError, ZeroDivisionError) as error:
             measured, holds = f"cannot evaluate: {error}", None
         return ClaimResult(self, measured, bool(holds) if holds is not None else None, explanation)
@@ -45,7 +45,7 @@ class Claim:
         try:
             return self.reason(table, study_dir)
         except Missing as missing:
-            return f"the reason needs the missing run {missing}"
+            return f"the reason needs the missing {missing}"
         except (ValueError, ZeroDivisionError, KeyError) as error:
             return f"the reason cannot be computed: {error}"
 
@@ -56,5 +56,5 @@ class ClaimResult:
 
     claim: Claim
     measured: str
-    holds: bool | None  # None: could not be evaluated (missing runs)
+    holds: bool | None  # None: could not be evaluated (a run or a metric missing)
     explanation: str = ""  # why it fails (or the condition under which it holds), measured
