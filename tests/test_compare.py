@@ -64,3 +64,10 @@ def test_compare_command_writes_table_and_chart(tmp_path):
     assert (tmp_path / "out" / "comparison.png").read_bytes()[:4] == b"\x89PNG"
     bad = CliRunner().invoke(app, ["compare", str(tmp_path / "nothing")])
     assert bad.exit_code == 2 and "not a results folder" in bad.output
+
+
+def test_a_failed_comparison_leaves_no_output_folder(tmp_path):
+    out = tmp_path / "comparison"
+    result = CliRunner().invoke(app, ["compare", str(tmp_path / "no-such-run"), "--out", str(out)])
+    assert result.exit_code == 2
+    assert not out.exists()

@@ -439,10 +439,13 @@ def compare(
     out: Path = typer.Option(Path("comparison"), help="Folder for comparison.csv and comparison.png."),
 ) -> None:
     """Exercises side by side by muscle energetics (section 7.4): rates per muscle and body mass."""
+    created = not out.exists()
     _writable(out)
     try:
         table = compare_runs(folders, out)
     except CompareError as error:
+        if created:  # a failed comparison leaves no empty folder behind
+            out.rmdir()
         raise _bad_input(str(error)) from None
     view = Table(title="energetics in each exercise's steady window")
     columns = [("exercise", "exercise"), ("controller", "controller"), ("window (s)", "window_s"),
