@@ -141,3 +141,34 @@ def test_the_example_study_file_is_valid():
 
     runs = load_study(Path(__file__).resolve().parent.parent / "examples" / "study.toml")
     assert len(runs) == 2 * 3 * 2
+
+
+def test_two_study_files_never_share_a_default_folder_and_one_may_not_take_anothers(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    from fessim.store.study_folder import StudyFolder, default_study_folder
+
+    monkeypatch.chdir(tmp_path)
+    assert default_study_folder(Path("examples/study.toml")) == Path("studies/examples-study")
+    assert default_study_folder(Path("examples/knee_extension/study.toml")) == Path(
+        "studies/examples-knee_extension-study")
+    assert default_study_folder(Path("study.toml"), name="loads") == Path("studies/loads")
+    folder = StudyFolder(tmp_path / "studies" / "x")
+    assert folder.source_problem(Path("a.toml")) is None
+    folder.claim(Path("a.toml"))
+    assert folder.source_problem(Path("a.toml")) is None
+    assert "holds the study of" in folder.source_problem(Path("b.toml"))
+
+
+def test_fessim_study_refuses_a_folder_holding_another_study_files_runs(tmp_path):
+    from typer.testing import CliRunner
+
+    from fessim.cli.main import app
+    from fessim.store.study_folder import StudyFolder
+
+    out = tmp_path / "out"
+    StudyFolder(out).claim(tmp_path / "other.toml")
+    study = tmp_path / "mine.toml"
+    study.write_text("[base]\nduration_s = 0.1\n")
+    result = CliRunner().invoke(app, ["study", str(study), "--out", str(out)])
+    assert result.exit_code == 2 and "holds the study of" in result.output and "--force" in result.output

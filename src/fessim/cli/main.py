@@ -45,6 +45,7 @@ from fessim.reporting.report import ReportError, read_summary, write_report
 from fessim.sim.loop import simulate
 from fessim.stimulation import MODELS
 from fessim.store.results_folder import ResultsFolder, folder_problem
+from fessim.store.study_folder import StudyFolder, default_study_folder
 from fessim.thesis.claims import (
     REPRODUCE_EQUIPMENT,
     THESIS_STUDIES,
@@ -210,11 +211,13 @@ def model(
 @app.command()
 def study(
     study_file: Path = typer.Argument(..., help="A study TOML file (base scenario + grids)."),
-    out: Optional[Path] = typer.Option(None, help="Study folder \\[default: studies/<file name>]."),
+    out: Optional[Path] = typer.Option(None, help="Study folder \\[default: studies/<the study's name, or its "
+                                       "path with '-' for '/'>]."),
     scheduler: SchedulerAddress = None,
     workers: LocalWorkers = None,
     cluster: ClusterKind = None,
     engine: Engine = None,
+    force: bool = typer.Option(False, "--force", help="Use a folder that holds another study file's runs."),
 ) -> None:
     """Run every scenario of a study grid in parallel on Dask; resume where it stopped."""
     try:
@@ -226,7 +229,12 @@ def study(
         spec = split_cluster(data)[1]
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
-    folder = _writable(out or Path("studies") / study_file.stem)
+    name = data.get("name") if isinstance(data.get("name"), str) else None
+    folder = _writable(out or default_study_folder(study_file, name))
+    problem = None if force else StudyFolder(folder).source_problem(study_file)
+    if problem:
+        raise _bad_input(problem)
+    StudyFolder(folder).claim(study_file)
     _run_study_with_progress(runs, folder, scheduler, workers, cluster, spec)
 
 

@@ -45,3 +45,35 @@ class StudyFolder:
     def create(self) -> None:
         """Make the folder and its runs/ directory."""
         self.runs_path.mkdir(parents=True, exist_ok=True)
+
+    @property
+    def source_path(self) -> Path:
+        return self.path / "study_source.txt"
+
+    def source_problem(self, source: Path) -> str | None:
+        """Why this folder should not take the study of `source` (a study file), or None: it holds the
+        runs of another study file. Call claim(source) once the study may go on."""
+        if not self.source_path.is_file():
+            return None
+        recorded = self.source_path.read_text().strip()
+        if recorded == str(Path(source).resolve()):
+            return None
+        return f"{self.path} holds the study of {recorded}; give another --out, or --force to mix them"
+
+    def claim(self, source: Path) -> None:
+        """Record `source` as the study file whose runs this folder holds."""
+        self.path.mkdir(parents=True, exist_ok=True)
+        self.source_path.write_text(f"{Path(source).resolve()}\n")
+
+
+def default_study_folder(study_file: Path, name: str | None = None) -> Path:
+    """studies/<the study's name>, or studies/<its path, folders joined by '-'> (relative to the working
+    directory when inside it): two study files never share a default folder."""
+    if name:
+        return Path("studies") / name
+    path = Path(study_file).resolve().with_suffix("")
+    try:
+        parts = path.relative_to(Path.cwd().resolve()).parts
+    except ValueError:
+        parts = path.parts[-2:]
+    return Path("studies") / "-".join(parts)
