@@ -21,6 +21,7 @@ from typing import Callable
 
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from fessim.analysis.fitness import fitness_function, reads_energetics
 from fessim.config.scenario import Scenario, ScenarioError, TuningSpec
@@ -210,10 +211,12 @@ def _write_outputs(tuning_dir: Path, scenario: Scenario, result, refereed: pd.Da
     history = result.history
     figure = Figure(figsize=(7, 4))
     axis = figure.subplots()
-    axis.plot(history.generation + 1, history.best_cost, "o-", label="best")
-    axis.plot(history.generation + 1, history.mean_cost, "s--", label="mean")
+    axis.plot(history.generation, history.best_cost, "o-", label="best")  # numbered as in evaluations.csv
+    axis.plot(history.generation, history.mean_cost, "s--", label="mean")
+    axis.xaxis.set_major_locator(MaxNLocator(integer=True))
     axis.set_xlabel("generation")
-    axis.set_ylabel(f"cost ({(scenario.tuning or TuningSpec()).fitness}, lower is better)")
+    fitness = (scenario.tuning or TuningSpec()).fitness
+    axis.set_ylabel(f"cost ({Path(fitness).name if ':' in fitness else fitness}, lower is better)")  # no long path
     axis.legend()
     figure.tight_layout()
     figure.savefig(tuning_dir / "convergence.png", dpi=110)

@@ -35,10 +35,12 @@ def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, pa
     environments = list(dict.fromkeys(table.environment))
     columns = 2 if len(panels) > 1 else 1
     rows = math.ceil(len(panels) / columns)
-    figure = Figure(figsize=(6.5 * columns, 2.8 * rows))
+    legend_columns = min(len(environments), 5)
+    legend_in = 0.3 + 0.22 * math.ceil(len(environments) / legend_columns)  # below the panels: covers no bar
+    figure = Figure(figsize=(6.5 * columns, 2.8 * rows + legend_in))
     axes = figure.subplots(rows, columns, squeeze=False)
     width = 0.8 / len(environments)
-    colours = matplotlib.colormaps["tab10"]
+    colours = environment_colours(len(environments))
     for axis, (column, label) in zip(axes.flat, panels):
         for e, environment in enumerate(environments):
             values = [table[(table.controller == c) & (table.environment == environment)][column].mean()
@@ -50,11 +52,22 @@ def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, pa
         axis.set_title(label, fontsize="medium")
     for axis in list(axes.flat)[len(panels):]:
         axis.set_visible(False)
-    axes.flat[0].legend(fontsize="small", ncols=min(len(environments), 4))
+    figure.legend(*axes.flat[0].get_legend_handles_labels(), loc="lower center", ncols=legend_columns,
+                  fontsize="small", frameon=False)
     figure.suptitle(title)
-    figure.tight_layout()
+    figure.tight_layout(rect=(0, legend_in / figure.get_size_inches()[1], 1, 1))
     figure.savefig(path, dpi=110)
     return True
+
+
+def environment_colours(count: int):
+    """`count` distinct colours: tab10, tab20 beyond 10, evenly spaced viridis beyond 20."""
+    if count <= 10:
+        return matplotlib.colormaps["tab10"]
+    if count <= 20:
+        return matplotlib.colormaps["tab20"]
+    cmap = matplotlib.colormaps["viridis"]
+    return lambda e: cmap(e / (count - 1))
 
 
 class ReportError(ValueError):
