@@ -120,3 +120,16 @@ def test_runs_integrate_with_runge_kutta_3_unless_the_thesis_fidelity_is_asked_f
     for study in ("cycling_thesis.toml", "rowing_thesis.toml"):
         thesis_study = tomllib.loads(resources.files("fessim.thesis.studies").joinpath(study).read_text())
         assert {run.scenario.simulation.integrator for run in study_runs(thesis_study)} == {"runge-kutta-merson"}
+
+
+@pytest.mark.parametrize("working_directory", ["..", "../examples"])
+def test_an_example_scenario_finds_its_controller_from_the_repository_and_from_beside_it(working_directory,
+                                                                                         monkeypatch):
+    from pathlib import Path
+
+    from fessim.config.scenario import load_scenario
+
+    examples = Path(__file__).resolve().parent.parent / "examples"
+    monkeypatch.chdir(Path(__file__).resolve().parent / working_directory)
+    scenario = load_scenario(examples / "hysteresis.toml")
+    assert scenario.controller.name.endswith("hysteresis_controller.py:HysteresisController")
