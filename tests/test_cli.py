@@ -149,3 +149,15 @@ def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
 def test_help_keeps_bracketed_text_rich_would_eat(command, shown):
     result = runner.invoke(app, [command, "--help"], env={"COLUMNS": "250"})
     assert result.exit_code == 0 and shown in result.output
+
+
+@pytest.mark.parametrize("columns", [80, 200])
+def test_controllers_reads_at_80_and_200_columns_with_no_word_split(columns, monkeypatch):
+    import fessim.cli.main as cli
+
+    monkeypatch.setattr(cli.console, "_width", columns)
+    result = CliRunner().invoke(cli.app, ["controllers"])
+    assert result.exit_code == 0
+    lines = result.output.splitlines()
+    assert max(map(len, lines)) <= columns
+    assert sum("PIDController" in line for line in lines) >= 7  # the law's name whole, once per PI/PID preset

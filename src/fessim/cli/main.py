@@ -17,6 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from fessim.cli.records import print_records
 from fessim.cli.stimulation import stimulation_app
 from fessim.config.scenario import (
     ENGINES,
@@ -455,53 +456,43 @@ def compare(
         if created:  # a failed comparison leaves no empty folder behind
             out.rmdir()
         raise _bad_input(str(error)) from None
-    view = Table(title="energetics in each exercise's steady window")
-    columns = [("exercise", "exercise"), ("controller", "controller"), ("window (s)", "window_s"),
-               ("avg / nonzero stim", None), ("metabolic W/kg muscle (peak)", "metabolic"),
-               ("work W/kg muscle (peak)", "work"), ("metabolic W/kg body", "metabolic_rate_w_kg_body"),
-               ("work W/kg body", "work_rate_w_kg_body"), ("efficiency %", "efficiency_percent"),
-               ("muscle / body mass (kg)", "masses")]
-    for label, _ in columns:
-        view.add_column(label)
-    for r in table.itertuples():
-        view.add_row(r.exercise, r.controller, r.window_s,
-                     f"{r.average_stimulation:.3f} / {r.nonzero_average_stimulation:.3f}",
-                     f"{r.metabolic_rate_w_kg_muscle:.1f} ({r.metabolic_peak_w_kg_muscle:.0f})",
-                     f"{r.work_rate_w_kg_muscle:.2f} ({r.work_peak_w_kg_muscle:.0f})",
-                     f"{r.metabolic_rate_w_kg_body:.3f}", f"{r.work_rate_w_kg_body:.3f}",
-                     f"{r.efficiency_percent:.2f}", f"{r.driven_muscle_mass_kg:.2f} / {r.body_mass_kg:.2f}")
-    console.print(view)
+    columns = ("exercise", "controller", "window (s)", "avg / nonzero stim", "metabolic W/kg muscle (peak)",
+               "work W/kg muscle (peak)", "metabolic W/kg body", "work W/kg body", "efficiency %",
+               "muscle / body mass (kg)")
+    rows = [(r.exercise, r.controller, r.window_s, f"{r.average_stimulation:.3f} / {r.nonzero_average_stimulation:.3f}",
+             f"{r.metabolic_rate_w_kg_muscle:.1f} ({r.metabolic_peak_w_kg_muscle:.0f})",
+             f"{r.work_rate_w_kg_muscle:.2f} ({r.work_peak_w_kg_muscle:.0f})",
+             f"{r.metabolic_rate_w_kg_body:.3f}", f"{r.work_rate_w_kg_body:.3f}",
+             f"{r.efficiency_percent:.2f}", f"{r.driven_muscle_mass_kg:.2f} / {r.body_mass_kg:.2f}")
+            for r in table.itertuples()]
+    print_records(console, "energetics in each exercise's steady window", columns, rows)
     console.print(f"table and chart in {out}")
 
 
 @app.command()
 def controllers() -> None:
     """List the controller presets with their parameters and FSC windows."""
-    table = Table(title="controller presets (use with --controller NAME)")
-    for column in ("name", "law", "parameters", "right-leg windows (deg)", "opposing", "description"):
-        table.add_column(column, overflow="fold")
+    rows = []
     for name, preset in distinct_presets(PRESETS).items():
-        parameters = _parameter_text(preset.parameters)
         windows = ", ".join(f"{g} [{a:g}, {b:g}]" for g, (a, b) in preset.windows_deg.items())
         opposing = (f"{preset.opposing_gain:g} x {'+'.join(preset.opposing_groups)}"
                     if preset.opposing_gain else "-")
-        table.add_row(name, preset.law.__name__, parameters, windows, opposing, preset.description)
-    console.print(table)
-    rowing = Table(title="rowing controller presets (exercise = \"rowing\")")
-    for column in ("name", "law", "parameters", "FSC", "description"):
-        rowing.add_column(column, overflow="fold")
-    for name, preset in distinct_presets(ROWING_PRESETS).items():
-        rowing.add_row(name, preset.law.__name__, _parameter_text(preset.parameters),
-                       f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
-    console.print(rowing)
+        rows.append((name, preset.law.__name__, _parameter_text(preset.parameters), windows, opposing,
+                     preset.description))
+    print_records(console, "controller presets (use with --controller NAME)",
+                  ("name", "law", "parameters", "right-leg windows (deg)", "opposing", "description"), rows)
+    law_and_fsc_columns = ("name", "law", "parameters", "FSC", "description")
+
+    def law_and_fsc_rows(presets):
+        return [(name, preset.law.__name__, _parameter_text(preset.parameters),
+                 f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
+                for name, preset in presets.items()]
+
+    print_records(console, "rowing controller presets (exercise = \"rowing\")", law_and_fsc_columns,
+                  law_and_fsc_rows(distinct_presets(ROWING_PRESETS)))
     for exercise in [exercise_for(name) for name in exercise_names() if name not in BUILT_IN]:
-        table = Table(title=f"{exercise.name} controller presets (an installed exercise)")
-        for column in ("name", "law", "parameters", "FSC", "description"):
-            table.add_column(column, overflow="fold")
-        for name, preset in exercise.presets.items():
-            table.add_row(name, preset.law.__name__, _parameter_text(preset.parameters),
-                          f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
-        console.print(table)
+        print_records(console, f"{exercise.name} controller presets (an installed exercise)", law_and_fsc_columns,
+                      law_and_fsc_rows(exercise.presets))
     console.print("Every NAME also answers as NAME@thesis, which keeps the thesis's values; "
                   "a user's law runs as --controller module:Class or path/file.py:Class.")
 
