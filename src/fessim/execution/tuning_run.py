@@ -158,7 +158,8 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
 
         unique = dict(zip(folders, scenarios))  # identical individuals are simulated once
         done += len(population) - len(unique) + sum(final_status(f) is not None for f in unique)
-        compute_runs(client, [(s, f) for f, s in unique.items()], finished, (spec or ClusterSpec()).shared_disk)
+        compute_runs(client, [(s, f) for f, s in unique.items()], finished, (spec or ClusterSpec()).shared_disk,
+                     figures=False)  # an individual is read for its cost; its run folder needs no figure
         on_evaluation(done, total)
         return [_evaluation(folder, cost_of) for folder in folders]
 

@@ -175,13 +175,13 @@ class ResultsFolder:
         model.printToXML(str(self.path / "model.osim"))
         self._write_json({"status": "running", "scenario_hash": scenario.digest()})
 
-    def finish(self, run: "Run", plot: Callable, csv: bool = False) -> None:
-        """Write the figure (drawn by `plot`), the CSV trace on request and, last, metrics.json.
+    def finish(self, run: "Run", plot: Callable | None, csv: bool = False) -> None:
+        """Write the figure (drawn by `plot`; None: no figure), the CSV trace on request and, last, metrics.json.
 
         The trace and the states are already there: the loop streams them."""
         if csv:
             run.trace.to_csv(self.path / "trace.csv", index=False)
-        if len(run.summary):
+        if plot and len(run.summary):
             plot(run.summary, self.path / "figure.png", title=figure_title(run.scenario, run.status))
         self._write_json({
             "status": run.status,
