@@ -236,6 +236,8 @@ class KneeExtension(Exercise):
     groups = ("RQ",)
     extra_actuators = (LEVER_TORQUE,)
     equipment_bodies = (CHAIR, LEVER_PAD)
+    velocity_field = "knee_extension_velocity_rad_s"  # what the reference (deg/s) asks of the knee
+    animation_muscles = RECORDED_MUSCLES  # `fessim animate` draws every muscle crossing the right knee
     options = Machine
     presets = {
         "knee-pi": LawAndFSC("PI on the knee's extension velocity (60 deg/s) from 0.25, extend to 15 deg, "

@@ -18,7 +18,8 @@ The closed loop, step by step (Figure 4.2 of the thesis):
     integrate one control period; check constraint_gap_m(model, state)
 
 After the run: metrics(trace) -> {name_with_unit: value}; plot(trace, path, title) draws figure.png;
-summary(metrics) is what `fessim run` prints, report_sections() the bar charts of `fessim report`.
+summary(metrics) is what `fessim run` prints, report_sections() the bar charts of `fessim report`;
+`fessim animate` draws animation_bodies and drawn_muscles(groups) and gauges animated_velocity(trace).
 The environments (fessim.envs) observe env_observation(observation) (named by
 env_observation_names()) and reward step_reward(transition, ...). Every one of these has a default
 here, so a plugin that only builds, observes and plots gets a summary, a report and an environment.
@@ -33,6 +34,7 @@ import typing
 from importlib import resources
 from typing import Any, ClassVar, Mapping
 
+import numpy as np
 from pydantic import BaseModel
 
 from fessim.analysis.costs import angle_step_rad, stimulation_cost, velocity_error_rad_s
@@ -72,6 +74,10 @@ class Exercise:
     degrees_of_freedom: how many the model has (fessim.exercises.degrees_of_freedom counts them;
         check_exercise compares); None: not declared. Only an exercise of 1 runs on the reduced engine
         (`[simulation] engine = "reduced"`, fessim.sim.reduced), which integrates reduced_coordinate.
+    animation_bodies: the bodies `fessim animate` draws; None: every body with mass.
+    animation_muscles: the muscles it draws; None: every muscle of the stimulated groups.
+    velocity_field: the observation's velocity (rad/s) the reference drives, gauged against it by
+        `fessim animate`; None: the rate of change of phase_field.
     """
 
     name: ClassVar[str]
@@ -95,6 +101,9 @@ class Exercise:
     equipment_presets: ClassVar[tuple[str, ...]] = ()
     degrees_of_freedom: ClassVar[int | None] = None
     reduced_coordinate: ClassVar[str | None] = None
+    animation_bodies: ClassVar[tuple[str, ...] | None] = None
+    animation_muscles: ClassVar[tuple[str, ...] | None] = None
+    velocity_field: ClassVar[str | None] = None
 
     def scenario_defaults(self) -> dict[str, Any]:
         """The scenario values this exercise owns, as scenario data (tables are merged under a
@@ -150,6 +159,22 @@ class Exercise:
     """Optional method initial_pose(phase_angle_deg) -> pose(model, state): a function that moves the
     assembled state so that phase_field starts at that angle (deg), for the environments'
     gym.initial_crank_angle_deg; pose raises RuntimeError when OpenSim cannot."""
+
+    def drawn_muscles(self, groups) -> tuple[str, ...]:
+        """The muscles `fessim animate` draws for a run that stimulated those groups: animation_muscles,
+        else every muscle of the groups."""
+        if self.animation_muscles is not None:
+            return tuple(self.animation_muscles)
+        return tuple(dict.fromkeys(m for group in groups for m in self.group_muscles(group)))
+
+    def animated_velocity(self, trace) -> np.ndarray | None:
+        """The velocity (rad/s) the reference drives, at each trace row: velocity_field's column, else
+        the rate of change of phase_field's unwrapped angle; None when the exercise has neither."""
+        if self.velocity_field is not None:
+            return trace[self.velocity_field].to_numpy(dtype=float)
+        if self.phase_field is None or len(trace) < 2:
+            return None
+        return np.gradient(np.unwrap(trace[self.phase_field].to_numpy(dtype=float)), trace["time_s"].to_numpy(dtype=float))
 
     def summary(self, metrics: Mapping[str, float]) -> list[SummaryTable]:
         """The tables `fessim run` prints after a run: by default one, the metric_labels' measures

@@ -53,6 +53,7 @@ class Cycling(Exercise):
     degrees_of_freedom = 1  # hips, knees and crank, less the two pedal constraints' four equations
     reduced_coordinate = "crankSetToGround"  # fessim.exercises.cycling.CRANK_COORDINATE
     phase_field = "crank_angle_rad"
+    velocity_field = "crank_velocity_rad_s"
     observation_type = Observation
     presets = PRESETS
     compare_colour = "tab:blue"

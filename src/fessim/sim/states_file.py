@@ -3,12 +3,14 @@
 The Manager's own recording (its Storage and StatesTrajectory) keeps every integrator step in
 memory and slows each step as it grows, so the plant switches it off and the loop hands each
 control instant's state here instead. Rows go to a body file as they come, in chunks; close()
-writes the header (which holds the row count) and the body into the .sto file.
+writes the header (which holds the row count) and the body into the .sto file. read_states reads
+one back (`fessim animate`), checking it holds the rows its header counts.
 """
 
 from __future__ import annotations
 
 import shutil
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
@@ -63,3 +65,51 @@ class StatesFile:
         if self._filled:
             np.savetxt(self._body, self._chunk[:self._filled], fmt="%.17g", delimiter="\t")
             self._filled = 0
+
+
+class StatesFileError(ValueError):
+    """A states file that cannot be read whole; the message is one line."""
+
+
+@dataclass(frozen=True)
+class RecordedStates:
+    """A states file's content: the state variables' paths, the times (s) and one row of values
+    (SI units, radians) per time."""
+
+    labels: tuple[str, ...]
+    time_s: np.ndarray
+    values: np.ndarray
+
+
+def read_states(path: Path) -> RecordedStates:
+    """The states of a .sto file as StatesFile writes it; StatesFileError when it is missing, has no
+    header, or holds fewer rows or columns than its header says (a truncated file)."""
+    path = Path(path)
+    header = {}
+    try:
+        with open(path) as stream:
+            for line in stream:
+                if line.strip() == "endheader":
+                    break
+                key, _, value = line.strip().partition("=")
+                header[key] = value
+            else:
+                raise StatesFileError(f"{path.name} has no 'endheader' line: not a states file, or truncated")
+            labels = stream.readline().rstrip("\n").split("\t")
+            rows = [line.split("\t") for line in stream if line.strip()]
+    except FileNotFoundError:
+        raise StatesFileError(f"no {path.name} in {path.parent}") from None
+    expected_rows, columns = int(header.get("nRows", -1)), int(header.get("nColumns", len(labels)))
+    if labels[:1] != ["time"] or len(labels) != columns:
+        raise StatesFileError(f"{path.name}: its column labels are not the {columns} its header counts")
+    complete = [row for row in rows if len(row) == columns]
+    if len(complete) != len(rows) or len(rows) != expected_rows:
+        raise StatesFileError(f"{path.name} is truncated: {len(complete)} whole rows of the {expected_rows} "
+                              "its header counts")
+    try:
+        values = np.array(complete, dtype=float).reshape(len(complete), columns)
+    except ValueError:
+        raise StatesFileError(f"{path.name} is truncated: a row holds a value that is not a number") from None
+    if not len(values):
+        raise StatesFileError(f"{path.name} holds no states")
+    return RecordedStates(tuple(labels[1:]), values[:, 0], values[:, 1:])
