@@ -94,6 +94,7 @@ def test_a_plugin_without_observe_fails_naming_the_hook():
     ({"reference": {"speed": 1.0}}, r"Bad\.reference: 'speed' is not a reference field"),
     ({"groups": ()}, r"Bad\.groups: \(\) is not a non-empty tuple"),
     ({"phase_field": "crank_angle_rad"}, r"Bad\.phase_field: 'crank_angle_rad' is not a field of Reading"),
+    ({"velocity_field": "crank_velocity_rad_s"}, r"Bad\.velocity_field: 'crank_velocity_rad_s' is not a field of Reading"),
     ({"default_controller": "qh-manual"}, r"Bad\.default_controller: 'qh-manual' is none of the exercise's presets"),
     ({"energetics_window": "t1"}, r"Bad\.energetics_window: 't1' is not a label of metric_windows_s"),
 ])

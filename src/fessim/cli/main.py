@@ -41,6 +41,7 @@ from fessim.execution.worker_check import WorkerMismatch
 from fessim.exercises import Exercise, exercise_for, exercise_names
 from fessim.exercises.registry import BUILT_IN
 from fessim.exercises.subjects import SubjectError
+from fessim.reporting.animation import AnimationError, animate
 from fessim.reporting.compare import CompareError, compare_runs
 from fessim.reporting.report import ReportError, read_summary, write_report
 from fessim.sim.loop import simulate
@@ -69,6 +70,8 @@ SchedulerAddress = Annotated[Optional[str], typer.Option(help="Address of a runn
 LocalWorkers = Annotated[Optional[int], typer.Option(help="Local Dask workers \\[default: one per core].")]
 ClusterKind = Annotated[Optional[str], typer.Option(
     "--cluster", help="local, or batch jobs from the file's \\[cluster] table: slurm, pbs, sge or lsf.")]
+Animations = Annotated[bool, typer.Option(
+    "--animations", help="A short animation (GIF) of each run beside its figure: its last 3 s.")]
 Engine = Annotated[Optional[str], typer.Option(
     help="opensim (the referee) or reduced (the exact 1-DOF plant, cycling) \\[default: the file's, else opensim].")]
 
@@ -139,6 +142,7 @@ def run(
     csv: bool = typer.Option(False, "--csv", help="Also write the trace as CSV."),
     force: bool = typer.Option(False, "--force", help="Recompute even if the folder holds this run."),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+    animation: bool = typer.Option(False, "--animate", help="Also write animation.gif beside figure.png."),
 ) -> None:
     """Simulate one scenario and write its results folder. Flags override the file's values."""
     overrides = {"controller.name": controller, "duration_s": duration, "reference.kind": reference,
@@ -164,6 +168,8 @@ def run(
     if previous is not None and not force:
         console.print(f"already computed in {folder} (use --force to recompute)")
         _print_metrics(previous, exercise_for(scenario.exercise))
+        if animation:
+            _animate_run(folder)
         return
     with Progress(TextColumn("[bold]simulating"), BarColumn(),
                   TextColumn("{task.completed:.2f} / {task.total:.2f} s simulated"),
@@ -181,12 +187,42 @@ def run(
     _print_metrics(result.metrics, exercise_for(scenario.exercise))
     console.print(f"stimulation model: {scenario.stimulation_model}, engine: {scenario.simulation.engine}")
     console.print(f"results in {folder} ({result.wall_time_s:.1f} s wall time)")
+    if animation and len(result.summary):
+        _animate_run(folder)
     if result.status == "failed":
         typer.echo(f"simulation failed: {result.reason} (OpenSim's log: {folder / 'opensim.log'})", err=True)
         raise typer.Exit(EXIT_FAILED)
     if result.status == "interrupted":
         typer.echo(f"interrupted: {result.reason}; the trace so far is kept", err=True)
         raise typer.Exit(signals.exit_code)
+
+
+def _animate_run(run_dir: Path, out: Path | None = None, **window) -> None:
+    """Write a run's animation and say where, or exit 2 with AnimationError's line."""
+    started = time.perf_counter()
+    try:
+        written = animate(run_dir, out, **window)
+    except AnimationError as error:
+        raise _bad_input(str(error)) from None
+    console.print(f"animation in {written.path}: {written.frames} frames at {written.fps:g} fps of "
+                  f"{written.start_s:g}-{written.end_s:g} s ({time.perf_counter() - started:.1f} s)")
+
+
+@app.command("animate")
+def animate_command(
+    run_dir: Path = typer.Argument(..., help="A results folder (with states.sto and model.osim)."),
+    out: Optional[Path] = typer.Option(None, help="ride.gif or ride.mp4 (MP4: fessim\\[video]) \\[default: RUN_DIR/animation.gif]."),
+    fps: float = typer.Option(25.0, help="Frames per second of the file."),
+    speed: float = typer.Option(1.0, help="Simulated seconds per second of playback."),
+    start: Optional[float] = typer.Option(None, "--from", help="First instant shown (s) \\[default: the run's start]."),
+    end: Optional[float] = typer.Option(None, "--to", help="Last instant shown (s) \\[default: the run's end]."),
+) -> None:
+    """Replay a run through its OpenSim model and draw it: bodies, machine, muscles by activation, velocity, FSC state."""
+    if out is not None and out.is_dir():
+        raise _bad_input(f"--out: {out} is a folder; give the .gif or .mp4 file to write")
+    if out is not None:
+        _writable(out.parent)
+    _animate_run(run_dir, out, fps=fps, speed=speed, start_s=start, end_s=end)
 
 
 @app.command()
@@ -343,6 +379,7 @@ def reproduce(
         "opensim", help="opensim, or reduced (cycling: the exact 1-DOF plant; its verdicts beside OpenSim's, the "
                         "referee, unless --no-referee)."),
     referee: bool = typer.Option(True, "--referee/--no-referee", help="With --engine reduced: also run OpenSim."),
+    animations: Animations = False,
 ) -> None:
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
@@ -392,7 +429,7 @@ def reproduce(
                    if duration is not None else ""))
         console.print(f"simulated with {used} ({time.perf_counter() - variant_started:.0f} s)")
         page = write_report(where, table, title=f"fessim reproduces the thesis's {exercise} study",
-                            claims_html=claims_table_html({"measured here": claims}))
+                            claims_html=claims_table_html({"measured here": claims}), animations=animations)
         (where / "claims.md").write_text(f"Simulated with {used}.\n\n" + claims_markdown(claims) + "\n")
         held = sum(c.holds is True for c in claims)
         console.print(f"{held} of {len(claims)} claims hold here; report in {page}, claims in {where / 'claims.md'}")
@@ -405,13 +442,14 @@ def reproduce(
 
 
 @app.command()
-def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`.")) -> None:
+def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`."),
+           animations: Animations = False) -> None:
     """Draw a study's bar charts and collect every run's figure into report.html."""
     try:
         table = read_summary(study_dir)
     except ReportError as error:
         raise _bad_input(str(error)) from None
-    page = write_report(study_dir, table, title=f"fessim study {study_dir.name}")
+    page = write_report(study_dir, table, title=f"fessim study {study_dir.name}", animations=animations)
     console.print(f"wrote {page}")
 
 

@@ -124,6 +124,8 @@ class _Check:
             self.fail("observe", f"its {observed.__name__} is not a frozen dataclass")
         if exercise.phase_field is not None and exercise.phase_field not in fields:
             self.fail("phase_field", f"{exercise.phase_field!r} is not a field of {observed.__name__}")
+        if exercise.velocity_field is not None and exercise.velocity_field not in fields:
+            self.fail("velocity_field", f"{exercise.velocity_field!r} is not a field of {observed.__name__}")
 
     def simulation(self, exercise: Exercise, scenario) -> None:
         model = self.call(exercise.build_model, "build_model", scenario)
@@ -133,6 +135,13 @@ class _Check:
             missing = sorted(set(exercise.group_muscles(group)) - names)
             if missing:
                 self.fail("group_muscles", f"group {group!r} names {missing[0]!r}, which the model lacks")
+        missing = sorted(set(exercise.animation_muscles or ()) - names)
+        if missing:
+            self.fail("animation_muscles", f"names {missing[0]!r}, which the model lacks")
+        bodies = model.getBodySet()
+        missing = sorted(b for b in exercise.animation_bodies or () if not bodies.contains(b))
+        if missing:
+            self.fail("animation_bodies", f"names {missing[0]!r}, which the model lacks")
         if exercise.degrees_of_freedom is not None:
             from fessim.exercises.degrees_of_freedom import degrees_of_freedom
 

@@ -3,6 +3,8 @@
 Bar charts: one panel per metric, a group of bars per controller, one colour per environment,
 one figure per subject and section; the sections and their panels are each exercise's
 (Exercise.report_sections). Everything is read from the study's summary table and run folders.
+With animations, each run's figure has a short animation beside it: its last ANIMATION_S seconds
+at ANIMATION_FPS (fessim.reporting.animation), in report/<run>.gif.
 """
 
 from __future__ import annotations
@@ -20,10 +22,13 @@ from matplotlib.figure import Figure
 from fessim.analysis.figures import plot_energetics
 from fessim.exercises import exercise_for
 from fessim.exercises.registry import DEFAULT_EXERCISE
+from fessim.reporting.animation import AnimationError, animate
+from fessim.store.results_folder import ResultsFolder
 from fessim.store.study_folder import StudyFolder
 
 SUMMARY_COLUMNS = ("run", "controller", "environment", "subject", "seed", "status", "reason")
-
+ANIMATION_S = 3.0  # the end of each run, animated in the report
+ANIMATION_FPS = 12.5
 
 
 def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, path: Path) -> bool:
@@ -128,9 +133,22 @@ def exercise_panels(study_dir: Path, table: pd.DataFrame) -> list[tuple[str, lis
     return list(sections.items())
 
 
-def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim study", claims_html: str = "") -> Path:
+def run_animation(folder: ResultsFolder, out: Path) -> str:
+    """The run's last ANIMATION_S seconds animated into `out`: the HTML that shows it, or why not."""
+    content, _ = folder.read_metrics()
+    end_s = float(content.get("simulated_time_s") or 0.0) if isinstance(content, dict) else 0.0
+    try:
+        animate(folder.path, out, fps=ANIMATION_FPS, start_s=end_s - ANIMATION_S if end_s > ANIMATION_S else None)
+    except AnimationError as error:
+        return f"<p>no animation: {html.escape(str(error))}</p>"
+    return f"<img src='report/{out.name}'>"
+
+
+def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim study", claims_html: str = "",
+                 animations: bool = False) -> Path:
     """Draw the bar charts per subject and write report.html beside them, after claims_html (the
-    thesis claims' table, when there is one); return its path.
+    thesis claims' table, when there is one); return its path. animations: a short one of each
+    run beside its figure.
 
     Runs whose files are not as they were written are listed as unreadable and left out."""
     study_dir = Path(study_dir)
@@ -161,8 +179,9 @@ def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim stud
             sections.append(f"<h2>energetics: subject {html.escape(str(subject))}, {html.escape(str(environment))}"
                             f"</h2><img src='report/{path.name}'>")
     cells = "".join(
-        f"<figure><a href='runs/{r.run}/figure.png'><img src='runs/{r.run}/figure.png'></a><figcaption>"
-        f"{html.escape(f'{r.controller} / {r.environment} / {r.subject} / seed {r.seed} ({r.status})')}"
+        f"<figure><a href='runs/{r.run}/figure.png'><img src='runs/{r.run}/figure.png'></a>"
+        + (run_animation(StudyFolder(study_dir).run(r.run), figures_dir / f"{_slug(r.run)}.gif") if animations else "")
+        + f"<figcaption>{html.escape(f'{r.controller} / {r.environment} / {r.subject} / seed {r.seed} ({r.status})')}"
         "</figcaption></figure>" for r in readable.itertuples() if (StudyFolder(study_dir).run_path(r.run) / "figure.png").exists())
     sections.append(f"<h2>Every run (Figure 5.7 layout)</h2><div class='grid'>{cells}</div>")
     page = study_dir / "report.html"

@@ -71,12 +71,11 @@ def frame_signals(exercise: Exercise, trace: pd.DataFrame, muscles: tuple[str, .
                    None if measured is None else measured[window])
 
 
-def animate(run_dir: Path, out: Path | None = None, fps: float = 25.0, speed: float = 1.0,
-            start_s: float | None = None, end_s: float | None = None) -> Animation:
-    """Write the run's animation to `out` (default RUN_DIR/animation.gif) over [start_s, end_s]
-    (default the whole run); AnimationError (one line) for a folder, window or format it cannot serve."""
+def run_scene(run_dir: Path, fps: float = 25.0, speed: float = 1.0, start_s: float | None = None,
+              end_s: float | None = None) -> Scene:
+    """The run's frames over [start_s, end_s] (default the whole run), ready to draw; AnimationError
+    (one line) for a folder or window it cannot serve."""
     folder = ResultsFolder(Path(run_dir))
-    out = Path(out) if out is not None else folder.path / DEFAULT_FILE
     model_path = folder.path / "model.osim"
     if not folder.path.is_dir():
         raise AnimationError(f"{run_dir}: no such folder")
@@ -90,9 +89,8 @@ def animate(run_dir: Path, out: Path | None = None, fps: float = 25.0, speed: fl
         states = read_states(folder.states_path)
         scenario = build_scenario(folder.scenario_document())
         exercise = exercise_for(scenario.exercise)
-        check_format(out)
-    except (StatesFileError, ScenarioError, FormatError) as error:
-        raise AnimationError(f"{run_dir}: {error}" if not isinstance(error, FormatError) else str(error)) from None
+    except (StatesFileError, ScenarioError) as error:
+        raise AnimationError(f"{run_dir}: {error}") from None
     except (FileNotFoundError, ValueError) as error:
         raise AnimationError(f"{run_dir}: cannot read its scenario ({error})") from None
     first_s, last_s = float(states.time_s[0]), float(states.time_s[-1])
@@ -113,11 +111,24 @@ def animate(run_dir: Path, out: Path | None = None, fps: float = 25.0, speed: fl
     except ValueError as error:
         raise AnimationError(f"{run_dir}: {error}") from None
     signals = frame_signals(exercise, trace, muscles, groups, scenario.stimulation_model, time_s)
-    scene = Scene(geometry, signals, exercise.equipment_bodies,
-                  title=f"{exercise.name}, {scenario.controller.name} ({scenario.simulation.engine}), x{speed:g}")
+    return Scene(geometry, signals, exercise.equipment_bodies,
+                 title=f"{exercise.name}, {scenario.controller.name} ({scenario.simulation.engine}), x{speed:g}")
+
+
+def animate(run_dir: Path, out: Path | None = None, fps: float = 25.0, speed: float = 1.0,
+            start_s: float | None = None, end_s: float | None = None) -> Animation:
+    """Write the run's animation to `out` (default RUN_DIR/animation.gif) over [start_s, end_s]
+    (default the whole run); AnimationError (one line) for a folder, window or format it cannot serve."""
+    out = Path(out) if out is not None else Path(run_dir) / DEFAULT_FILE
+    try:
+        check_format(out)
+    except FormatError as error:
+        raise AnimationError(str(error)) from None
+    scene = run_scene(run_dir, fps, speed, start_s, end_s)
     out.parent.mkdir(parents=True, exist_ok=True)
     writer = frame_writer(out, fps, (WIDTH_PX, HEIGHT_PX))
-    for frame in range(len(time_s)):
+    for frame in range(len(scene.replay.time_s)):
         writer.write(scene.draw(frame))
     writer.close()
-    return Animation(out, len(time_s), fps, start_s, end_s)
+    time_s = scene.replay.time_s
+    return Animation(out, len(time_s), fps, float(time_s[0]), float(time_s[-1]) + speed / fps)

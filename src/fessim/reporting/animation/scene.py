@@ -74,6 +74,7 @@ class Scene:
         self.state = self.view.text(0.01, 0.91, "", transform=self.view.transAxes, va="top", fontsize="small",
                                     animated=True)
         self.cursor = self._velocity_axes()
+        self.order = self._far_first(0)
         self.decimals = max(2, math.ceil(-math.log10(np.min(np.diff(replay.time_s))))) if len(replay.time_s) > 1 else 2
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(self.figure.bbox)
@@ -106,17 +107,30 @@ class Scene:
         axis.legend(fontsize="x-small", loc="upper left", ncols=2, frameon=False)
         return axis.axvline(self.replay.time_s[0], color="tab:red", lw=1.2, animated=True)
 
+    def _ends(self, frame: int) -> tuple[np.ndarray, np.ndarray]:
+        """(segments, 3) the segments' start and end points at that frame (m)."""
+        stations = self.replay.stations_m[frame]
+        return (stations[[a for _, a, _ in self.replay.segments]], stations[[b for _, _, b in self.replay.segments]])
+
+    def _far_first(self, frame: int) -> np.ndarray:
+        """The segments' drawing order, from the first frame: the far side (z < 0) first, behind."""
+        starts, ends = self._ends(frame)
+        return np.argsort((starts[:, 2] + ends[:, 2]) >= 0, kind="stable")
+
+    def drawn_segments(self, body: str) -> list[np.ndarray]:
+        """The body's segments as drawn now, (2, 2) each: start and end (x, y in m), in replay order."""
+        drawn = self.bodies.get_segments()
+        return [drawn[position] for position, k in enumerate(self.order) if self.replay.segments[k][0] == body]
+
     def update(self, frame: int) -> None:
         """Set every moving artist to that frame."""
         stations = self.replay.stations_m[frame]
-        starts = stations[[a for _, a, _ in self.replay.segments]]
-        ends = stations[[b for _, _, b in self.replay.segments]]
+        starts, ends = self._ends(frame)
         far = (starts[:, 2] + ends[:, 2]) < 0
-        order = np.argsort(~far, kind="stable")  # far side first: behind
         colours = np.where(self.machine[:, None], np.where(far[:, None], MACHINE_FAR, MACHINE_NEAR),
                            np.where(far[:, None], SUBJECT_FAR, SUBJECT_NEAR))
-        self.bodies.set_segments(np.stack([starts[:, :2], ends[:, :2]], axis=1)[order])
-        self.bodies.set_color(colours[order])
+        self.bodies.set_segments(np.stack([starts[:, :2], ends[:, :2]], axis=1)[self.order])
+        self.bodies.set_color(colours[self.order])
         paths = self.replay.paths_m[frame]
         levels = self.signals.levels[frame]
         muscle_far = np.array([path[:, 2].mean() < 0 for path in paths], dtype=bool)
