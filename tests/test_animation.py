@@ -134,3 +134,15 @@ def test_a_plugin_exercise_animates_from_its_own_model(tmp_path):
         drawn_flexion_deg = math.degrees(math.atan2(-(end[1] - start[1]), end[0] - start[0]))
         trace_deg = math.degrees(trace.knee_flexion_rad.iloc[int(round(t_s / 0.02))])
         assert abs(drawn_flexion_deg - trace_deg) < 1.0, (t_s, drawn_flexion_deg, trace_deg)
+
+
+@pytest.mark.opensim
+def test_the_report_embeds_a_short_animation_of_each_run(cycling_run, tmp_path):
+    shutil.copytree(cycling_run, tmp_path / "runs" / "abc")
+    pd.DataFrame([{"run": "abc", "controller": "qh-manual", "environment": "none", "subject": "1.80 m", "seed": 0,
+                   "status": "completed", "reason": ""}]).to_csv(tmp_path / "summary.csv", index=False)
+    result = CliRunner().invoke(app, ["report", str(tmp_path), "--animations"])
+    assert result.exit_code == 0, result.output
+    assert "<img src='report/abc.gif'>" in (tmp_path / "report.html").read_text()
+    with Image.open(tmp_path / "report" / "abc.gif") as image:
+        assert image.n_frames == 10  # the whole 1 s run (shorter than 3 s) at 10 fps

@@ -28,7 +28,7 @@ from fessim.store.study_folder import StudyFolder
 
 SUMMARY_COLUMNS = ("run", "controller", "environment", "subject", "seed", "status", "reason")
 ANIMATION_S = 3.0  # the end of each run, animated in the report
-ANIMATION_FPS = 12.5
+ANIMATION_FPS = 10.0
 
 
 def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, path: Path) -> bool:
