@@ -66,9 +66,10 @@ def frame_signals(exercise: Exercise, trace: pd.DataFrame, muscles: tuple[str, .
     states = trace["fsc_state"].astype(str).to_numpy() if "fsc_state" in trace else np.full(len(trace), "")
     window = (trace_time_s >= time_s[0] - TIME_TOLERANCE_S) & (trace_time_s <= time_s[-1] + TIME_TOLERANCE_S)
     measured = exercise.animated_velocity(trace)
-    return Signals(levels, label, tuple(states[rows]), trace_time_s[window],
-                   trace["reference_velocity_rad_s"].to_numpy(dtype=float)[window],
-                   None if measured is None else measured[window])
+    reference = trace["reference_velocity_rad_s"].to_numpy(dtype=float)
+    return Signals(levels, label, tuple(states[rows]), trace_time_s[window], reference[window],
+                   None if measured is None else measured[window], np.interp(time_s, trace_time_s, reference),
+                   None if measured is None else np.interp(time_s, trace_time_s, measured))
 
 
 def run_scene(run_dir: Path, fps: float = 25.0, speed: float = 1.0, start_s: float | None = None,

@@ -3,7 +3,8 @@ subject's right (x forward, y up), with the muscles coloured by their level, the
 state and the reference against the measured velocity.
 
 Everything that does not move (axes, colour bar, the velocity traces) is drawn once; each frame
-restores that background and draws only the moving artists, updated in place, on an Agg canvas.
+restores that background and draws only the moving artists, updated in place, on an Agg canvas;
+the time, FSC state and velocity labels are written on the pixels by Pillow.
 The far side (z < 0, the left) is drawn lighter and behind the near side; the machine's bodies
 (Exercise.equipment_bodies), and every segment that reaches one, in blue, its stations as squares.
 """
@@ -19,6 +20,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.colors import LinearSegmentedColormap, Normalize
 from matplotlib.figure import Figure
+from matplotlib.font_manager import findfont
+from PIL import Image, ImageDraw, ImageFont
 
 from fessim.sim.replay import Replay
 
@@ -27,6 +30,8 @@ LEVELS = LinearSegmentedColormap.from_list("muscle level", ["#9ecae1", "#fdae61"
 SUBJECT_NEAR, SUBJECT_FAR = (0.15, 0.15, 0.15, 1.0), (0.62, 0.62, 0.62, 1.0)
 MACHINE_NEAR, MACHINE_FAR = (0.12, 0.38, 0.62, 1.0), (0.55, 0.70, 0.85, 1.0)
 MARGIN_M = 0.08
+LABEL_FONT = ImageFont.truetype(findfont("DejaVu Sans"), 14)
+SMALL_FONT = ImageFont.truetype(findfont("DejaVu Sans"), 11)
 
 
 @dataclass(frozen=True)
@@ -36,7 +41,8 @@ class Signals:
     levels: (frames, muscles) each drawn muscle's activation or stimulation (0-1; NaN: not recorded);
     level_label: what the levels are; fsc_state: (frames,) the FSC's state; trace_time_s,
     reference_rad_s, measured_rad_s: the velocity traces over the animated window (measured None
-    when the exercise has no velocity the reference drives).
+    when the exercise has no velocity the reference drives); frame_reference_rad_s and
+    frame_measured_rad_s: both at each frame.
     """
 
     levels: np.ndarray
@@ -45,10 +51,12 @@ class Signals:
     trace_time_s: np.ndarray
     reference_rad_s: np.ndarray
     measured_rad_s: np.ndarray | None
+    frame_reference_rad_s: np.ndarray
+    frame_measured_rad_s: np.ndarray | None
 
 
 class Scene:
-    """The figure of an animation; draw(frame) returns that frame's pixels (height, width, 3)."""
+    """The figure of an animation; draw(frame) returns that frame's image (RGB, WIDTH_PX x HEIGHT_PX)."""
 
     def __init__(self, replay: Replay, signals: Signals, equipment_bodies, title: str = ""):
         self.replay, self.signals = replay, signals
@@ -70,14 +78,14 @@ class Scene:
         self.view.add_collection(self.muscles)
         (self.joints,) = self.view.plot([], [], "o", ms=2.5, color="0.1", animated=True, zorder=4)
         (self.machine_points,) = self.view.plot([], [], "s", ms=4.5, color=MACHINE_NEAR, animated=True, zorder=4)
-        self.clock = self.view.text(0.01, 0.98, "", transform=self.view.transAxes, va="top", animated=True)
-        self.state = self.view.text(0.01, 0.91, "", transform=self.view.transAxes, va="top", fontsize="small",
-                                    animated=True)
         self.cursor = self._velocity_axes()
         self.order = self._far_first(0)
         self.decimals = max(2, math.ceil(-math.log10(np.min(np.diff(replay.time_s))))) if len(replay.time_s) > 1 else 2
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(self.figure.bbox)
+        x_px, y_px = self.view.transAxes.transform((0.01, 0.985))
+        self.label_at_px = (round(x_px), round(HEIGHT_PX - y_px))  # Pillow's rows run down
+        self.clock_text, self.state_text = "", ""
 
     def _frame_view(self) -> None:
         """Fixed limits that hold every drawn point of every frame, equal scales, no ticks."""
@@ -143,14 +151,24 @@ class Scene:
         self.joints.set_data(stations[~self.machine_stations, 0], stations[~self.machine_stations, 1])
         self.machine_points.set_data(stations[self.machine_stations, 0], stations[self.machine_stations, 1])
         t_s = self.replay.time_s[frame]
-        self.clock.set_text(f"t = {t_s:.{self.decimals}f} s")
-        self.state.set_text(f"FSC: {self.signals.fsc_state[frame] or '-'}")
+        self.clock_text = f"t = {t_s:.{self.decimals}f} s"
+        reference_deg_s = math.degrees(self.signals.frame_reference_rad_s[frame])
+        measured = self.signals.frame_measured_rad_s
+        velocity = (f"velocity {math.degrees(measured[frame]):.0f} deg/s, " if measured is not None else "")
+        self.state_text = f"FSC: {self.signals.fsc_state[frame] or '-'}\n{velocity}reference {reference_deg_s:.0f} deg/s"
         self.cursor.set_xdata([t_s, t_s])
 
-    def draw(self, frame: int) -> np.ndarray:
-        """That frame's pixels, RGB, (height, width, 3) uint8."""
+    def draw(self, frame: int) -> Image.Image:
+        """That frame's image, RGB; the labels are set by Pillow (matplotlib lays out and renders text
+        glyph by glyph: it took most of a frame's time)."""
         self.update(frame)
         self.canvas.restore_region(self.background)
-        for artist in (self.bodies, self.muscles, self.joints, self.machine_points, self.clock, self.state, self.cursor):
+        for artist in (self.bodies, self.muscles, self.joints, self.machine_points, self.cursor):
             self.figure.draw_artist(artist)
-        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+        image = Image.frombuffer("RGBA", (WIDTH_PX, HEIGHT_PX), self.canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
+        image = image.convert("RGB")
+        pen = ImageDraw.Draw(image)
+        x_px, y_px = self.label_at_px
+        pen.text((x_px, y_px), self.clock_text, fill=(0, 0, 0), font=LABEL_FONT)
+        pen.multiline_text((x_px, y_px + 20), self.state_text, fill=(0, 0, 0), font=SMALL_FONT, spacing=3)
+        return image

@@ -11,7 +11,6 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-import numpy as np
 from PIL import Image
 
 FORMATS = (".gif", ".mp4")
@@ -40,8 +39,7 @@ class GifWriter:
         self.frames: list[Image.Image] = []
         self.palette: Image.Image | None = None
 
-    def write(self, pixels: np.ndarray) -> None:
-        image = Image.fromarray(pixels)
+    def write(self, image: Image.Image) -> None:
         if self.palette is None:
             self.palette = image.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
         self.frames.append(image.quantize(palette=self.palette, dither=Image.Dither.NONE))
@@ -61,8 +59,8 @@ class Mp4Writer:
                                                   macro_block_size=1, ffmpeg_log_level="error")
         self.stream.send(None)
 
-    def write(self, pixels: np.ndarray) -> None:
-        self.stream.send(np.ascontiguousarray(pixels))
+    def write(self, image: Image.Image) -> None:
+        self.stream.send(image.tobytes())
 
     def close(self) -> None:
         self.stream.close()
