@@ -30,6 +30,7 @@ LEVELS = LinearSegmentedColormap.from_list("muscle level", ["#9ecae1", "#fdae61"
 SUBJECT_NEAR, SUBJECT_FAR = (0.15, 0.15, 0.15, 1.0), (0.62, 0.62, 0.62, 1.0)
 MACHINE_NEAR, MACHINE_FAR = (0.12, 0.38, 0.62, 1.0), (0.55, 0.70, 0.85, 1.0)
 MARGIN_M = 0.08
+LABEL_ROOM = 0.22  # of the drawn height
 LABEL_FONT = ImageFont.truetype(findfont("DejaVu Sans"), 14)
 SMALL_FONT = ImageFont.truetype(findfont("DejaVu Sans"), 11)
 
@@ -88,11 +89,12 @@ class Scene:
         self.clock_text, self.state_text = "", ""
 
     def _frame_view(self) -> None:
-        """Fixed limits that hold every drawn point of every frame, equal scales, no ticks."""
+        """Fixed limits that hold every drawn point of every frame and the labels, equal scales, no ticks."""
         points = [self.replay.stations_m[..., :2].reshape(-1, 2)]
         points += [path[:, :2] for frame in self.replay.paths_m for path in frame if len(path)]
         xy = np.concatenate(points)
         low, high = xy.min(axis=0) - MARGIN_M, xy.max(axis=0) + MARGIN_M
+        high[1] += LABEL_ROOM * (high[1] - low[1])  # room above the model for the labels
         self.view.set_xlim(low[0], high[0])
         self.view.set_ylim(low[1], high[1])
         self.view.set_aspect("equal", adjustable="box")
