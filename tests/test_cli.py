@@ -144,7 +144,8 @@ def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
 
 @pytest.mark.parametrize("command, shown", [
     ("tune", "[tuning] table"), ("tune", "[default: one per core]"), ("run", "[default: the base BMI]"),
-    ("reproduce", "[default: the thesis's]"),
+    ("reproduce", "[default: the thesis's]"), ("animate", "(MP4: fessim[video])"),
+    ("animate", "[default: RUN_DIR/animation.gif]"),
 ])
 def test_help_keeps_bracketed_text_rich_would_eat(command, shown):
     result = runner.invoke(app, [command, "--help"], env={"COLUMNS": "250"})
