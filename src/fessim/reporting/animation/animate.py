@@ -128,8 +128,12 @@ def animate(run_dir: Path, out: Path | None = None, fps: float = 25.0, speed: fl
     scene = run_scene(run_dir, fps, speed, start_s, end_s)
     out.parent.mkdir(parents=True, exist_ok=True)
     writer = frame_writer(out, fps, (WIDTH_PX, HEIGHT_PX))
-    for frame in range(len(scene.replay.time_s)):
-        writer.write(scene.draw(frame))
+    try:
+        for frame in range(len(scene.replay.time_s)):
+            writer.write(scene.draw(frame))
+    except BaseException:  # Ctrl-C too: no half file is left
+        writer.abort()
+        raise
     writer.close()
     time_s = scene.replay.time_s
     return Animation(out, len(time_s), fps, float(time_s[0]), float(time_s[-1]) + speed / fps)
