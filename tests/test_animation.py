@@ -15,7 +15,9 @@ from typer.testing import CliRunner
 from fessim.cli.main import app
 from fessim.config.scenario import build_scenario
 from fessim.exercises.cycling import CRANK_ARM_LENGTH_M, FOOT_SUPPORT_ON_CALCN_M, PEDAL_LATERAL_OFFSET_M
-from fessim.reporting.animation.animate import animate, frame_times, run_scene
+from fessim.exercises import exercise_for
+from fessim.reporting.animation.animate import animate, frame_signals, frame_times, run_scene
+from fessim.reporting.animation.scene import Scene
 from fessim.sim.loop import simulate
 from fessim.sim.states_file import read_states
 
@@ -35,6 +37,22 @@ def test_the_frames_are_duration_times_fps_over_speed():
     assert len(frame_times(0.0, 30.0, 25.0, 1.0)) == 750
     assert len(frame_times(0.2, 1.0, 20.0, 2.0)) == 8  # 0.8 s x 20 / 2
     np.testing.assert_allclose(frame_times(0.2, 1.0, 20.0, 2.0)[:3], [0.2, 0.3, 0.4])
+
+
+def test_muscles_show_their_activation_or_under_an_fes_model_their_groups_stimulation():
+    cycling = exercise_for("cycling")
+    trace = pd.DataFrame({"time_s": [0.0, 0.02, 0.04], "reference_velocity_rad_s": 3.0,
+                          "crank_velocity_rad_s": [2.0, 2.5, 3.0], "fsc_state": ["RQ", "RQ", "RQ+LH"],
+                          "stim_RQ": [0.2, 0.4, 0.6], "stim_LH": [0.0, 0.0, 1.0],
+                          "activation_vasti_r": [0.1, 0.3, 0.5], "activation_bifemsh_l": [0.0, 0.1, 0.2]})
+    muscles = ("vasti_r", "bifemsh_l", "glut_max_r")
+    time_s = np.array([0.01, 0.04])
+    excitation = frame_signals(cycling, trace, muscles, ["RQ", "LH"], "excitation", time_s)
+    np.testing.assert_allclose(excitation.levels, [[0.2, 0.05, np.nan], [0.5, 0.2, np.nan]])  # halfway at 0.01 s
+    fes = frame_signals(cycling, trace, muscles, ["RQ", "LH"], "ding2007", time_s)
+    np.testing.assert_allclose(fes.levels, [[0.3, 0.0, np.nan], [0.6, 1.0, np.nan]])
+    assert fes.fsc_state == ("RQ", "RQ+LH") and "ding2007" in fes.level_label
+    np.testing.assert_allclose(fes.frame_measured_rad_s, [2.25, 3.0])
 
 
 @pytest.mark.opensim
@@ -79,6 +97,21 @@ def test_gif_and_mp4_hold_the_frames_they_claim(cycling_run, tmp_path):
     frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(mp4.path))
     assert frames == mp4.frames == 20  # 0.4 s x 25 / 0.5
     assert seconds == pytest.approx(0.8, abs=0.05)
+
+
+@pytest.mark.opensim
+def test_a_stopped_animation_leaves_no_file(cycling_run, tmp_path, monkeypatch):
+    drawn = Scene.draw
+
+    def stop_at_frame_3(scene, frame):
+        if frame == 3:
+            raise KeyboardInterrupt
+        return drawn(scene, frame)
+
+    monkeypatch.setattr(Scene, "draw", stop_at_frame_3)
+    with pytest.raises(KeyboardInterrupt):
+        animate(cycling_run, tmp_path / "ride.gif", start_s=0.0, end_s=0.4)
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.opensim
