@@ -8,6 +8,8 @@
                     each file above with the trace's row count, so a reuse can check them
     figure.png      the run laid out like the thesis's Figure 5.7 (cycling) or 6.3 (rowing)
     opensim.log     OpenSim's own log of the run (not checked on reuse: it is no result)
+    animation.gif   on request (`fessim animate`, `fessim run --animate`): drawn from the files
+                    above, not recorded in metrics.json
 
 metrics.json is written last and atomically: a folder without a final one holds no finished run.
 ResultsFolder is the only code that knows this layout: every reader and writer goes through it.
@@ -110,6 +112,8 @@ class ResultsFolder:
         self.states_path = self.path / "states.sto"  # streamed by the loop (fessim.sim.states_file)
         self.log_path = self.path / "opensim.log"  # OpenSim's own messages (fessim.sim.opensim_log)
         self.metrics_path = self.path / "metrics.json"
+        self.model_path = self.path / "model.osim"
+        self.animation_path = self.path / "animation.gif"  # fessim animate's default
 
     def read_metrics(self) -> tuple[object, str | None]:
         """(metrics.json's parsed content, None), or (None, why it cannot be read, in one line).

@@ -23,7 +23,6 @@ from fessim.sim.replay import replay
 from fessim.sim.states_file import StatesFileError, read_states
 from fessim.store.results_folder import ResultsFolder
 
-DEFAULT_FILE = "animation.gif"
 TIME_TOLERANCE_S = 1e-9
 
 
@@ -77,7 +76,7 @@ def run_scene(run_dir: Path, fps: float = 25.0, speed: float = 1.0, start_s: flo
     """The run's frames over [start_s, end_s] (default the whole run), ready to draw; AnimationError
     (one line) for a folder or window it cannot serve."""
     folder = ResultsFolder(Path(run_dir))
-    model_path = folder.path / "model.osim"
+    model_path = folder.model_path
     if not folder.path.is_dir():
         raise AnimationError(f"{run_dir}: no such folder")
     if not model_path.is_file():
@@ -120,7 +119,7 @@ def animate(run_dir: Path, out: Path | None = None, fps: float = 25.0, speed: fl
             start_s: float | None = None, end_s: float | None = None) -> Animation:
     """Write the run's animation to `out` (default RUN_DIR/animation.gif) over [start_s, end_s]
     (default the whole run); AnimationError (one line) for a folder, window or format it cannot serve."""
-    out = Path(out) if out is not None else Path(run_dir) / DEFAULT_FILE
+    out = Path(out) if out is not None else ResultsFolder(Path(run_dir)).animation_path
     try:
         check_format(out)
     except FormatError as error:
