@@ -14,8 +14,8 @@ from typer.testing import CliRunner
 
 from fessim.cli.main import app
 from fessim.config.scenario import build_scenario
-from fessim.exercises.cycling import CRANK_ARM_LENGTH_M, FOOT_SUPPORT_ON_CALCN_M, PEDAL_LATERAL_OFFSET_M
 from fessim.exercises import exercise_for
+from fessim.exercises.cycling import CRANK_ARM_LENGTH_M, FOOT_SUPPORT_ON_CALCN_M, PEDAL_LATERAL_OFFSET_M
 from fessim.reporting.animation.animate import animate, frame_signals, frame_times, run_scene
 from fessim.reporting.animation.scene import Scene
 from fessim.sim.loop import simulate

@@ -211,13 +211,14 @@ def _animate_run(run_dir: Path, out: Path | None = None, **window) -> None:
 @app.command("animate")
 def animate_command(
     run_dir: Path = typer.Argument(..., help="A results folder (with states.sto and model.osim)."),
-    out: Optional[Path] = typer.Option(None, help="ride.gif or ride.mp4 (MP4: fessim\\[video]) \\[default: RUN_DIR/animation.gif]."),
+    out: Optional[Path] = typer.Option(
+        None, help="ride.gif or ride.mp4 (MP4: fessim\\[video]) \\[default: RUN_DIR/animation.gif]."),
     fps: float = typer.Option(25.0, help="Frames per second of the file."),
     speed: float = typer.Option(1.0, help="Simulated seconds per second of playback."),
     start: Optional[float] = typer.Option(None, "--from", help="First instant shown (s) \\[default: the run's start]."),
     end: Optional[float] = typer.Option(None, "--to", help="Last instant shown (s) \\[default: the run's end]."),
 ) -> None:
-    """Replay a run through its OpenSim model and draw it: bodies, machine, muscles by activation, velocity, FSC state."""
+    """Replay a run through its OpenSim model and draw it: bodies, machine, muscles, velocity, FSC state."""
     if out is not None and out.is_dir():
         raise _bad_input(f"--out: {out} is a folder; give the .gif or .mp4 file to write")
     if out is not None:

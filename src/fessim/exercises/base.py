@@ -174,7 +174,8 @@ class Exercise:
             return trace[self.velocity_field].to_numpy(dtype=float)
         if self.phase_field is None or len(trace) < 2:
             return None
-        return np.gradient(np.unwrap(trace[self.phase_field].to_numpy(dtype=float)), trace["time_s"].to_numpy(dtype=float))
+        angle_rad = np.unwrap(trace[self.phase_field].to_numpy(dtype=float))
+        return np.gradient(angle_rad, trace["time_s"].to_numpy(dtype=float))
 
     def summary(self, metrics: Mapping[str, float]) -> list[SummaryTable]:
         """The tables `fessim run` prints after a run: by default one, the metric_labels' measures

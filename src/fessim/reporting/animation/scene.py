@@ -157,7 +157,8 @@ class Scene:
         reference_deg_s = math.degrees(self.signals.frame_reference_rad_s[frame])
         measured = self.signals.frame_measured_rad_s
         velocity = (f"velocity {math.degrees(measured[frame]):.0f} deg/s, " if measured is not None else "")
-        self.state_text = f"FSC: {self.signals.fsc_state[frame] or '-'}\n{velocity}reference {reference_deg_s:.0f} deg/s"
+        self.state_text = (f"FSC: {self.signals.fsc_state[frame] or '-'}\n"
+                           f"{velocity}reference {reference_deg_s:.0f} deg/s")
         self.cursor.set_xdata([t_s, t_s])
 
     def draw(self, frame: int) -> Image.Image:
