@@ -119,6 +119,7 @@ def test_a_stopped_animation_leaves_no_file(cycling_run, tmp_path, monkeypatch):
     ("no states", "no states.sto"),
     ("no model", "no model.osim"),
     ("truncated", "states.sto is truncated"),
+    ("last value cut", "states.sto is not the file the run wrote"),
     ("late window", "not a window within the run's 0-1 s"),
     ("avi", "cannot write .avi"),
 ])
@@ -133,6 +134,8 @@ def test_bad_input_is_exit_2_on_one_line(cycling_run, tmp_path, damage, message)
     elif damage == "truncated":
         text = (run / "states.sto").read_bytes()
         (run / "states.sto").write_bytes(text[: len(text) // 2])
+    elif damage == "last value cut":  # every row whole, the last number shorter: the run's record tells
+        (run / "states.sto").write_bytes((run / "states.sto").read_bytes()[:-5])
     elif damage == "late window":
         arguments += ["--from", "0.5", "--to", "2"]
     else:

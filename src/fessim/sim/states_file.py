@@ -16,6 +16,7 @@ from typing import Sequence
 
 import numpy as np
 import opensim as osim
+import pandas as pd
 
 from fessim.core.atomic import atomic_path
 
@@ -96,20 +97,20 @@ def read_states(path: Path) -> RecordedStates:
             else:
                 raise StatesFileError(f"{path.name} has no 'endheader' line: not a states file, or truncated")
             labels = stream.readline().rstrip("\n").split("\t")
-            rows = [line.split("\t") for line in stream if line.strip()]
+            columns = int(header.get("nColumns", len(labels)))
+            if labels[:1] != ["time"] or len(labels) != columns:
+                raise StatesFileError(f"{path.name}: its column labels are not the {columns} its header counts")
+            try:
+                values = pd.read_csv(stream, sep="\t", header=None, names=range(columns), dtype=float,
+                                     engine="c").to_numpy()
+            except (ValueError, pd.errors.ParserError):
+                raise StatesFileError(f"{path.name} is truncated or damaged: a row is not {columns} numbers") from None
     except FileNotFoundError:
         raise StatesFileError(f"no {path.name} in {path.parent}") from None
-    expected_rows, columns = int(header.get("nRows", -1)), int(header.get("nColumns", len(labels)))
-    if labels[:1] != ["time"] or len(labels) != columns:
-        raise StatesFileError(f"{path.name}: its column labels are not the {columns} its header counts")
-    complete = [row for row in rows if len(row) == columns]
-    if len(complete) != len(rows) or len(rows) != expected_rows:
-        raise StatesFileError(f"{path.name} is truncated: {len(complete)} whole rows of the {expected_rows} "
-                              "its header counts")
-    try:
-        values = np.array(complete, dtype=float).reshape(len(complete), columns)
-    except ValueError:
-        raise StatesFileError(f"{path.name} is truncated: a row holds a value that is not a number") from None
+    expected_rows = int(header.get("nRows", -1))
+    whole = len(values) - int(bool(len(values)) and np.isnan(values[-1]).any())
+    if whole != expected_rows or len(values) != expected_rows:
+        raise StatesFileError(f"{path.name} is truncated: {whole} whole rows of the {expected_rows} its header counts")
     if not len(values):
         raise StatesFileError(f"{path.name} holds no states")
     return RecordedStates(tuple(labels[1:]), values[:, 0], values[:, 1:])

@@ -156,6 +156,17 @@ class ResultsFolder:
                 return None, f"trace.parquet holds {rows} rows, not the {content.get('trace_rows')} recorded"
         return content, None
 
+    def differs_from_record(self, name: str) -> bool:
+        """True when metrics.json records the file `name` and the file's size or SHA-256 is not that
+        record (cut short, or replaced); False when it matches or nothing recorded it."""
+        content, _ = self.read_metrics()
+        files = content.get("files") if isinstance(content, dict) else None
+        recorded = files.get(name) if isinstance(files, dict) else None
+        path = self.path / name
+        if recorded is None or not path.is_file():
+            return False
+        return path.stat().st_size != recorded.get("bytes") or file_record(path) != recorded
+
     def final_status(self) -> str | None:
         """'completed' or 'failed' when the folder holds a finished run whose files are as it wrote
         them, else None (to compute it again)."""

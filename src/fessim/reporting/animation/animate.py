@@ -93,6 +93,9 @@ def run_scene(run_dir: Path, fps: float = 25.0, speed: float = 1.0, start_s: flo
         raise AnimationError(f"{run_dir}: {error}") from None
     except (FileNotFoundError, ValueError) as error:
         raise AnimationError(f"{run_dir}: cannot read its scenario ({error})") from None
+    if folder.differs_from_record("states.sto"):
+        raise AnimationError(f"{run_dir}: states.sto is not the file the run wrote (its size or checksum differs "
+                             "from metrics.json's record): truncated or replaced")
     first_s, last_s = float(states.time_s[0]), float(states.time_s[-1])
     start_s = first_s if start_s is None else float(start_s)
     end_s = last_s if end_s is None else float(end_s)
