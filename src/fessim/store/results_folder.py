@@ -8,6 +8,8 @@
                     each file above with the trace's row count, so a reuse can check them
     figure.png      the run laid out like the thesis's Figure 5.7 (cycling) or 6.3 (rowing)
     opensim.log     OpenSim's own log of the run (not checked on reuse: it is no result)
+    animation.gif   on request (`fessim animate`, `fessim run --animate`): drawn from the files
+                    above, not recorded in metrics.json
 
 metrics.json is written last and atomically: a folder without a final one holds no finished run.
 ResultsFolder is the only code that knows this layout: every reader and writer goes through it.
@@ -110,6 +112,8 @@ class ResultsFolder:
         self.states_path = self.path / "states.sto"  # streamed by the loop (fessim.sim.states_file)
         self.log_path = self.path / "opensim.log"  # OpenSim's own messages (fessim.sim.opensim_log)
         self.metrics_path = self.path / "metrics.json"
+        self.model_path = self.path / "model.osim"
+        self.animation_path = self.path / "animation.gif"  # fessim animate's default
 
     def read_metrics(self) -> tuple[object, str | None]:
         """(metrics.json's parsed content, None), or (None, why it cannot be read, in one line).
@@ -151,6 +155,17 @@ class ResultsFolder:
             if rows != content.get("trace_rows"):
                 return None, f"trace.parquet holds {rows} rows, not the {content.get('trace_rows')} recorded"
         return content, None
+
+    def differs_from_record(self, name: str) -> bool:
+        """True when metrics.json records the file `name` and the file's size or SHA-256 is not that
+        record (cut short, or replaced); False when it matches or nothing recorded it."""
+        content, _ = self.read_metrics()
+        files = content.get("files") if isinstance(content, dict) else None
+        recorded = files.get(name) if isinstance(files, dict) else None
+        path = self.path / name
+        if recorded is None or not path.is_file():
+            return False
+        return path.stat().st_size != recorded.get("bytes") or file_record(path) != recorded
 
     def final_status(self) -> str | None:
         """'completed' or 'failed' when the folder holds a finished run whose files are as it wrote
