@@ -22,8 +22,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numba
-
 from fessim.stimulation.device import Channel, StimulationError
 from fessim.stimulation.model import ResponseModel, steady_force_n, with_overrides
 from fessim.stimulation.stimulator import Pulse
@@ -132,13 +130,13 @@ class DingModel(ResponseModel):
 
     def _rk4(self, steps: int, h: float) -> None:
         p = self.parameters
-        self.cn, self.calcium_sum, self.f_n = _rk4_force(
+        self.cn, self.calcium_sum, self.f_n = _compiled(_rk4_force)(
             steps, h, p.tau_c_s, p.tau2_s, self.a_n_per_s * self.force_gain, self.tau1_s, self.km,
             self.cn, self.calcium_sum, self.f_n)
 
     def _rk4_fatigue(self, steps: int, h: float) -> None:
         p = self.parameters
-        (self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km) = _rk4_force_fatigue(
+        (self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km) = _compiled(_rk4_force_fatigue)(
             steps, h, p.tau_c_s, p.tau2_s, self.force_gain, p.a_rest_n_per_s, p.tau1_rest_s, p.km_rest,
             1.0 / p.tau_fat_s, p.alpha_a_per_s2, p.alpha_tau1_per_n, p.alpha_km_per_s_n,
             self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km)
@@ -179,10 +177,16 @@ def _reference_force_n(cls: type[DingModel], parameters: DingParameters, channel
     return force_n
 
 
-# The RK4 loops between pulses, compiled by numba without fast-math (the arithmetic Python did, in its order):
-# a 30-minute session takes millions of these steps.
+@functools.cache
+def _compiled(kernel):
+    """The kernel compiled by numba without fast-math (the same arithmetic, in the same order, about 30x
+    faster: a 30-minute session takes millions of these steps); numba is imported at the first pulse, not
+    by every command that reads a scenario."""
+    import numba
 
-@numba.njit(cache=True)
+    return numba.njit(cache=True)(kernel)
+
+
 def _rk4_force(steps, h, tau_c, tau2, ag, tau1, km, cn, s, f):
     """CN, S and F after `steps` RK4 steps of h with the fatigue states held (ag = A g)."""
     e_half = math.exp(-0.5 * h / tau_c)
@@ -204,7 +208,6 @@ def _rk4_force(steps, h, tau_c, tau2, ag, tau1, km, cn, s, f):
     return cn, s, f
 
 
-@numba.njit(cache=True)
 def _rk4_force_fatigue(steps, h, tau_c, tau2, g, a_rest, tau1_rest, km_rest, rate, alpha_a, alpha_tau1, alpha_km,
                        cn, s, f, a, tau1, km):
     """CN, S, F, A, tau1 and Km after `steps` RK4 steps of h (rate = 1 / tau_fat)."""
