@@ -162,3 +162,9 @@ def test_controllers_reads_at_80_and_200_columns_with_no_word_split(columns, mon
     lines = result.output.splitlines()
     assert max(map(len, lines)) <= columns
     assert sum("PIDController" in line for line in lines) >= 7  # the law's name whole, once per PI/PID preset
+
+
+def test_help_shows_flags_without_a_bool_metavar_and_arguments_by_name():
+    result = runner.invoke(app, ["run", "--help"], env={"COLUMNS": "200"})
+    assert result.exit_code == 0
+    assert "<bool>" not in result.output and "{target}" not in result.output and "TARGET" in result.output

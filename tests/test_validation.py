@@ -135,7 +135,7 @@ def test_out_at_a_file_or_an_unwritable_path_exits_2_before_the_model_is_built(t
 @pytest.mark.parametrize("argv, expected", [
     (["run", "cycling", "--seed", "1.5"], "Invalid value for '--seed'"),
     (["run", "cycling", "--bogus"], "No such option: --bogus"),
-    (["run"], "Missing argument 'target'"),
+    (["run"], "Missing argument 'TARGET'"),
 ])
 def test_usage_errors_are_one_line_and_exit_2(monkeypatch, capsys, argv, expected):
     from fessim.cli.main import main
