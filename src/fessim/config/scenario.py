@@ -197,9 +197,14 @@ class EquipmentSpec(BaseModel):
     for `[equipment] preset = "lab-2016"`."""
 
     model_config = STRICT
-    preset: Literal["fessim", "lab-2016"] | None = None
-    resistance: Literal["trike"] | None = None  # rolling resistance + chain loss (cycling.TrikeResistance)
+    preset: Literal[tuple(machines.TRICYCLES)] | None = None  # type: ignore[valid-type]
+    # "trike": rolling resistance + chain loss (cycling.TrikeResistance); "ergometer": the ergometer's
+    # brake at resistance_n_m (N m) or resistance_w (W) (cycling.ErgometerResistance)
+    resistance: Literal["trike", "ergometer"] | None = None
+    resistance_n_m: float | None = Field(None, ge=0.0, le=MAX_TORQUE_N_M)
+    resistance_w: float | None = Field(None, ge=0.0, le=2000.0)
     drivetrain_inertia_kg_m2: float = Field(DEFAULT_DRIVETRAIN_INERTIA_KG_M2, gt=0.0, le=100.0)
+    flywheel_inertia_kg_m2: float | None = Field(None, gt=0.0, le=100.0)  # about the crank axle, welded to it
     arm_pull_force_n: float = Field(ARM_PULL_FORCE_N, ge=0.0, le=1000.0)
 
     @model_validator(mode="before")
@@ -210,7 +215,18 @@ class EquipmentSpec(BaseModel):
         if isinstance(data, dict) and data.get("preset") in machines.TRICYCLES:
             bodies = machines.TRICYCLES[data["preset"]]
             data = {"drivetrain_inertia_kg_m2": bodies.default_drivetrain_inertia_kg_m2, **data}
+            if data["preset"] == "ergometer":
+                data = {"flywheel_inertia_kg_m2": machines.ERGOMETER_FLYWHEEL_INERTIA_KG_M2, **data}
         return data
+
+    @model_validator(mode="after")
+    def _one_brake_setting(self) -> "EquipmentSpec":
+        given = [name for name in ("resistance_n_m", "resistance_w") if getattr(self, name) is not None]
+        if self.resistance == "ergometer" and len(given) != 1:
+            raise ValueError("resistance: 'ergometer' needs one of resistance_n_m (N m) and resistance_w (W)")
+        if self.resistance != "ergometer" and given:
+            raise ValueError(f"{given[0]}: the ergometer's brake, for resistance = 'ergometer' only")
+        return self
 
     @property
     def tricycle(self) -> str:
@@ -267,9 +283,11 @@ class EnvironmentSpec(BaseModel):
 class SubjectSpec(BaseModel):
     """The subject: the base model scaled to a height (mass None keeps the base model's BMI), or a
     participant's own model: `model`, an .osim file with gait10dof18musc's coordinates and muscles
-    (e.g. from OpenSim's Scale Tool), a relative path taken from the scenario file's folder."""
+    (e.g. from OpenSim's Scale Tool), a relative path taken from the scenario file's folder.
+    rider: a preset of machines.RIDERS ("able-bodied", the model as it is, or "sci")."""
 
     model_config = STRICT
+    rider: Literal[tuple(machines.RIDERS)] | None = None  # type: ignore[valid-type]  # None: able-bodied
     height_m: float = Field(1.80, gt=0.5, lt=2.5)
     mass_kg: float | None = Field(None, gt=10.0, lt=300.0)
     model: str | None = None
@@ -550,6 +568,8 @@ class Scenario(BaseModel):
                    "scenario": {k: v for k, v in self.to_dict().items() if k not in ("tuning", "gym")}}
         if content["scenario"]["simulation"]["engine"] == "opensim":  # the hash of every scenario before engines
             del content["scenario"]["simulation"]["engine"]
+        if content["scenario"]["subject"].get("rider") == machines.DEFAULT_RIDER:  # the model as before riders
+            del content["scenario"]["subject"]["rider"]
         if self.subject.model is not None:  # the file's content, wherever it lies
             content["scenario"]["subject"]["model"] = "sha256:" + self.subject.model_sha256
         if is_custom(self.controller.name):

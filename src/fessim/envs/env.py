@@ -27,7 +27,7 @@ from fessim.exercises import exercise_for
 from fessim.inputs import build
 from fessim.sim.opensim_log import quiet_opensim
 from fessim.sim.plant import PlantFailure
-from fessim.sim.stepping import ControlPeriod, build_plant, prepare_model
+from fessim.sim.stepping import ControlPeriod, build_plant, fes_layer_for, prepare_model
 
 # Scenario fields a reset may not randomise: they would change the spaces or the episode's length.
 FIXED_FIELDS = ("exercise", "duration_s", "simulation.control_period_s", "controller", "stimulation.model", "gym")
@@ -146,7 +146,7 @@ class FESEnv(gym.Env):
         exercise = exercise_for(scenario.exercise)
         initial_pose = None if angle_deg is None else _failing_as_the_plant(exercise.initial_pose(angle_deg))
         _, fsc = scenario.controller.build(self.control_period_s)
-        fes_layer = build.stimulation_layer(scenario.stimulation, fsc.groups, self.control_period_s)
+        fes_layer = fes_layer_for(scenario, fsc.groups, self.control_period_s)
         model, _ = prepare_model(scenario, exercise, fsc.groups, fes_layer, energetics=False)
         plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer, initial_pose, initial_phase_deg=angle_deg)
         environment = build.environment(scenario.environment, scenario.seed)

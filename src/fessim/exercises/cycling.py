@@ -14,7 +14,14 @@ import opensim as osim
 
 from fessim.controllers.contract import Observation
 from fessim.controllers.groups import MuscleGroup
-from fessim.exercises.machines import DEFAULT_DRIVETRAIN_INERTIA_KG_M2, TRICYCLES
+from fessim.exercises.machines import (
+    DEFAULT_DRIVETRAIN_INERTIA_KG_M2,
+    DEFAULT_RIDER,
+    ERGOMETER_FLYWHEEL_MASS_KG,
+    MUSCLE_NAMES,
+    RIDERS,
+    TRICYCLES,
+)
 from fessim.exercises.subjects import SubjectError, default_mass_kg, scale_model
 
 BASE_MODEL_FILE = "gait10dof18musc.osim"
@@ -58,9 +65,34 @@ class TrikeResistance:
 
 RESISTANCES = {"trike": TrikeResistance()}
 
+# Below this cadence the constant-power brake holds its torque at P / this, as ergometers limit the torque
+# of their power mode at low cadence (a fessim choice: 10 rpm).
+POWER_MODE_FLOOR_RAD_S = 10.0 * 2.0 * math.pi / 60.0
+
+
+@dataclass(frozen=True)
+class ErgometerResistance:
+    """A stationary ergometer's brake at the crank, set as FES ergometers state their levels: a torque
+    (N m) or a power (W, torque P / |w|, at most P / POWER_MODE_FLOOR_RAD_S); opposing the motion, zero
+    while the crank is still."""
+
+    torque_n_m: float | None = None
+    power_w: float | None = None
+    still_below_rad_s: float = math.radians(1.0)
+
+    def torque_at_n_m(self, crank_velocity_rad_s: float) -> float:
+        """Forward-positive torque on the crank (negative while it turns forward)."""
+        speed_rad_s = abs(crank_velocity_rad_s)
+        if speed_rad_s <= self.still_below_rad_s:
+            return 0.0
+        magnitude = (self.torque_n_m if self.power_w is None
+                     else self.power_w / max(speed_rad_s, POWER_MODE_FLOOR_RAD_S))
+        return -math.copysign(magnitude, crank_velocity_rad_s)
+
 CRANK_COORDINATE = "crankSetToGround"
 LOAD_ACTUATOR = "crank_load"
-EQUIPMENT_BODIES = ("crankset", "pedal_r", "pedal_l", "foot_support_r", "foot_support_l")
+FLYWHEEL = "flywheel"
+EQUIPMENT_BODIES = ("crankset", "pedal_r", "pedal_l", "foot_support_r", "foot_support_l", FLYWHEEL)
 CRANK_BUSHING = "crank_bushing"
 
 # Table 5.1 (1.80 m): initial value (degrees, or metres for translations) and whether it is locked.
@@ -127,6 +159,8 @@ class TricycleOptions:
     tricycle: the added bodies' masses and inertias, a key of TRICYCLES.
     height_m, mass_kg: the subject, scaled from the 1.80 m base model (mass None: same BMI).
     bushing_damping_n_m_s_rad: a damping BushingForce on the crank (0 = none), section 5.3.5.
+    flywheel_inertia_kg_m2: a flywheel welded to the crank, its inertia about the axle (None: none).
+    rider: a key of machines.RIDERS: the stimulated groups' strengths and paralysis (apply_rider).
     """
 
     rigid_tendons: bool = False
@@ -136,6 +170,24 @@ class TricycleOptions:
     height_m: float = BASE_HEIGHT_M
     mass_kg: float | None = None
     bushing_damping_n_m_s_rad: float = 0.0
+    flywheel_inertia_kg_m2: float | None = None
+    rider: str = DEFAULT_RIDER
+
+
+def apply_rider(model: osim.Model, rider: str) -> None:
+    """Scale each stimulated group's maximum isometric forces by the rider's strength ratio for its kind
+    and, for a paralysed rider, give every muscle minimum activation 0: without stimulation a muscle
+    gives its passive force only (machines.RIDERS)."""
+    preset = RIDERS[rider]
+    muscles = model.updMuscles()
+    kind_of = {name: kind for kind, names in GROUP_MUSCLES.items() for name in names}
+    for i in range(muscles.getSize()):
+        muscle = muscles.get(i)
+        base = muscle.getName()[:-2]
+        if base in kind_of and preset.strength_by_kind[kind_of[base]] != 1.0:
+            muscle.setMaxIsometricForce(muscle.getMaxIsometricForce() * preset.strength_by_kind[kind_of[base]])
+        if preset.paralysed_unstimulated and base in MUSCLE_NAMES:
+            osim.Millard2012EquilibriumMuscle.safeDownCast(muscle).setMinimumActivation(0.0)
 
 
 def _add_body(model, name: str, mass_kg: float, inertia_kg_m2: tuple[float, float, float]):
@@ -235,6 +287,10 @@ def build_tricycle(options: TricycleOptions = TricycleOptions(),
     crank_coordinate.setRangeMin(-1e6)
     crank_coordinate.setRangeMax(1e6)
     model.addJoint(pin)
+    if options.flywheel_inertia_kg_m2 is not None:
+        flywheel = _add_body(model, FLYWHEEL, ERGOMETER_FLYWHEEL_MASS_KG,
+                             (*bodies.crank_inertia_kg_m2, options.flywheel_inertia_kg_m2))
+        _weld(model, "crankset_to_flywheel", crank, (0, 0, 0), flywheel)
 
     for side, sign in (("r", 1.0), ("l", -1.0)):
         calcn = model.getBodySet().get(f"calcn_{side}")
@@ -268,6 +324,8 @@ def build_tricycle(options: TricycleOptions = TricycleOptions(),
     for i in range(muscles.getSize()):
         if options.rigid_tendons or muscles.get(i).getName()[:-2] in options.rigid_tendon_muscles:
             muscles.get(i).set_ignore_tendon_compliance(True)
+    if options.rider != DEFAULT_RIDER:
+        apply_rider(model, options.rider)
 
     model.finalizeConnections()
     return model

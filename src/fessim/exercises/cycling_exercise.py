@@ -11,7 +11,7 @@ from fessim.controllers.contract import Observation
 from fessim.controllers.groups import MuscleGroup
 from fessim.controllers.presets import PRESETS
 from fessim.exercises.base import Exercise
-from fessim.exercises.machines import TRICYCLES
+from fessim.exercises.machines import DEFAULT_RIDER, TRICYCLES
 from fessim.exercises.presentation import BOTH_LEGS_STIMULATION_PANELS, SummaryTable, cell, window_span
 
 
@@ -78,7 +78,9 @@ class Cycling(Exercise):
             drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2,
             tricycle=scenario.equipment.tricycle,
             height_m=scenario.subject.height_m, mass_kg=scenario.subject.mass_kg,
-            bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad),
+            bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad,
+            flywheel_inertia_kg_m2=scenario.equipment.flywheel_inertia_kg_m2,
+            rider=scenario.subject.rider or DEFAULT_RIDER),
             _fitted(scenario.subject.model))
 
     def group_muscles(self, group: str) -> tuple[str, ...]:
@@ -95,12 +97,16 @@ class Cycling(Exercise):
 
     def actuator_controls(self, truth, fsc, environment, scenario) -> dict[str, float]:
         """The crank actuator's torque (forward-positive N m): the environment's load and the
-        machine's own resistance (equipment.resistance)."""
+        machine's own resistance (equipment.resistance: the trike's, or the ergometer's brake)."""
         from fessim.exercises.subjects import default_mass_kg
 
         cycling = _model()
         torque_n_m = environment.load.actuator_torque_n_m(truth.crank_velocity_rad_s)
-        if scenario.equipment.resistance:
+        equipment = scenario.equipment
+        if equipment.resistance == "ergometer":
+            brake = cycling.ErgometerResistance(equipment.resistance_n_m, equipment.resistance_w)
+            torque_n_m += brake.torque_at_n_m(truth.crank_velocity_rad_s)
+        elif equipment.resistance:
             if scenario.subject.model:
                 from fessim.exercises.subject_fit import subject_mass_kg
 

@@ -46,3 +46,34 @@ MUSCLE_NAMES = ("rect_fem", "vasti", "hamstrings", "bifemsh", "glut_max", "iliop
 # (hands at the abdomen) in about 0.55 s.
 ARM_PULL_FORCE_N = 200.0
 ARM_PULL_STROKE_M = 0.30
+
+# The stationary FES ergometer (`[equipment] preset = "ergometer"`): a light crank on a flywheel.
+# Its bodies are a fessim choice (no FES ergometer's maker publishes them): the 2 kg crank of the
+# tricycle with 0.02 kg m^2 about its axle (a bare crankset) and a flywheel welded to it whose
+# inertia about the axle, ERGOMETER_FLYWHEEL_INERTIA_KG_M2, is what the crank feels of it through the gearing.
+ERGOMETER_FLYWHEEL_INERTIA_KG_M2 = 0.5
+ERGOMETER_FLYWHEEL_MASS_KG = 5.0
+TRICYCLES["ergometer"] = TricycleBodies(2.0, (1e-2, 1e-2), 0.02, 0.1, (1e-4,) * 3, 0.1, (1e-4,) * 3)
+
+
+@dataclass(frozen=True)
+class Rider:
+    """A rider preset: each stimulated group kind's maximum isometric forces as a fraction of the
+    able-bodied model's, whether the unstimulated muscles are paralysed (no active force at all: minimum
+    activation 0, only their passive force acts), and the factor on the Ding models' three fatigue rates
+    (alpha_A, alpha_tau1, alpha_Km)."""
+
+    strength_by_kind: dict[str, float]
+    paralysed_unstimulated: bool
+    ding_fatigue_rate_factor: float
+
+
+# The sources of every value are in README "Riders". SCI: quadriceps strength 34 % of able-bodied in
+# trained riders (Neuromodulation 2010, 13(1):50-57); hamstrings and gluteus: no source measured them,
+# the quadriceps ratio is a fessim choice. Fatigue: the factor that makes fessim's ding2007 lose 67 % of
+# its peak force over Bickel et al. 2004's 180 trains (chronic SCI quadriceps; bench/sci_fatigue_rates.py).
+RIDERS: dict[str, Rider] = {
+    "able-bodied": Rider({"Q": 1.0, "H": 1.0, "G": 1.0}, False, 1.0),
+    "sci": Rider({"Q": 0.34, "H": 0.34, "G": 0.34}, True, 8.31),
+}
+DEFAULT_RIDER = "able-bodied"

@@ -40,10 +40,11 @@ def environment(spec, seed: int) -> Environment:
                        load=crank_load(spec.load))
 
 
-def stimulation_layer(spec, groups, control_period_s: float) -> StimulationLayer | None:
-    """The stimulator and FES muscle models of a StimulationSpec for these groups; None for the excitation
-    model (or no spec)."""
+def stimulation_layer(spec, groups, control_period_s: float,
+                      ding_fatigue_rate_factor: float = 1.0) -> StimulationLayer | None:
+    """The stimulator and FES muscle models of a StimulationSpec for these groups (a Ding model's fatigue
+    rates times ding_fatigue_rate_factor, the rider's); None for the excitation model (or no spec)."""
     if spec is None or spec.model == "excitation":
         return None
     return StimulationLayer(spec.model, {g: spec.channel_for(g) for g in groups}, control_period_s,
-                            spec.update_period_s)
+                            spec.update_period_s, ding_fatigue_rate_factor)

@@ -26,7 +26,7 @@ from fessim.inputs.modifications import Environment
 from fessim.sim.opensim_log import opensim_log_to, quiet_opensim
 from fessim.sim.plant import Plant, PlantFailure
 from fessim.sim.states_file import StatesFile
-from fessim.sim.stepping import ControlPeriod, build_plant, prepare_model
+from fessim.sim.stepping import ControlPeriod, build_plant, fes_layer_for, prepare_model
 from fessim.stimulation.layer import StimulationLayer
 from fessim.store.results_folder import ResultsFolder, Run
 from fessim.store.trace import TraceRecorder
@@ -113,7 +113,7 @@ def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_st
     started = time.perf_counter()
     exercise = exercise_for(scenario.exercise)
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
-    fes_layer = build.stimulation_layer(scenario.stimulation, fsc.groups, scenario.simulation.control_period_s)
+    fes_layer = fes_layer_for(scenario, fsc.groups, scenario.simulation.control_period_s)
     # before model.osim is written, so the file is the model that ran
     model, driven_muscles = prepare_model(scenario, exercise, fsc.groups, fes_layer, scenario.simulation.energetics)
     if folder:

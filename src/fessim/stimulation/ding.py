@@ -57,6 +57,14 @@ class DingParameters:
 DING2003_FATIGUE = dict(alpha_a_per_s2=-0.4, alpha_tau1_per_n=2.1e-5, alpha_km_per_s_n=1.9e-5, tau_fat_s=127.0)
 
 
+FATIGUE_RATES = ("alpha_a_per_s2", "alpha_tau1_per_n", "alpha_km_per_s_n")
+
+
+def fatigue_rate_overrides(parameters: DingParameters, factor: float) -> dict[str, float]:
+    """The overrides that multiply a Ding model's three fatigue rates (alpha_A, alpha_tau1, alpha_Km) by factor."""
+    return {name: factor * getattr(parameters, name) for name in FATIGUE_RATES}
+
+
 class DingModel(ResponseModel):
     """The Ding force-fatigue states driven by pulses. Subclasses give PARAMETERS and pulse_gains.
 

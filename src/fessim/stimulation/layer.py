@@ -14,7 +14,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from fessim.stimulation.device import Channel
-from fessim.stimulation.registry import make_model
+from fessim.stimulation.ding import DingModel, fatigue_rate_overrides
+from fessim.stimulation.registry import MODELS, make_model
 from fessim.stimulation.stimulator import Stimulator
 
 # The drive profile's sample spacing, chosen by measurement (bench/bench_stimulation_update.py, ding2007,
@@ -29,13 +30,18 @@ class StimulationLayer:
 
     model_name: a name of fessim.stimulation.MODELS; channels: group -> Channel;
     control_period_s / update_period_s: how many drive updates a control period holds.
+    ding_fatigue_rate_factor: multiplies a Ding model's three fatigue rates (a rider's muscles, e.g.
+    paralysed ones); the other models keep their own fatigue.
     """
 
     def __init__(self, model_name: str, channels: Mapping[str, Channel], control_period_s: float,
-                 update_period_s: float):
+                 update_period_s: float, ding_fatigue_rate_factor: float = 1.0):
         self.model_name = model_name
         self.stimulator = Stimulator(channels)
-        self.models = {group: make_model(model_name, channel) for group, channel in channels.items()}
+        model_class = MODELS[model_name]
+        overrides = (fatigue_rate_overrides(model_class.PARAMETERS, ding_fatigue_rate_factor)
+                     if ding_fatigue_rate_factor != 1.0 and issubclass(model_class, DingModel) else {})
+        self.models = {group: make_model(model_name, channel, **overrides) for group, channel in channels.items()}
         for model in self.models.values():
             model.reset()
         self.updates_per_control_period = round(control_period_s / update_period_s)
