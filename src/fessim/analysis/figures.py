@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from fessim.analysis.metrics import crank_power_w
 from fessim.controllers.groups import KINDS, SIDES, MuscleGroup
 
 GROUP_NAMES = {"Q": "quadriceps", "H": "hamstrings", "G": "gluteus"}
@@ -43,7 +44,7 @@ SESSION_WINDOW_S = 5.0
 
 def plot_cycling_session(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     """A long run at a glance: cadence (5 s means, with the window's range) against the reference,
-    each group's mean stimulation, and under an FES model the pulse width or current sent while
+    the crank power (5 s means) when the machine has a load, each group's mean stimulation, and under an FES model the pulse width or current sent while
     firing and each group's force capacity."""
     period_s = float(trace["time_s"].iloc[1] - trace["time_s"].iloc[0])
     samples = max(1, round(SESSION_WINDOW_S / period_s))
@@ -54,9 +55,10 @@ def plot_cycling_session(trace: pd.DataFrame, path: Path, title: str = "") -> No
 
     time_s = trace["time_s"].to_numpy()[::every]
     fes = capacity_groups(trace)
-    panels = 2 + (2 if fes else 0)
+    power = "load_torque_n_m" in trace and bool((trace["load_torque_n_m"] != 0).any())
+    panels = 2 + int(power) + (2 if fes else 0)
     figure = Figure(figsize=(9, 2.3 * panels))
-    axes = figure.subplots(panels, 1, sharex=True)
+    axes = list(figure.subplots(panels, 1, sharex=True))
     velocity_deg_s = trace["crank_velocity_rad_s"] * 180 / math.pi
     axes[0].fill_between(time_s, windowed(velocity_deg_s, "min"), windowed(velocity_deg_s, "max"),
                          color="tab:blue", alpha=0.2, lw=0, label="range in the window")
@@ -64,7 +66,13 @@ def plot_cycling_session(trace: pd.DataFrame, path: Path, title: str = "") -> No
     axes[0].plot(time_s, trace["reference_velocity_rad_s"].to_numpy()[::every] * 180 / math.pi, color="tab:red",
                  lw=0.8, label="reference")
     axes[0].set_ylabel("crank velocity (deg/s)")
+    axes[0].secondary_yaxis("right", functions=(lambda deg_s: deg_s / 6.0, lambda rpm: rpm * 6.0)).set_ylabel("rpm")
     axes[0].legend(loc="lower right", fontsize="small")
+    if power:
+        power_axis = axes.pop(1)
+        power_w = pd.Series(crank_power_w(trace))
+        power_axis.plot(time_s, windowed(power_w), color="tab:green", lw=1.0)
+        power_axis.set_ylabel(f"crank power (W)\n({SESSION_WINDOW_S:g} s mean)")
     for group in [c.removeprefix("stim_") for c in trace.columns if c.startswith("stim_")]:
         axes[1].plot(time_s, windowed(trace[f"stim_{group}"]), lw=0.8, label=group)
     axes[1].set_ylabel(f"stimulation u\n({SESSION_WINDOW_S:g} s mean)")

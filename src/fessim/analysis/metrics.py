@@ -127,6 +127,86 @@ def stimulator_metrics(trace: pd.DataFrame) -> dict[str, float]:
     return metrics
 
 
+# Session measures: the power's decline is read from its mean over the trailing POWER_WINDOW_S (a fessim
+# choice: about five crank turns at 30 rpm, so one turn's swing does not count as a decline), against its
+# mean over the first SESSION_MINUTE_S.
+SESSION_MINUTE_S = 60.0
+POWER_WINDOW_S = 10.0
+POWER_DECLINE_FRACTION = 0.7
+
+
+def step_durations_s(time_s: np.ndarray) -> np.ndarray:
+    """How long each trace row's inputs are held (s): to the next row, the last row as long as the one before."""
+    if time_s.size < 2:
+        return np.zeros(time_s.size)
+    steps = np.diff(time_s)
+    return np.append(steps, steps[-1])
+
+
+def crank_power_w(trace: pd.DataFrame) -> np.ndarray:
+    """The power the rider delivers to the machine's load at each row (W): -load torque x crank velocity
+    (the brake, the trike's resistance or the environment's load; positive while they absorb it)."""
+    return -trace["load_torque_n_m"].to_numpy() * trace["crank_velocity_rad_s"].to_numpy()
+
+
+def power_decline_time_s(time_s: np.ndarray, power_w: np.ndarray) -> float:
+    """The first time (s) after the first minute at which the mean power over the trailing POWER_WINDOW_S
+    is below POWER_DECLINE_FRACTION of the first minute's mean; NaN before a minute, or if it never is."""
+    first = time_s < time_s[0] + SESSION_MINUTE_S - 1e-9
+    if time_s[-1] < time_s[0] + SESSION_MINUTE_S - 1e-9 or not first.any():
+        return math.nan
+    level = POWER_DECLINE_FRACTION * float(power_w[first].mean())
+    sums = np.concatenate([[0.0], np.cumsum(power_w)])
+    ends = np.arange(1, time_s.size + 1)
+    starts = np.searchsorted(time_s, time_s - POWER_WINDOW_S + 1e-9)
+    trailing_w = (sums[ends] - sums[starts]) / (ends - starts)
+    below = np.flatnonzero(~first & (trailing_w < level))
+    return float(time_s[below[0]]) if below.size else math.nan
+
+
+def session_metrics(trace: pd.DataFrame, windows_s: Mapping[str, tuple[float, float]]) -> dict[str, float]:
+    """A session's measures: mean cadence (rpm) and crank power (W, crank_power_w) over the run, each
+    metric window and each complete minute (minute_<k>_..., windows start <= t < end); work (kJ, power x each row's duration);
+    the time (s) the power first falls below 70 % of its first-minute mean (power_decline_time_s); under an
+    FES model, each channel's charge (mC: current x pulse width x the f dt pulses of each row) and the
+    mean and peak current (mA) and pulse width (us) while it fires."""
+    if len(trace) == 0 or "load_torque_n_m" not in trace:
+        return {}
+    time_s = trace["time_s"].to_numpy()
+    cadence_rpm = trace["crank_velocity_rad_s"].to_numpy() * RAD_S_TO["rpm"]
+    power_w = crank_power_w(trace)
+    durations_s = step_durations_s(time_s)
+    metrics = {"mean_cadence_rpm": float(cadence_rpm.mean()), "mean_power_w": float(power_w.mean()),
+               "work_kj": float(np.sum(power_w * durations_s)) / 1000.0,
+               "power_70_percent_time_s": power_decline_time_s(time_s, power_w)}
+    covered_s = time_s[-1] + durations_s[-1]  # the trace's inputs reach this time
+    minutes = int((covered_s - time_s[0] + 1e-9) // SESSION_MINUTE_S)
+    spans = {**windows_s, **{f"minute_{k + 1}": (time_s[0] + k * SESSION_MINUTE_S, time_s[0] + (k + 1) * SESSION_MINUTE_S)
+                             for k in range(minutes)}}
+    for label, (start_s, end_s) in spans.items():
+        inside = (time_s >= start_s - 1e-9) & (time_s < end_s - 1e-9)
+        complete = inside.any() and covered_s >= end_s - 1e-9
+        metrics[f"{label}_cadence_rpm"] = float(cadence_rpm[inside].mean()) if complete else math.nan
+        metrics[f"{label}_power_w"] = float(power_w[inside].mean()) if complete else math.nan
+    groups = [c.removeprefix("pulse_width_us_") for c in trace.columns if c.startswith("pulse_width_us_")]
+    charge_mc = 0.0
+    for group in groups:
+        frequency_hz = trace[f"frequency_hz_{group}"].to_numpy()
+        current_ma = trace[f"current_ma_{group}"].to_numpy()
+        pulse_width_us = trace[f"pulse_width_us_{group}"].to_numpy()
+        group_charge_mc = float(np.sum(current_ma * pulse_width_us * 1e-6 * frequency_hz * durations_s))
+        metrics[f"charge_{group}_mc"] = group_charge_mc
+        charge_mc += group_charge_mc
+        fired = frequency_hz > 0
+        metrics[f"current_peak_{group}_ma"] = float(current_ma[fired].max()) if fired.any() else 0.0
+        metrics[f"pulse_width_peak_{group}_us"] = float(pulse_width_us[fired].max()) if fired.any() else 0.0
+    if groups:
+        metrics["charge_mc"] = charge_mc
+        metrics["current_peak_ma"] = max(metrics[f"current_peak_{g}_ma"] for g in groups)
+        metrics["pulse_width_peak_us"] = max(metrics[f"pulse_width_peak_{g}_us"] for g in groups)
+    return metrics
+
+
 def cycling_metrics(trace: pd.DataFrame, windows_s: Mapping[str, tuple[float, float]],
                     energetics_window: str) -> dict[str, float]:
     """Every section 5.3 measure as a flat mapping whose keys carry their units: the tracking errors
@@ -155,6 +235,7 @@ def cycling_metrics(trace: pd.DataFrame, windows_s: Mapping[str, tuple[float, fl
         mean, nonzero_mean = stimulation_averages(trace[f"stim_{group}"].to_numpy())
         metrics[f"stim_mean_{group}"] = mean
         metrics[f"stim_nonzero_mean_{group}"] = nonzero_mean
+    metrics.update(session_metrics(trace, windows_s))
     for kind in sorted({group_kind(g) for g in groups}, key=KINDS.index):
         both_legs = sum(trace[f"stim_{MuscleGroup(side, kind)}"].to_numpy() for side in SIDES
                         if str(MuscleGroup(side, kind)) in groups)

@@ -133,7 +133,8 @@ class Cycling(Exercise):
         plot_cycling_run(trace, path, title)
 
     def summary(self, metrics) -> list[SummaryTable]:
-        """Section 5.3's measures (in deg/s, rad/s and rpm), then stimulation per muscle group."""
+        """Section 5.3's measures (in deg/s, rad/s and rpm), stimulation per muscle group, then the session's
+        cadence, crank power, work, power decline and charge."""
         rows = [("rise time (s)", cell(metrics, "rise_time_s"), "", "")]
         measures = [("overshoot", "overshoot")]
         for window, span_s in self.metric_windows_s.items():
@@ -147,7 +148,11 @@ class Cycling(Exercise):
         stimulation = SummaryTable("stimulation (0-1)", ("group", "average", "nonzero average"), tuple(
             (group if MuscleGroup.parse(group).side else f"{group} (both legs)",
              cell(metrics, f"stim_mean_{group}"), cell(metrics, f"stim_nonzero_mean_{group}")) for group in groups))
-        return [tracking, stimulation]
+        session = SummaryTable("session", ("measure", "value"), tuple((label, cell(metrics, key)) for key, label in (
+            ("mean_cadence_rpm", "mean cadence (rpm)"), ("mean_power_w", "mean crank power (W)"),
+            ("work_kj", "work (kJ)"), ("power_70_percent_time_s", "power below 70 % of minute 1 after (s)"),
+            ("charge_mc", "charge, all channels (mC)")) if key in metrics), right_aligned=("value",))
+        return [tracking, stimulation, session]
 
     def report_sections(self) -> dict[str, tuple[tuple[str, str], ...]]:
         """Figure 5.8's tracking measures, stimulation and energetics over the energetics window."""
