@@ -66,7 +66,7 @@ def test_sci_preset_scales_exactly_the_stimulated_forces_and_paralyses_every_mus
     millard = osim.Millard2012EquilibriumMuscle.safeDownCast
 
     able = build_tricycle(TricycleOptions())
-    sci = build_tricycle(TricycleOptions(rider="sci", tricycle="ergometer", flywheel_inertia_kg_m2=0.5))
+    sci = build_tricycle(TricycleOptions(rider=RIDERS["sci"], tricycle="ergometer", flywheel_inertia_kg_m2=0.5))
     kind_of = {name: kind for kind, names in GROUP_MUSCLES.items() for name in names}
     able_muscles, sci_muscles = able.getMuscles(), sci.getMuscles()
     assert sci_muscles.getSize() == able_muscles.getSize() == 18
@@ -84,14 +84,14 @@ def test_sci_preset_scales_exactly_the_stimulated_forces_and_paralyses_every_mus
 
 def test_ding_fatigue_rate_factor_multiplies_the_three_rates_only():
     channel = DEFAULT_CHANNEL_BY_MODEL["ding2007"]
-    layer = StimulationLayer("ding2007", {"RQ": channel}, 0.02, 0.004, ding_fatigue_rate_factor=8.31)
+    layer = StimulationLayer("ding2007", {"RQ": channel}, 0.02, 0.004, ding_fatigue_rate_factor=1.66)
     parameters = layer.models["RQ"].parameters
-    assert parameters.alpha_a_per_s2 == pytest.approx(8.31 * DING2003_FATIGUE["alpha_a_per_s2"])
-    assert parameters.alpha_tau1_per_n == pytest.approx(8.31 * DING2003_FATIGUE["alpha_tau1_per_n"])
-    assert parameters.alpha_km_per_s_n == pytest.approx(8.31 * DING2003_FATIGUE["alpha_km_per_s_n"])
+    assert parameters.alpha_a_per_s2 == pytest.approx(1.66 * DING2003_FATIGUE["alpha_a_per_s2"])
+    assert parameters.alpha_tau1_per_n == pytest.approx(1.66 * DING2003_FATIGUE["alpha_tau1_per_n"])
+    assert parameters.alpha_km_per_s_n == pytest.approx(1.66 * DING2003_FATIGUE["alpha_km_per_s_n"])
     assert parameters.tau_fat_s == DING2003_FATIGUE["tau_fat_s"]
     untouched = StimulationLayer("veltink-riener", {"RQ": DEFAULT_CHANNEL_BY_MODEL["veltink-riener"]}, 0.02, 0.004,
-                                 ding_fatigue_rate_factor=8.31)
+                                 ding_fatigue_rate_factor=1.66)
     assert untouched.models["RQ"].parameters == StimulationLayer(
         "veltink-riener", {"RQ": DEFAULT_CHANNEL_BY_MODEL["veltink-riener"]}, 0.02, 0.004).models["RQ"].parameters
 

@@ -229,3 +229,21 @@ def plot_rowing_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     axes[0, 1].set_title("(b) handle")
     figure.tight_layout()
     figure.savefig(path, dpi=110)
+
+
+def plot_calibration(time_s, recorded_rpm, simulated_rpm, recorded_w, simulated_w, path: Path) -> None:
+    """A calibrated ride: recorded against simulated cadence (rpm), and power (W) when recorded."""
+    panels = 1 if recorded_w is None else 2
+    figure = Figure(figsize=(9, 2.6 * panels))
+    axes = np.atleast_1d(figure.subplots(panels, 1, sharex=True))
+    axes[0].plot(time_s, recorded_rpm, color="0.5", lw=0.6, label="recorded")
+    axes[0].plot(time_s, simulated_rpm, color="tab:blue", lw=1.0, label="simulated, fitted")
+    axes[0].set_ylabel("cadence (rpm)")
+    axes[0].legend(loc="lower right", fontsize="small")
+    if recorded_w is not None:
+        axes[1].plot(time_s, recorded_w, color="0.5", lw=0.6)
+        axes[1].plot(time_s, simulated_w, color="tab:green", lw=1.0)
+        axes[1].set_ylabel("crank power (W)")
+    axes[-1].set_xlabel("time (s)")
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)

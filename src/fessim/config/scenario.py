@@ -284,10 +284,30 @@ class SubjectSpec(BaseModel):
     """The subject: the base model scaled to a height (mass None keeps the base model's BMI), or a
     participant's own model: `model`, an .osim file with gait10dof18musc's coordinates and muscles
     (e.g. from OpenSim's Scale Tool), a relative path taken from the scenario file's folder.
-    rider: a preset of machines.RIDERS ("able-bodied", the model as it is, or "sci")."""
+    rider: a preset of machines.RIDERS ("able-bodied", the model as it is, or "sci");
+    strength, ding_fatigue_rate_factor: the rider's values overridden (e.g. as `fessim calibrate` fits
+    them): a group kind's maximum isometric forces as a fraction of the able-bodied model's, the factor
+    on the Ding models' fatigue rates."""
+
+    @field_validator("strength")
+    @classmethod
+    def _strengths_physical(cls, strength):
+        for kind, fraction in (strength or {}).items():
+            if not 0.0 < fraction <= 10.0:
+                raise ValueError(f"{kind}: a fraction of the able-bodied strength in (0, 10], got {fraction}")
+        return strength
+
+    @property
+    def preset(self) -> machines.Rider:
+        """The rider with this subject's overrides."""
+        rider = machines.RIDERS[self.rider or machines.DEFAULT_RIDER]
+        return machines.Rider({**rider.strength_by_kind, **(self.strength or {})}, rider.paralysed_unstimulated,
+                              self.ding_fatigue_rate_factor or rider.ding_fatigue_rate_factor)
 
     model_config = STRICT
     rider: Literal[tuple(machines.RIDERS)] | None = None  # type: ignore[valid-type]  # None: able-bodied
+    strength: dict[Literal["Q", "H", "G"], float] | None = None  # type: ignore[valid-type]
+    ding_fatigue_rate_factor: float | None = Field(None, gt=0.0, le=100.0)
     height_m: float = Field(1.80, gt=0.5, lt=2.5)
     mass_kg: float | None = Field(None, gt=10.0, lt=300.0)
     model: str | None = None

@@ -21,6 +21,7 @@ from fessim.exercises.machines import (
     MUSCLE_NAMES,
     RIDERS,
     TRICYCLES,
+    Rider,
 )
 from fessim.exercises.subjects import SubjectError, default_mass_kg, scale_model
 
@@ -160,7 +161,7 @@ class TricycleOptions:
     height_m, mass_kg: the subject, scaled from the 1.80 m base model (mass None: same BMI).
     bushing_damping_n_m_s_rad: a damping BushingForce on the crank (0 = none), section 5.3.5.
     flywheel_inertia_kg_m2: a flywheel welded to the crank, its inertia about the axle (None: none).
-    rider: a key of machines.RIDERS: the stimulated groups' strengths and paralysis (apply_rider).
+    rider: a machines.Rider: the stimulated groups' strengths and paralysis (apply_rider).
     """
 
     rigid_tendons: bool = False
@@ -171,14 +172,14 @@ class TricycleOptions:
     mass_kg: float | None = None
     bushing_damping_n_m_s_rad: float = 0.0
     flywheel_inertia_kg_m2: float | None = None
-    rider: str = DEFAULT_RIDER
+    rider: Rider = RIDERS[DEFAULT_RIDER]
 
 
-def apply_rider(model: osim.Model, rider: str) -> None:
+def apply_rider(model: osim.Model, rider: Rider) -> None:
     """Scale each stimulated group's maximum isometric forces by the rider's strength ratio for its kind
     and, for a paralysed rider, give every muscle minimum activation 0: without stimulation a muscle
     gives its passive force only (machines.RIDERS)."""
-    preset = RIDERS[rider]
+    preset = rider
     muscles = model.updMuscles()
     kind_of = {name: kind for kind, names in GROUP_MUSCLES.items() for name in names}
     for i in range(muscles.getSize()):
@@ -324,7 +325,7 @@ def build_tricycle(options: TricycleOptions = TricycleOptions(),
     for i in range(muscles.getSize()):
         if options.rigid_tendons or muscles.get(i).getName()[:-2] in options.rigid_tendon_muscles:
             muscles.get(i).set_ignore_tendon_compliance(True)
-    if options.rider != DEFAULT_RIDER:
+    if options.rider != RIDERS[DEFAULT_RIDER]:
         apply_rider(model, options.rider)
 
     model.finalizeConnections()

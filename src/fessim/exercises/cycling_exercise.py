@@ -11,7 +11,7 @@ from fessim.controllers.contract import Observation
 from fessim.controllers.groups import MuscleGroup
 from fessim.controllers.presets import PRESETS
 from fessim.exercises.base import Exercise
-from fessim.exercises.machines import DEFAULT_RIDER, TRICYCLES
+from fessim.exercises.machines import TRICYCLES
 from fessim.exercises.presentation import BOTH_LEGS_STIMULATION_PANELS, SummaryTable, cell, window_span
 
 
@@ -80,7 +80,7 @@ class Cycling(Exercise):
             height_m=scenario.subject.height_m, mass_kg=scenario.subject.mass_kg,
             bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad,
             flywheel_inertia_kg_m2=scenario.equipment.flywheel_inertia_kg_m2,
-            rider=scenario.subject.rider or DEFAULT_RIDER),
+            rider=scenario.subject.preset),
             _fitted(scenario.subject.model))
 
     def group_muscles(self, group: str) -> tuple[str, ...]:

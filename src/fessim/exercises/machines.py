@@ -70,10 +70,12 @@ class Rider:
 
 # The sources of every value are in README "Riders". SCI: quadriceps strength 34 % of able-bodied in
 # trained riders (Neuromodulation 2010, 13(1):50-57); hamstrings and gluteus: no source measured them,
-# the quadriceps ratio is a fessim choice. Fatigue: the factor that makes fessim's ding2007 lose 67 % of
-# its peak force over Bickel et al. 2004's 180 trains (chronic SCI quadriceps; bench/sci_fatigue_rates.py).
+# the quadriceps ratio is a fessim choice. Fatigue: Bickel et al. 2004's protocol takes fessim's ding2007
+# to their chronic-SCI drop (67 %) at 1.66 times the rates that take it to their able-bodied drop (44 %)
+# (bench/sci_fatigue_rates.py): the paralysed quadriceps fatigues 1.66 times as fast as Ding et al.
+# 2003's able-bodied one.
 RIDERS: dict[str, Rider] = {
     "able-bodied": Rider({"Q": 1.0, "H": 1.0, "G": 1.0}, False, 1.0),
-    "sci": Rider({"Q": 0.34, "H": 0.34, "G": 0.34}, True, 8.31),
+    "sci": Rider({"Q": 0.34, "H": 0.34, "G": 0.34}, True, 1.66),
 }
 DEFAULT_RIDER = "able-bodied"

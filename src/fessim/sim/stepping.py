@@ -14,7 +14,6 @@ from typing import Callable, Mapping
 
 from fessim.config.scenario import Scenario
 from fessim.exercises import Exercise
-from fessim.exercises.machines import DEFAULT_RIDER, RIDERS
 from fessim.inputs import build
 from fessim.inputs.modifications import Environment
 from fessim.sim.metabolics import add_metabolics_probe
@@ -24,9 +23,9 @@ from fessim.stimulation.layer import StimulationLayer
 
 
 def fes_layer_for(scenario: Scenario, groups, control_period_s: float) -> StimulationLayer | None:
-    """The scenario's stimulation layer for these groups, its Ding fatigue rates the rider's (machines.RIDERS)."""
-    rider = RIDERS[scenario.subject.rider or DEFAULT_RIDER]
-    return build.stimulation_layer(scenario.stimulation, groups, control_period_s, rider.ding_fatigue_rate_factor)
+    """The scenario's stimulation layer for these groups, its Ding fatigue rates the rider's (subject.preset)."""
+    return build.stimulation_layer(scenario.stimulation, groups, control_period_s,
+                                   scenario.subject.preset.ding_fatigue_rate_factor)
 
 
 def prepare_model(scenario: Scenario, exercise: Exercise, groups, fes_layer: StimulationLayer | None,

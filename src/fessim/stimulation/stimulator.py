@@ -38,10 +38,14 @@ class Stimulator:
             if channel is None:
                 raise ValueError(f"stimulation group {group!r} has no channel; channels: "
                                  f"{', '.join(self.channels)}")
-            new = channel.parameters(u)
-            if channel.modulated == "frequency":
-                self._retime(group, t_s, self._latched[group], new)
-            self._latched[group] = new
+            self.latch(t_s, group, channel.parameters(u))
+
+    def latch(self, t_s: float, group: str, parameters: tuple[float, float, float] | None) -> None:
+        """Latch a channel's (pulse_width_us, current_ma, frequency_hz) at t_s as they are, None for off
+        (a recorded session replayed: fessim.sim.calibration)."""
+        if self.channels[group].modulated == "frequency":
+            self._retime(group, t_s, self._latched[group], parameters)
+        self._latched[group] = parameters
 
     def _retime(self, group: str, t_s: float, old, new) -> None:
         if new is None:

@@ -33,6 +33,9 @@ class ReducedPlant:
     step_s: the integrator's largest step (s).
     initial_crank_angle_rad: start there (thesis convention), at rest with the muscles equilibrated,
         as the environments' initial_pose (fessim.exercises.crank_pose) does with OpenSim.
+    force_scale: {muscle: factor} on the model's maximum isometric forces, without a new reduction
+        (`fessim calibrate` tries many). Exact: Millard's normalised fibre and tendon equations, and so the
+        equilibrium and the tables, do not depend on the force scale; only the forces on the crank do.
     """
 
     constraint_gap_m = 0.0  # the reduction satisfies the constraints exactly
@@ -41,10 +44,14 @@ class ReducedPlant:
                  ignore_activation_dynamics: bool, extra_actuators=(LOAD_ACTUATOR,),
                  cache_dir: Path | None = None, step_s: float = DEFAULT_STEP_S,
                  initial_crank_angle_rad: float | None = None, metabolics_muscles: tuple[str, ...] = (),
-                 equipment_bodies: tuple[str, ...] = ()):
+                 equipment_bodies: tuple[str, ...] = (), force_scale: Mapping[str, float] | None = None):
         self.reduction = reduce_model(model, CRANK_COORDINATE, tuple(extra_actuators),
                                       DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
         names = self.reduction.muscle_names
+        if force_scale and metabolics_muscles:
+            raise ValueError("force_scale: the probes' muscle masses follow the model's forces; build the model instead")
+        for muscle, factor in (force_scale or {}).items():
+            self.reduction.parameters[names.index(muscle), millard.FISO_N] *= factor
         self.group_muscles = {group: tuple(muscles) for group, muscles in group_muscles.items()}
         self._group_index = {group: np.array([names.index(m) for m in muscles], dtype=int)
                              for group, muscles in self.group_muscles.items()}
