@@ -431,6 +431,30 @@ def verify_command(
         raise typer.Exit(EXIT_FAILED)
 
 
+@app.command("calibrate")
+def calibrate_command(
+    ride: Path = typer.Argument(..., help="The recorded ride, a CSV file (README: \"Calibrating to a recorded ride\")."),
+    scenario: Path = typer.Option(..., "--scenario", help="The scenario of the ride: machine, rider, FES model."),
+    out: Path = typer.Option(Path("calibration"), help="Folder for scenario.toml, calibration.json and calibration.png."),
+) -> None:
+    """Fit the rider's strength per group and the FES model's fatigue rates to a recorded ride (reduced engine)."""
+    from fessim.execution.calibrate import calibrate  # scipy's optimiser: only when asked for
+
+    _writable(out)
+    try:
+        result = calibrate(ride, scenario, out)
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
+    table = Table(title=f"fitted to {ride} (cadence {result.cadence_rms_rpm:.2f} rpm RMS off, "
+                        f"{result.evaluations} replays)")
+    for column in ("parameter", "value", "standard error", "identifiable"):
+        table.add_column(column, justify="left" if column == "parameter" else "right")
+    for name, value, error, identifiable in zip(result.names, result.values, result.standard_errors, result.identifiable):
+        table.add_row(name, f"{value:.4g}", f"{error:.2g}", "yes" if identifiable else "no: the ride does not determine it")
+    console.print(table)
+    typer.echo(f"fitted scenario in {out / 'scenario.toml'}")
+
+
 @app.command()
 def compare(
     folders: list[Path] = typer.Argument(..., help="Results folders of cycling and rowing runs."),
