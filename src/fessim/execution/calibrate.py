@@ -77,7 +77,8 @@ def read_ride(path: Path, groups=("RQ", "LQ", "RH", "LH", "RG", "LG")) -> Ride:
         values = pd.to_numeric(table[name], errors="coerce").to_numpy(dtype=float)
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
-            raise RideError(f"{path} row {bad[0] + 2}: column {name!r} is {table[name].iloc[bad[0]]!r}, not a finite number")
+            raise RideError(f"{path} row {bad[0] + 2}: column {name!r} is {str(table[name].iloc[bad[0]])!r}, "
+                            "not a finite number")
         return values
 
     time_s = column("time_s")
