@@ -4,6 +4,7 @@ strengths and fatigue rates, and sensor noise, gives them back within 5 %."""
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pandas as pd
@@ -82,3 +83,16 @@ def test_calibrate_recovers_hidden_strengths_and_fatigue_within_5_percent(tmp_pa
     fitted = fessim.load_scenario(tmp_path / "out" / "scenario.toml")
     assert fitted.subject.strength["Q"] == fit["strength_Q"]["value"]
     assert (tmp_path / "out" / "calibration.png").stat().st_size > 0
+
+
+def test_standard_errors_by_hand_and_a_value_the_ride_does_not_move():
+    from fessim.execution.calibrate import standard_errors
+
+    jacobian = np.array([[1.0, 0.0], [0.0, 2.0], [0.0, 0.0]])
+    residuals = np.array([1.0, -1.0, 1.0])  # s^2 = 3 / (3 - 2) = 3; (J^T J)^-1 = diag(1, 1/4)
+    errors, identifiable = standard_errors(jacobian, residuals, np.array([10.0, 1.0]))
+    assert errors == pytest.approx([math.sqrt(3.0), math.sqrt(0.75)])
+    assert identifiable == [True, False]  # 1.73 is 17 % of 10; 0.87 is 87 % of 1
+    flat = np.array([[1.0, 0.0], [2.0, 0.0], [0.5, 0.0]])  # the second value moves no residual
+    errors, identifiable = standard_errors(flat, residuals, np.array([10.0, 1.0]))
+    assert math.isinf(errors[1]) and identifiable[1] is False and math.isfinite(errors[0])

@@ -54,13 +54,14 @@ class RideError(ScenarioError):
 
 @dataclass
 class Ride:
-    """A recorded ride: times from 0 (s), cadence (rpm), power (W) or None, and per channel the sent
-    (pulse width us, current mA, frequency Hz) at each time."""
+    """A recorded ride: times from 0 (s), cadence (rpm), power (W) or None, per channel that fires the sent
+    (pulse width us, current mA, frequency Hz) at each time, and the channels that never fire."""
 
     time_s: np.ndarray
     cadence_rpm: np.ndarray
     power_w: np.ndarray | None
     channels: dict[str, np.ndarray] = field(default_factory=dict)
+    silent: list[str] = field(default_factory=list)  # channels in the file that never fire
 
 
 def read_ride(path: Path, groups=("RQ", "LQ", "RH", "LH", "RG", "LG")) -> Ride:
@@ -94,21 +95,27 @@ def read_ride(path: Path, groups=("RQ", "LQ", "RH", "LH", "RG", "LG")) -> Ride:
         name = "crank_angle_deg"
     else:
         raise RideError(f"{path}: no column 'cadence_rpm' or 'crank_angle_deg'")
-    out_of_reach = np.flatnonzero((cadence_rpm < 0) | (cadence_rpm > MAX_CADENCE_RPM))
+    out_of_reach = np.flatnonzero(np.abs(cadence_rpm) > MAX_CADENCE_RPM)
     if out_of_reach.size:
         i = out_of_reach[0]
-        raise RideError(f"{path} row {i + 2}: {name} gives a cadence of {cadence_rpm[i]:.1f} rpm; the ergometer "
-                        f"turns forward at 0 to {MAX_CADENCE_RPM:g} rpm")
-    channels = {}
+        raise RideError(f"{path} row {i + 2}: {name} gives a cadence of {cadence_rpm[i]:.1f} rpm; no crank of "
+                        f"fessim turns faster than {MAX_CADENCE_RPM:g} rpm")
+    channels, silent = {}, []
     for group in groups:
         present = [c for c in SENT_COLUMNS if f"{c}_{group}" in table]
         if present:
-            channels[group] = np.stack([column(f"{c}_{group}") for c in SENT_COLUMNS], axis=1)
-    if not channels:
+            sent = np.stack([column(f"{c}_{group}") for c in SENT_COLUMNS], axis=1)
+            if np.any(np.all(sent > 0, axis=1)):
+                channels[group] = sent
+            else:
+                silent.append(group)
+    if not channels and not silent:
         raise RideError(f"{path}: no channel columns (pulse_width_us_<G>, current_ma_<G>, frequency_hz_<G> for a "
                         "group G such as RQ)")
     power_w = column("power_w") if "power_w" in table else None
-    return Ride(time_s - time_s[0], cadence_rpm, power_w, channels)
+    if not channels:
+        raise RideError(f"{path}: no channel fires (every row has a zero pulse width, current or frequency)")
+    return Ride(time_s - time_s[0], cadence_rpm, power_w, channels, silent)
 
 
 class RecordedDrive:
@@ -160,6 +167,20 @@ class Calibration:
     simulated: dict[str, np.ndarray]
 
 
+def standard_errors(jacobian: np.ndarray, residuals: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, list[bool]]:
+    """Each value's standard error, sqrt of diag(s^2 (J^T J)^-1) with s^2 the residuals' variance, and whether
+    it is identifiable: a finite error at most IDENTIFIABLE_RELATIVE_ERROR of the value. A value the
+    residuals do not move (a zero column of J, or one in J's null space) has an infinite error."""
+    variance = float(residuals @ residuals) / max(1, residuals.size - values.size)
+    u, singular, vt = np.linalg.svd(jacobian, full_matrices=False)
+    kept = singular > 1e-10 * singular.max() if singular.size and singular.max() > 0 else np.zeros(singular.size, bool)
+    covariance = (vt[kept].T / singular[kept] ** 2) @ vt[kept] * variance
+    errors = np.sqrt(np.clip(np.diag(covariance), 0.0, None))
+    unresolved = np.abs(vt[~kept]).max(axis=0) > 1e-6 if (~kept).any() else np.zeros(values.size, bool)
+    errors[unresolved] = math.inf
+    return errors, [bool(np.isfinite(e) and e <= IDENTIFIABLE_RELATIVE_ERROR * abs(v)) for v, e in zip(values, errors)]
+
+
 class Calibrator:
     """Replays a ride on the scenario's reduced plant for given strengths and fatigue factor."""
 
@@ -173,6 +194,8 @@ class Calibrator:
         self.kinds = [kind for kind in ("Q", "H", "G") if any(MuscleGroup.parse(g).kind == kind for g in ride.channels)]
         self.fits_fatigue = issubclass(MODELS[self.scenario.stimulation.model], DingModel)
         self.names = [f"strength_{kind}" for kind in self.kinds] + (["ding_fatigue_rate_factor"] if self.fits_fatigue else [])
+        # kinds the ride has columns for but never stimulates: the ride says nothing of their strength
+        self.silent_kinds = sorted({MuscleGroup.parse(g).kind for g in ride.silent} - set(self.kinds), key="QHG".index)
         self.steps = int(math.floor(ride.time_s[-1] / self.scenario.simulation.control_period_s + 1e-9)) + 1
         self.model, _ = prepare_model(self.scenario, self.exercise, tuple(ride.channels), True, energetics=False)
         self._drives: dict[float, RecordedDrive] = {}
@@ -243,19 +266,14 @@ class Calibrator:
             result = least_squares(self.residuals, values, bounds=(low, high), x_scale=np.abs(values), diff_step=1e-4,
                                    xtol=1e-8, ftol=1e-10, kwargs={"horizon_s": horizon_s})
             values = result.x
-        dof = max(1, result.fun.size - result.x.size)
-        variance = 2.0 * result.cost / dof
-        jtj = result.jac.T @ result.jac
-        try:
-            covariance = variance * np.linalg.inv(jtj)
-            errors = np.sqrt(np.clip(np.diag(covariance), 0.0, None))
-        except np.linalg.LinAlgError:
-            errors = np.full(result.x.size, math.inf)
-        identifiable = [bool(np.isfinite(e) and e <= IDENTIFIABLE_RELATIVE_ERROR * abs(v))
-                        for v, e in zip(result.x, errors)]
+        errors, identifiable = standard_errors(result.jac, result.fun, result.x)
         simulated = self.simulate(result.x)
         rms = float(np.sqrt(np.mean((simulated["cadence_rpm"] - self.ride.cadence_rpm) ** 2)))
-        return Calibration(self.names, result.x, errors, identifiable, rms, self.evaluations, simulated)
+        start = self.scenario.subject.preset.strength_by_kind
+        return Calibration([*self.names, *(f"strength_{kind}" for kind in self.silent_kinds)],
+                           np.array([*result.x, *(start[kind] for kind in self.silent_kinds)]),
+                           np.array([*errors, *(math.inf for _ in self.silent_kinds)]),
+                           [*identifiable, *(False for _ in self.silent_kinds)], rms, self.evaluations, simulated)
 
 
 def calibrate(ride_path: Path, scenario_path: Path, out_dir: Path) -> Calibration:
