@@ -233,7 +233,8 @@ class Calibrator:
                                lambda truth, fsc: self.exercise.actuator_controls(truth, fsc, environment, self.scenario),
                                self.scenario.simulation.control_period_s, drive)
         velocity, torque = np.zeros(self.steps), np.zeros(self.steps)
-        steps = min(self.steps, int(math.floor(horizon_s / self.scenario.simulation.control_period_s + 1e-9)) + 1)
+        steps = (self.steps if math.isinf(horizon_s)
+                 else min(self.steps, int(math.floor(horizon_s / self.scenario.simulation.control_period_s + 1e-9)) + 1))
         for k in range(steps):
             velocity[k] = period.truth.crank_velocity_rad_s
             _, controls = period.send(k * self.scenario.simulation.control_period_s, {})

@@ -155,7 +155,7 @@ class Cycling(Exercise):
         return [tracking, stimulation, session]
 
     def report_sections(self) -> dict[str, tuple[tuple[str, str], ...]]:
-        """Figure 5.8's tracking measures, stimulation and energetics over the energetics window."""
+        """Figure 5.8's tracking measures, stimulation and energetics over the energetics window; the session's."""
         window = self.energetics_window
         return {
             "performance": (("t1_max_error_deg_s", "maximum error t1 (deg/s)"),
@@ -166,6 +166,9 @@ class Cycling(Exercise):
             "energetics": ((f"{window}_metabolic_rate_w_kg", f"metabolic rate {window} (W/kg muscle)"),
                            (f"{window}_work_rate_w_kg", f"work rate {window} (W/kg muscle)"),
                            (f"{window}_efficiency_percent", f"efficiency {window} (%)")),
+            "session": (("mean_cadence_rpm", "mean cadence (rpm)"), ("mean_power_w", "mean crank power (W)"),
+                        ("work_kj", "work (kJ)"), ("power_70_percent_time_s", "power below 70 % of minute 1 (s)"),
+                        ("charge_mc", "charge, all channels (mC)")),
         }
 
     def step_reward(self, transition, velocity_weight: float, stimulation_weight: float) -> float:
