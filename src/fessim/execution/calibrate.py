@@ -44,6 +44,9 @@ FATIGUE_FACTOR_BOUNDS = (0.01, 100.0)
 IDENTIFIABLE_RELATIVE_ERROR = 0.25
 CADENCE_SCALE_RPM = 1.0  # residuals in units of 1 rpm and 1 W
 FIRST_HORIZON_S = 2.0  # the first horizon fitted (s); each next one doubles it
+# least_squares' relative step tolerance (xtol; ftol its square) over the shorter horizons and the whole ride
+HORIZON_TOLERANCE = 1e-3
+FINAL_TOLERANCE = 1e-5
 DRIVES_KEPT = 3  # the FES drives of the last fatigue factors tried (a finite-difference step tries two)
 POWER_SCALE_W = 1.0
 
@@ -263,9 +266,10 @@ class Calibrator:
         low = [STRENGTH_BOUNDS[0]] * len(self.kinds) + ([FATIGUE_FACTOR_BOUNDS[0]] if self.fits_fatigue else [])
         high = [STRENGTH_BOUNDS[1]] * len(self.kinds) + ([FATIGUE_FACTOR_BOUNDS[1]] if self.fits_fatigue else [])
         horizons_s = [FIRST_HORIZON_S * 2 ** i for i in range(64) if FIRST_HORIZON_S * 2 ** i < self.ride.time_s[-1]]
-        for horizon_s in [*horizons_s, math.inf]:
+        for horizon_s in [*horizons_s, math.inf]:  # a short horizon only has to reach the next one's basin
+            tolerance = FINAL_TOLERANCE if math.isinf(horizon_s) else HORIZON_TOLERANCE
             result = least_squares(self.residuals, values, bounds=(low, high), x_scale=np.abs(values), diff_step=1e-4,
-                                   xtol=1e-8, ftol=1e-10, kwargs={"horizon_s": horizon_s})
+                                   xtol=tolerance, ftol=tolerance ** 2, kwargs={"horizon_s": horizon_s})
             values = result.x
         errors, identifiable = standard_errors(result.jac, result.fun, result.x)
         simulated = self.simulate(result.x)
