@@ -301,7 +301,7 @@ class SubjectSpec(BaseModel):
     def preset(self) -> machines.Rider:
         """The rider with this subject's overrides."""
         rider = machines.RIDERS[self.rider or machines.DEFAULT_RIDER]
-        return machines.Rider({**rider.strength_by_kind, **(self.strength or {})}, rider.paralysed_unstimulated,
+        return machines.Rider({**rider.strength_by_kind, **(self.strength or {})}, rider.paralysed,
                               self.ding_fatigue_rate_factor or rider.ding_fatigue_rate_factor)
 
     model_config = STRICT

@@ -179,15 +179,14 @@ def apply_rider(model: osim.Model, rider: Rider) -> None:
     """Scale each stimulated group's maximum isometric forces by the rider's strength ratio for its kind
     and, for a paralysed rider, give every muscle minimum activation 0: without stimulation a muscle
     gives its passive force only (machines.RIDERS)."""
-    preset = rider
     muscles = model.updMuscles()
     kind_of = {name: kind for kind, names in GROUP_MUSCLES.items() for name in names}
     for i in range(muscles.getSize()):
         muscle = muscles.get(i)
         base = muscle.getName()[:-2]
-        if base in kind_of and preset.strength_by_kind[kind_of[base]] != 1.0:
-            muscle.setMaxIsometricForce(muscle.getMaxIsometricForce() * preset.strength_by_kind[kind_of[base]])
-        if preset.paralysed_unstimulated and base in MUSCLE_NAMES:
+        if base in kind_of and rider.strength_by_kind[kind_of[base]] != 1.0:
+            muscle.setMaxIsometricForce(muscle.getMaxIsometricForce() * rider.strength_by_kind[kind_of[base]])
+        if rider.paralysed and base in MUSCLE_NAMES:
             osim.Millard2012EquilibriumMuscle.safeDownCast(muscle).setMinimumActivation(0.0)
 
 

@@ -59,12 +59,12 @@ TRICYCLES["ergometer"] = TricycleBodies(2.0, (1e-2, 1e-2), 0.02, 0.1, (1e-4,) * 
 @dataclass(frozen=True)
 class Rider:
     """A rider preset: each stimulated group kind's maximum isometric forces as a fraction of the
-    able-bodied model's, whether the unstimulated muscles are paralysed (no active force at all: minimum
-    activation 0, only their passive force acts), and the factor on the Ding models' three fatigue rates
-    (alpha_A, alpha_tau1, alpha_Km)."""
+    able-bodied model's, whether the rider is paralysed (every muscle at minimum activation 0: a muscle
+    gives active force only while stimulated, the unstimulated ones their passive force alone), and the
+    factor on the Ding models' three fatigue rates (alpha_A, alpha_tau1, alpha_Km)."""
 
     strength_by_kind: dict[str, float]
-    paralysed_unstimulated: bool
+    paralysed: bool
     ding_fatigue_rate_factor: float
 
 
