@@ -231,6 +231,334 @@ def bad_flags(folder: Path) -> list[list[str]]:
     return runs
 
 
+# ---------------------------------------------------------------------------------------------------------
+# Every command (issue 27): each case is `fessim ARGS` run in a forked child of this process (its own process
+# group, killed at the time bound), through fessim.cli.main.main as the `fessim` command runs it. In "check"
+# mode the work a command would start (a simulation, a study or tuning on Dask, a re-run) is replaced by a
+# stop that counts as "accepted": the case measures the checks before any work starts, in seconds. "live"
+# cases run as typed (an unreachable scheduler, a hanging update period), with the time bound as their limit.
+
+WORK = ("simulate", "run_study", "tune", "verify")  # fessim.cli.main's names of the work a command starts
+
+
+class WorkStarted(BaseException):  # not an Exception: nothing in fessim catches it
+    """Raised in place of a command's work: the inputs were accepted."""
+
+
+def _stop_at_work(*args, **kwargs):
+    raise WorkStarted()
+
+
+def run_case(arguments: list[str], cwd: Path, timeout_s: float = 30.0, mode: str = "check") -> tuple[str, str]:
+    """(outcome, the error output) of `fessim ARGUMENTS` in a forked child. Outcomes: accepted (exit 0, or the
+    work was reached in check mode), named (exit 2, one line), unnamed (exit 2 with several lines),
+    crash:unexpected (exit 1 "unexpected"), crash:traceback, crash:hang (the time bound), crash:exitN."""
+    import signal
+    import time
+
+    out_file = tempfile.TemporaryFile()
+    err_file = tempfile.TemporaryFile()
+    pid = os.fork()
+    if pid == 0:  # the child: one command, as the `fessim` entry point runs it
+        code = 1
+        try:
+            os.setsid()
+            os.chdir(cwd)
+            os.dup2(out_file.fileno(), 1)
+            os.dup2(err_file.fileno(), 2)
+            sys.stdout = os.fdopen(1, "w", buffering=1)
+            sys.stderr = os.fdopen(2, "w", buffering=1)
+            os.environ["COLUMNS"] = "200"
+            from fessim.cli import main as cli
+
+            if mode == "check":
+                for name in WORK:
+                    if hasattr(cli, name):
+                        setattr(cli, name, _stop_at_work)
+            sys.argv = ["fessim", *arguments]
+            try:
+                cli.main()
+                code = 0
+            except SystemExit as stop:
+                code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 1)
+            except WorkStarted:
+                code = 0
+        except BaseException:  # noqa: BLE001 - printed for the parent to count as a traceback
+            import traceback
+
+            traceback.print_exc()
+            code = 99
+        finally:
+            try:
+                sys.stdout.flush()
+                sys.stderr.flush()
+            finally:
+                os._exit(code)
+    deadline = time.monotonic() + timeout_s
+    status = None
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        time.sleep(0.01)
+    else:
+        for signal_number in (signal.SIGINT, signal.SIGKILL):
+            try:
+                os.killpg(pid, signal_number)
+            except ProcessLookupError:
+                pass
+            time.sleep(0.5)
+        os.waitpid(pid, 0)
+        return "crash:hang", ""
+    out_file.seek(0)
+    err_file.seek(0)
+    output = out_file.read().decode(errors="replace")
+    errors = err_file.read().decode(errors="replace")
+    code = os.waitstatus_to_exitcode(status)
+    if "Traceback" in output + errors:
+        return "crash:traceback", errors
+    if code == 2:
+        lines = [line for line in errors.splitlines() if line.strip()]
+        return ("named" if len(lines) == 1 else "unnamed"), errors
+    if code == 1 and "unexpected" in (output + errors).lower():
+        return "crash:unexpected", errors
+    if code == 0 or (code == 1 and "results in" in output):
+        return "accepted", errors
+    return f"crash:exit{code}", errors
+
+
+def _files(folder: Path) -> dict[str, Path]:
+    """Odd paths the cases point at."""
+    made = {"text": folder / "a_file.txt", "binary": folder / "binary.toml", "empty_dir": folder / "empty",
+            "garbage_run": folder / "garbage_run", "garbage_study": folder / "garbage_study",
+            "missing": folder / "missing.toml"}
+    made["text"].write_text("not a folder\n")
+    made["binary"].write_bytes(b"\x00\xff\xfe duration_s = 1\n")
+    made["empty_dir"].mkdir(exist_ok=True)
+    made["garbage_run"].mkdir(exist_ok=True)
+    (made["garbage_run"] / "metrics.json").write_text("{not json")
+    (made["garbage_run"] / "scenario.toml").write_text("duration_s = [1, 2\n")
+    made["garbage_study"].mkdir(exist_ok=True)
+    (made["garbage_study"] / "summary.csv").write_text("a,b\n1,2\n")
+    return made
+
+
+LONG = "x" * 100_000
+NUMBERS = ("inf", "-inf", "nan", "-1", "0", "1e9", "1e308", "abc", "", LONG)
+INTEGERS = ("0", "-1", "1.5", str(2 ** 70), "100000", "abc", "", LONG)
+ADDRESSES = ("not a url", "tcp://", "tcp://host", "tcp://127.0.0.1:99999", "tcp://127.0.0.1:-1", "http://x:1",
+             "::::", "tcp://[::1", LONG)
+
+
+def tuning_documents(rng: random.Random, count: int) -> list[dict]:
+    """Scenario documents with a [tuning] table, one field of it broken (or a bad bounds entry)."""
+    base = BASE_SCENARIOS[1]
+    bad_bounds = [{"kp": [5.0, 0.0]}, {"kp": [1.0, 1.0]}, {"kp": [0.0]}, {"kp": [0.0, 1.0, 2.0]},
+                  {"bogus": [0.0, 1.0]}, {"kp": ["a", "b"]}, {"kp": [-1e308, 1e308]}, {"kp": {}}]
+    documents = [dict(copy.deepcopy(base), tuning={**base["tuning"], "bounds": b}) for b in bad_bounds]
+    documents += [dict(copy.deepcopy(base), tuning={**base["tuning"], key: value})
+                  for key, value in (("population", 10 ** 6), ("generations", 10 ** 6), ("population", 1),
+                                     ("parameters", ["bogus"]), ("parameters", []), ("fitness", "nowhere.py:f"),
+                                     ("fitness", "os:getcwd"), ("fitness_options", {"bogus": 1.0}),
+                                     ("stimulation_weight", -1.0), ("seed", -1))]
+    while len(documents) < count:
+        document, path = mutate(base, rng)
+        if path and path[0] == "tuning":
+            documents.append(document)
+    return documents
+
+
+def scenario_extras() -> list[dict]:
+    """Scenario documents with a work-setting value out of any useful range, or an entry with no effect."""
+    base = BASE_SCENARIOS[1]
+    cases = []
+    for period in (1e-9, 1e-6, 1e-5, 2.0):
+        cases.append(dict(copy.deepcopy(base), stimulation={**base["stimulation"], "update_period_s": period}))
+    for key, value in (("max_step_s", 1e-12), ("max_step_s", 1e-9), ("min_step_s", 1e-300), ("accuracy", 1e-10),
+                       ("control_period_s", 1e-4)):
+        cases.append(dict(copy.deepcopy(base), simulation={key: value}))
+    cases.append(dict(copy.deepcopy(base), stimulation={**base["stimulation"], "channels": {"LG": {"threshold": 60.0}}}))
+    cases.append(dict(copy.deepcopy(BASE_SCENARIOS[0]), environment={"noise": {"velocity_amplitude_deg_s": 3.0}}))
+    cases.append(dict(copy.deepcopy(BASE_SCENARIOS[0]), environment={"load": {"torque_n_m": 3.0}}))
+    cases.append(dict(copy.deepcopy(BASE_SCENARIOS[0]), environment={"fatigue": {"rest_time_constant_s": 3.0}}))
+    cases.append(dict(copy.deepcopy(BASE_SCENARIOS[0]), cluster={"cores": 0}))
+    cases.append(dict(copy.deepcopy(BASE_SCENARIOS[0]), cluster={"bogus": 1}))
+    cases.append(dict(copy.deepcopy(BASE_SCENARIOS[0]), subject={"model": "missing.osim"}))
+    cases.append(dict(copy.deepcopy(BASE_SCENARIOS[0]), subject={"model": "a_file.txt"}))
+    cases.append(dict(copy.deepcopy(BASE_SCENARIOS[0]), controller={"name": LONG}))
+    cases.append(dict(copy.deepcopy(BASE_SCENARIOS[0]), gym={"reward": "nowhere.py:r"}))
+    return cases
+
+
+def command_cases(folder: Path, rng: random.Random, documents: int = 40) -> list[tuple[str, list[str], str]]:
+    """(command, arguments, mode) for every command: bad flags, odd paths, mutated files."""
+    paths = _files(folder)
+    text, binary, empty, missing = (str(paths[k]) for k in ("text", "binary", "empty_dir", "missing"))
+    out = str(folder / "out")
+    cases: list[tuple[str, list[str], str]] = []
+
+    def add(command: str, arguments: list[str], mode: str = "check") -> None:
+        cases.append((command, arguments, mode))
+
+    def write(name: str, document: dict) -> str:
+        file = folder / name
+        try:
+            file.write_bytes(tomli_w.dumps(document).encode())
+        except (TypeError, ValueError, RecursionError):
+            file.write_bytes(b"duration_s = 1979-05-27T07:32:00Z\n")
+        return str(file)
+
+    study_file = write("study.toml", BASE_STUDY)
+    scenario_file = write("tune.toml", BASE_SCENARIOS[1])
+    # study: mutated study files, and every flag
+    for index in range(documents):
+        document, _ = mutate(BASE_STUDY, rng)
+        add("study", ["study", write(f"study_{index:03d}.toml", document), "--out", out])
+    for value in INTEGERS:
+        add("study", ["study", study_file, "--workers", value, "--out", out])
+    for value in ADDRESSES:
+        add("study", ["study", study_file, "--scheduler", value, "--out", out])
+    for flags in (["--cluster", "bogus"], ["--cluster", LONG], ["--engine", "bogus"], ["--engine", "reduced"],
+                  ["--out", text], ["--out", "/proc/fessim-not-writable"], ["--scheduler", "tcp://127.0.0.1:8786",
+                                                                            "--cluster", "slurm"]):
+        add("study", ["study", study_file, *flags])
+    for path in (missing, binary, text, empty, LONG):
+        add("study", ["study", path, "--out", out])
+    study_base_extras = [dict(copy.deepcopy(BASE_STUDY), base={**BASE_STUDY["base"], **extra})
+                         for extra in ({"stimulation": {"model": "ding2007", "channels": {"LG": {"threshold": 60.0}}}},
+                                       {"stimulation": {"model": "ding2007", "update_period_s": 1e-9}},
+                                       {"simulation": {"max_step_s": 1e-12}}, {"duration_s": 1e9})]
+    for index, document in enumerate(study_base_extras):
+        add("study", ["study", write(f"study_extra_{index}.toml", document), "--out", out])
+    # tune: mutated [tuning] tables, and every flag
+    for index, document in enumerate(tuning_documents(rng, documents)):
+        add("tune", ["tune", write(f"tune_{index:03d}.toml", document), "--out", out])
+    for flag in ("--population", "--generations", "--workers"):
+        for value in INTEGERS:
+            add("tune", ["tune", scenario_file, flag, value, "--out", out])
+    for value in ("-1", "1.5", str(2 ** 70), "abc"):
+        add("tune", ["tune", scenario_file, "--seed", value, "--out", out])
+    for value in ("bogus", "nowhere.py:f", "os:getcwd", "os:sep", "fessim.cli.main:app", LONG):
+        add("tune", ["tune", scenario_file, "--fitness", value, "--out", out])
+    for value in ("bogus", LONG):
+        add("tune", ["tune", scenario_file, "--optimizer", value, "--out", out])
+    for value in ADDRESSES[:4]:
+        add("tune", ["tune", scenario_file, "--scheduler", value, "--out", out])
+    for path in (missing, binary, text, empty):
+        add("tune", ["tune", path, "--out", out])
+    # run: work-setting values and entries with no effect
+    for index, document in enumerate(scenario_extras()):
+        add("run", ["run", write(f"extra_{index:02d}.toml", document), "--no-progress", "--out", out])
+    for flags in (["--controller", LONG], ["--stimulation", LONG], ["--noise-velocity", "3"],
+                  ["--load-torque", "3"], ["--fatigue-tf", "10"], ["--duration", "1e-9"]):
+        add("run", ["run", "cycling", *flags, "--no-progress", "--out", out])
+    # reproduce
+    for flags in (["bogus"], [LONG], ["cycling", "--fidelity", "bogus"], ["cycling", "--engine", "bogus"],
+                  ["cycling", "--equipment", "bogus"], ["rowing", "--equipment", "lab-2016"],
+                  *[["cycling", "--duration", value] for value in NUMBERS],
+                  *[["cycling", "--workers", value] for value in INTEGERS],
+                  *[["cycling", "--scheduler", value] for value in ADDRESSES[:4]],
+                  ["cycling", "--out", text]):
+        add("reproduce", ["reproduce", *flags, *(["--out", out] if "--out" not in flags else [])])
+    # stimulation response
+    for flag in ("--frequency", "--pulse-width", "--current", "--duration"):
+        for value in NUMBERS:
+            add("stimulation", ["stimulation", "response", flag, value, "--out", str(folder / "r.png")])
+    for value in ("1e9", "100", "inf", "1e-9"):
+        add("stimulation", ["stimulation", "response", "--sweep", "--duration", value, "--out",
+                            str(folder / "s.png")])
+    for flags in (["--model", "bogus"], ["--model", LONG], ["--sweep", "--over", "bogus"],
+                  ["--sweep", "--over", LONG], ["--out", str(folder / "x.txt")], ["--out", text],
+                  ["--out", "/proc/fessim/x.png"], ["--out", str(folder / "no" / "such" / "x.pdf")],
+                  ["--model", "veltink-riener", "--frequency", "3.04", "--duration", "0.1"]):
+        add("stimulation", ["stimulation", "response", *flags])
+    # compare, report, verify, model: odd folders and files
+    for path in (missing, text, empty, str(paths["garbage_run"]), str(paths["garbage_study"]), LONG):
+        add("compare", ["compare", path, "--out", out])
+        add("report", ["report", path])
+        add("verify", ["verify", path, "--no-progress"])
+    add("compare", ["compare", str(paths["garbage_run"]), "--out", text])
+    for flags in (["bogus", "--out", out + ".osim"], [LONG, "--out", out + ".osim"],
+                  ["nowhere.py:X", "--out", out + ".osim"], ["cycling", "--out", empty],
+                  ["cycling", "--out", "/proc/fessim/x.osim"], ["cycling", "--out", LONG],
+                  ["cycling", "--out", str(folder / "x.txt")], ["os:path", "--out", out + ".osim"]):
+        add("model", ["model", *flags])
+    return cases
+
+
+def live_cases(folder: Path) -> list[tuple[str, list[str], str]]:
+    """Cases that must end on their own, run as typed: a scheduler nobody answers on, a tiny update period."""
+    study_file = folder / "live_study.toml"
+    study_file.write_bytes(tomli_w.dumps(BASE_STUDY).encode())
+    fine = folder / "live_fine.toml"
+    fine.write_bytes(tomli_w.dumps(dict(copy.deepcopy(BASE_SCENARIOS[1]), duration_s=0.02, stimulation={
+        **BASE_SCENARIOS[1]["stimulation"], "update_period_s": 1e-9})).encode())
+    return [("study", ["study", str(study_file), "--scheduler", "tcp://127.0.0.1:9", "--out", str(folder / "o1")],
+             "live"),
+            ("tune", ["tune", str(folder / "tune.toml"), "--scheduler", "tcp://127.0.0.1:9",
+                      "--out", str(folder / "o2")], "live"),
+            ("run", ["run", str(fine), "--no-progress", "--out", str(folder / "o3")], "live")]
+
+
+ENV_KWARGS = {"action": ["bogus", 1, None, LONG], "reward": ["bogus", "nowhere.py:r", "os:getcwd", "os:sep", 3, LONG],
+              "velocity_weight": [-1.0, float("nan"), float("inf"), "a"],
+              "stimulation_weight": [-1.0, float("inf"), [1.0]],
+              "observe_fatigue": ["yes", 2, True],
+              "randomize": [{"duration_s": [1.0, 2.0]}, {"bogus.field": [0.0, 1.0]}, {"seed": [0.0, 1.0]},
+                            {"reference.initial_velocity_deg_s": [5.0, 1.0]}, {"reference.initial_velocity_deg_s": [0.0, 1e9]},
+                            {"reference.initial_velocity_deg_s": [0.0]}, {"x" * 5000: [0.0, 1.0]}, [], "a"],
+              "initial_crank_angle_deg": [[10.0, 0.0], [0.0], [float("nan"), 1.0], "a"],
+              "bogus": [1.0], "render_mode": ["human", "rgb_array"]}
+
+
+def env_cases() -> list[tuple[str, dict, dict]]:
+    """(environment, scenario data, keyword arguments) for fessim.envs' constructors."""
+    cases = []
+    for name, values in ENV_KWARGS.items():
+        for value in values:
+            for env, scenario in (("FESCyclingEnv", {"duration_s": 0.1}),
+                                  ("FESRowingEnv", {"duration_s": 0.1, "controller": {"name": "constant-0.50"}})):
+                cases.append((env, scenario, {name: value}))
+    for env in ("FESCyclingEnv", "FESRowingEnv", "FESEnv"):
+        for scenario in ({"exercise": "rowing"}, {"duration_s": 1e9}, {"exercise": LONG}, {"controller": "x"},
+                         {"stimulation": {"model": "ding2007", "update_period_s": 1e-9}}):
+            cases.append((env, scenario, {}))
+    return cases
+
+
+def run_env_case(env: str, scenario: dict, kwargs: dict) -> tuple[str, str]:
+    """How building the environment ended: accepted, named (ScenarioError or ValueError, one short line), crash."""
+    import fessim.envs as envs
+
+    try:
+        getattr(envs, env)(copy.deepcopy(scenario), **kwargs)
+    except (ScenarioError, ValueError) as error:
+        message = str(error)
+        ok = "\n" not in message and len(message) < 1000
+        return ("named" if ok else "unnamed"), message[:300]
+    except BaseException as error:  # noqa: BLE001 - what the fuzz counts
+        return f"crash:{type(error).__name__}", str(error)[:300]
+    return "accepted", ""
+
+
+def fuzz_commands(folder: Path, rng: random.Random, documents: int, timeout_s: float, live: bool,
+                  verbose: bool = True) -> dict[str, collections.Counter]:
+    by_command: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
+    cases = command_cases(folder, rng, documents) + (live_cases(folder) if live else [])
+    for command, arguments, mode in cases:
+        outcome, errors = run_case(arguments, folder, timeout_s, mode)
+        by_command[command][outcome] += 1
+        if verbose and outcome not in ("named", "accepted"):
+            shown = " ".join(a if len(a) < 60 else a[:20] + f"...({len(a)} chars)" for a in arguments)
+            print(f"  {outcome}: fessim {shown} :: {errors.strip()[-200:]}")
+    for env, scenario, kwargs in env_cases():
+        outcome, message = run_env_case(env, scenario, kwargs)
+        by_command["envs"][outcome] += 1
+        if verbose and outcome not in ("named", "accepted"):
+            print(f"  {outcome}: {env}({scenario}, **{str(kwargs)[:80]}) :: {message[:200]}")
+    return by_command
+
+
 def table(title: str, outcomes: collections.Counter) -> None:
     total = sum(outcomes.values())
     print(f"\n{title}: {total}")
@@ -245,6 +573,10 @@ def main() -> None:
     parser.add_argument("--cli", type=int, default=30, help="mutated scenario files run through `fessim run`")
     parser.add_argument("--flags", type=int, default=1, help="0 skips the bad flag values")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--commands", type=int, default=40,
+                        help="mutated study and tuning files per command in the every-command part (0 skips it)")
+    parser.add_argument("--live", action="store_true", help="also the live cases (scheduler, update period)")
+    parser.add_argument("--timeout", type=float, default=30.0, help="time bound of one command case (s)")
     parser.add_argument("--portable", action="store_true",
                         help="leave out the fields older checkouts lack, to compare before and after on the same documents")
     arguments = parser.parse_args()
@@ -270,6 +602,14 @@ def main() -> None:
                 if outcome not in ("named", "accepted"):
                     print(f"  {outcome}: fessim {' '.join(flags)}")
             table("bad flag values and paths", outcomes)
+        if arguments.commands:
+            by_command = fuzz_commands(folder, rng, arguments.commands, arguments.timeout, arguments.live)
+            print("\nevery command (issue 27): cases by command and outcome")
+            outcomes_seen = sorted({o for c in by_command.values() for o in c})
+            print("  " + "command".ljust(12) + "".join(o.rjust(18) for o in ["total", *outcomes_seen]))
+            for command, outcomes in sorted(by_command.items()):
+                print("  " + command.ljust(12) + str(sum(outcomes.values())).rjust(18)
+                      + "".join(str(outcomes.get(o, 0)).rjust(18) for o in outcomes_seen))
 
 
 if __name__ == "__main__":

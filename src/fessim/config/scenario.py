@@ -28,6 +28,7 @@ from pydantic import (
 
 from fessim.config.gym_spec import GymSpec
 from fessim.config.integrators import FIDELITY, INTEGRATOR_NAMES
+from fessim.config.tunable import tuned_space
 from fessim.controllers.contract import CONTROL_PERIOD_S, FiniteStateController, LowLevelController
 from fessim.controllers.factory import (
     ResolvedController,
@@ -59,6 +60,13 @@ MAX_VELOCITY_DEG_S = 3600.0  # 600 rpm
 MAX_TORQUE_N_M = 1000.0
 MAX_TIME_CONSTANT_S = 86400.0
 MAX_TUNING_SIZE = 10_000  # individuals per generation, and generations
+MAX_TUNING_EVALUATIONS = 100_000  # population x generations: simulations of one tuning
+# The FES drive's update period: the FES states integrate in RK4 steps of at most 1 ms, so a finer drive
+# only multiplies OpenSim's integrations (1e-6 s simulated 0.02 s in 40 s).
+MIN_UPDATE_PERIOD_S = 0.001
+# The integrator's step bounds: a largest step below 10 us makes a second take 100 000 steps or more.
+MIN_MAX_STEP_S = 1e-5
+MIN_MIN_STEP_S = 1e-12
 
 
 class ReferenceSpec(BaseModel):
@@ -158,8 +166,8 @@ class SimulationSpec(BaseModel):
     control_period_s: float = Field(CONTROL_PERIOD_S, gt=0.0, le=1.0)
     accuracy: float = Field(ge=MIN_ACCURACY, le=1e-1)  # a scenario's unset accuracy is its exercise's
     integrator: Literal[INTEGRATOR_NAMES] = FIDELITY["default"]  # type: ignore[valid-type]
-    min_step_s: float | None = Field(None, gt=0.0, le=1.0)
-    max_step_s: float | None = Field(None, gt=0.0, le=1.0)
+    min_step_s: float | None = Field(None, ge=MIN_MIN_STEP_S, le=1.0)
+    max_step_s: float | None = Field(None, ge=MIN_MAX_STEP_S, le=1.0)
     rigid_tendons: bool = False
     rigid_tendon_muscles: tuple[str, ...] = ()
     energetics: bool = True
@@ -357,7 +365,7 @@ class StimulationSpec(BaseModel):
 
     model_config = STRICT
     model: Literal[tuple(MODELS)] = "excitation"  # type: ignore[valid-type]
-    update_period_s: float = Field(DEFAULT_UPDATE_PERIOD_S, gt=0.0, le=1.0)
+    update_period_s: float = Field(DEFAULT_UPDATE_PERIOD_S, ge=MIN_UPDATE_PERIOD_S, le=1.0)
     channel: ChannelSpec = Field(default_factory=ChannelSpec)
     channels: dict[str, ChannelSpec] = Field(default_factory=dict)
 
@@ -403,6 +411,22 @@ class TuningSpec(BaseModel):
     fitness: str = "velocity-error"
     fitness_options: dict[str, float] = Field(default_factory=dict)
     stimulation_weight: float = Field(0.0, ge=0.0)
+
+    @field_validator("bounds")
+    @classmethod
+    def _bounds_ordered(cls, bounds: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+        for name, (low, high) in bounds.items():
+            if not low < high:
+                raise ValueError(f"{name}: [{low:g}, {high:g}] is not a range; give [low, high] with low < high")
+        return bounds
+
+    @model_validator(mode="after")
+    def _size_bounded(self) -> "TuningSpec":
+        if self.population * self.generations > MAX_TUNING_EVALUATIONS:
+            raise ValueError(f"generations: {self.population} x {self.generations} evaluations is above "
+                             f"{MAX_TUNING_EVALUATIONS}, a limit on a tuning's size "
+                             "(fessim.config.scenario.MAX_TUNING_EVALUATIONS)")
+        return self
 
     @model_validator(mode="after")
     def _fitness_known(self) -> "TuningSpec":
@@ -511,6 +535,13 @@ class Scenario(BaseModel):
         if abs(substeps - round(substeps)) > 1e-9 or round(substeps) < 1:
             raise ValueError(f"stimulation.update_period_s: {self.stimulation.update_period_s} s does not divide "
                              f"the control period {self.simulation.control_period_s} s")
+        return self
+
+    @model_validator(mode="after")
+    def _tuning_fits(self) -> "Scenario":
+        """A [tuning] table names what this controller can tune (fessim.config.tunable), where the scenario is read."""
+        if self.tuning is not None:
+            tuned_space(self.controller.resolved(), self.tuning.parameters, self.tuning.bounds)
         return self
 
     @model_validator(mode="after")

@@ -24,8 +24,8 @@ from matplotlib.figure import Figure
 
 from fessim.analysis.fitness import fitness_function, reads_energetics
 from fessim.config.scenario import Scenario, ScenarioError, TuningSpec
-from fessim.controllers.factory import is_custom, preset_for
-from fessim.controllers.fsc import CrankAngleFSC
+from fessim.config.tunable import declared_bounds, tuned_space
+from fessim.controllers.factory import preset_for
 from fessim.controllers.law_and_fsc import LawAndFSC
 from fessim.core.atomic import write_text_atomically
 from fessim.execution.cluster import ClusterSpec
@@ -33,42 +33,23 @@ from fessim.execution.study import compute_runs, dask_client, final_status
 from fessim.store.results_folder import ResultsFolder
 from fessim.store.study_folder import StudyFolder
 from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, run_tuning
-from fessim.tuning.space import parse_window_bound, window_bound_name
+from fessim.tuning.space import parse_window_bound
 
 
 def declared_space(scenario: Scenario) -> ParameterSpace:
-    """Every tunable parameter of the scenario's controller, with the declared bounds.
-
-    A preset tunes the declared parameters it sets (a PI preset keeps kd out); a user's law
-    tunes all it declares.
-    """
-    spec = scenario.controller.resolved()
-    preset = preset_for(spec.name)
-    declared = getattr(preset.law, "TUNABLE", {})
-    custom = is_custom(spec.name)
-    bounds = {name: b for name, b in declared.items() if custom or name in spec.parameters or not spec.parameters}
-    if isinstance(preset, LawAndFSC):
-        bounds.update(getattr(preset.fsc, "TUNABLE", {}))
-    fsc_bounds = CrankAngleFSC.TUNABLE  # the FSC declares its own
-    for group in spec.windows_deg or {}:
-        for index in (0, 1):
-            bounds[window_bound_name(group, index)] = fsc_bounds["window_deg"]
-    if spec.opposing_gain:
-        bounds["opposing_gain"] = fsc_bounds["opposing_gain"]
-    return ParameterSpace(bounds)
+    """Every tunable parameter of the scenario's controller, with the declared bounds
+    (fessim.config.tunable.declared_bounds)."""
+    return ParameterSpace(declared_bounds(scenario.controller.resolved()))
 
 
 def tuning_space(scenario: Scenario, tuning: TuningSpec) -> ParameterSpace:
-    """The declared space, cut to tuning.parameters and with tuning.bounds applied."""
-    space = declared_space(scenario)
-    bounds = space.bounds
-    for name in list(tuning.parameters or []) + list(tuning.bounds):
-        if name not in bounds:
-            raise ScenarioError(f"scenario field 'tuning': {name!r} is not tunable here; "
-                                f"tunable: {', '.join(bounds)}")
-    bounds.update({name: tuple(b) for name, b in tuning.bounds.items()})
-    chosen = ParameterSpace(bounds)
-    return chosen.subset(tuning.parameters) if tuning.parameters else chosen
+    """The declared space, cut to tuning.parameters and with tuning.bounds applied; ScenarioError (one line)
+    when a name is not tunable (the scenario's own validation checks its [tuning] table the same way)."""
+    try:
+        return tuned_space(scenario.controller.resolved(), tuning.parameters, tuning.bounds)
+    except ValueError as error:
+        raise ScenarioError(f"scenario field {str(error).partition(':')[0]!r}:"
+                            f"{str(error).partition(':')[2]}") from None
 
 
 def initial_parameters(scenario: Scenario, space: ParameterSpace) -> dict[str, float]:
