@@ -17,6 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from fessim.cli.inputs import bad_input, dask_options, short_line, writable_file
 from fessim.cli.stimulation import stimulation_app
 from fessim.config.scenario import (
     ENGINES,
@@ -64,7 +65,10 @@ console = Console()
 EXIT_FAILED, EXIT_BAD_INPUT = 1, 2  # a stop's exit code comes from fessim.core.stopping
 # Options of the commands that run on Dask.
 SchedulerAddress = Annotated[Optional[str], typer.Option(help="Address of a running Dask scheduler.")]
-LocalWorkers = Annotated[Optional[int], typer.Option(help="Local Dask workers \\[default: one per core].")]
+LocalWorkers = Annotated[Optional[int], typer.Option(
+    help="Local Dask workers, 1 to 4 per core \\[default: one per core].")]
+SchedulerTimeout = Annotated[Optional[float], typer.Option(
+    help="Seconds to wait for --scheduler to answer (more than 0, at most 3600) \\[default: 10].")]
 ClusterKind = Annotated[Optional[str], typer.Option(
     "--cluster", help="local, or batch jobs from the file's \\[cluster] table: slurm, pbs, sge or lsf.")]
 Engine = Annotated[Optional[str], typer.Option(
@@ -79,8 +83,7 @@ def _set_engine(study: dict, engine: str) -> None:
 
 
 def _bad_input(message: str) -> typer.Exit:
-    typer.echo(f"error: {message}", err=True)
-    return typer.Exit(EXIT_BAD_INPUT)
+    return bad_input(message)  # one line, a quoted value cut to about 200 characters (fessim.cli.inputs)
 
 
 def _writable(folder: Path, option: str = "--out") -> Path:
@@ -198,9 +201,10 @@ def model(
         scenario = build_scenario({"exercise": exercise, "simulation": {"rigid_tendons": rigid_tendons}})
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
-    if out.is_dir():
-        raise _bad_input(f"--out: {out} is a folder; give the .osim file to write")
-    _writable(out.parent)
+    try:
+        out = writable_file(out, "--out", (".osim",), f"{scenario.exercise_name}.osim")
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
     built = exercise_for(exercise).build_model(scenario)
     out.parent.mkdir(parents=True, exist_ok=True)
     built.printToXML(str(out))
@@ -215,14 +219,16 @@ def study(
     workers: LocalWorkers = None,
     cluster: ClusterKind = None,
     engine: Engine = None,
+    scheduler_timeout: SchedulerTimeout = None,
 ) -> None:
     """Run every scenario of a study grid in parallel on Dask; resume where it stopped."""
     try:
         _check_cluster_kind(cluster)
+        scheduler = dask_options(scheduler, workers, scheduler_timeout)
         data = read_toml(study_file, "study")
         if engine is not None:
             _set_engine(data, engine)
-        runs = study_runs(data, base_dir=study_file.parent)
+        runs = study_runs(data, base_dir=study_file.parent, on_warning=_warn)
         spec = split_cluster(data)[1]
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
@@ -233,6 +239,11 @@ def study(
 def _check_cluster_kind(cluster: str | None) -> None:
     if cluster is not None and cluster not in CLUSTER_KINDS:
         raise ScenarioError(f"--cluster: unknown kind {cluster!r}; use one of {', '.join(CLUSTER_KINDS)}")
+
+
+def _warn(message: str) -> None:
+    """A warning line on stderr: the work goes on."""
+    typer.echo(f"warning: {short_line(message)}", err=True)
 
 
 def _run_study_with_progress(runs, folder: Path, scheduler: str | None, workers: int | None,
@@ -278,6 +289,7 @@ def tune_command(
     workers: LocalWorkers = None,
     cluster: ClusterKind = None,
     engine: Engine = None,
+    scheduler_timeout: SchedulerTimeout = None,
 ) -> None:
     """Tune the scenario's controller parameters; resumes from the folder's checkpoint. On the reduced
     engine, the best individuals are run again on OpenSim (referee.csv)."""
@@ -286,6 +298,7 @@ def tune_command(
                  "simulation.engine": engine}
     try:
         _check_cluster_kind(cluster)
+        scheduler = dask_options(scheduler, workers, scheduler_timeout)
         data, spec = split_cluster(_scenario_data(scenario_file))
         scenario = build_scenario(data, overrides, base_dir=scenario_file.parent)
         space = tuning_space(scenario, scenario.tuning or TuningSpec())
@@ -334,10 +347,15 @@ def reproduce(
         "opensim", help="opensim, or reduced (cycling: the exact 1-DOF plant; its verdicts beside OpenSim's, the "
                         "referee, unless --no-referee)."),
     referee: bool = typer.Option(True, "--referee/--no-referee", help="With --engine reduced: also run OpenSim."),
+    scheduler_timeout: SchedulerTimeout = None,
 ) -> None:
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
         raise _bad_input(f"nothing to reproduce for {exercise!r}; use one of {', '.join(THESIS_STUDIES)}")
+    try:
+        scheduler = dask_options(scheduler, workers, scheduler_timeout)
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
     tricycles = exercise_for(exercise).equipment_presets
     if equipment and not tricycles:
         owners = ", ".join(name for name in BUILT_IN if exercise_for(name).equipment_presets)
@@ -356,7 +374,8 @@ def reproduce(
     folder = _writable(out or Path("studies") / f"reproduce-{exercise}")
     started = time.perf_counter()
     by_variant = {}
-    for preset, engine_name in variants:
+
+    def variant_runs(preset: str, engine_name: str):
         data = tomllib.loads(resources.files("fessim.thesis.studies").joinpath(study_file).read_text())
         if duration is not None:
             data["base"]["duration_s"] = duration
@@ -366,9 +385,13 @@ def reproduce(
         if tricycles and preset != "fessim":  # fessim's own leaves the scenarios as they were
             data["base"]["equipment"] = {"preset": preset}
         try:
-            runs = study_runs(data)
+            return study_runs(data)
         except ScenarioError as error:
             raise _bad_input(str(error)) from None
+
+    all_runs = {variant: variant_runs(*variant) for variant in variants}  # every variant checked before any runs
+    for preset, engine_name in variants:
+        runs = all_runs[preset, engine_name]
         varied = [("equipment", preset)] * (len(presets) > 1) + [("engine", engine_name)] * (len(engines) > 1)
         label = " ".join(f"{what} {value}" for what, value in varied)  # e.g. "equipment lab-2016 engine reduced"
         where = folder / "-".join(value for _, value in varied) if varied else folder
@@ -412,6 +435,8 @@ def verify_command(
 ) -> None:
     """Run a finished run again on the other engine (opensim <-> reduced); print every metric's difference."""
     scenario_file = run_dir / "scenario.toml"
+    if out is not None:
+        _writable(out)
     with Progress(TextColumn("[bold]verifying"), BarColumn(), TextColumn("{task.completed:.2f} s simulated"),
                   TimeElapsedColumn(), console=console, disable=not progress) as bar:
         task = bar.add_task("run", total=None)
@@ -556,7 +581,7 @@ def main() -> None:
         if _is_usage_error(error):  # a flag's value, an unknown option, a missing argument
             context = getattr(error, "ctx", None)
             help_hint = f" (see `{context.command_path} --help`)" if context else ""
-            typer.echo(f"error: {' '.join(error.format_message().split())}{help_hint}", err=True)
+            typer.echo(f"error: {short_line(error.format_message())}{help_hint}", err=True)
             sys.exit(EXIT_BAD_INPUT)
         if debug:
             raise

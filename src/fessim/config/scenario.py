@@ -462,6 +462,7 @@ class Scenario(BaseModel):
     tuning: TuningSpec | None = None
     gym: GymSpec | None = None
     exercise_options: dict[str, float | bool | str] | None = None
+    _given: list = PrivateAttr(default_factory=list)
 
     @model_validator(mode="before")
     @classmethod
@@ -538,6 +539,70 @@ class Scenario(BaseModel):
         return self
 
     @model_validator(mode="after")
+    def _every_entry_has_an_effect(self, info: ValidationInfo) -> "Scenario":
+        """An entry given (a value other than its default) that changes nothing in this run is an error naming
+        it (build_scenario's context {"unused": "error"}); with {"unused": "collect"} (a study's runs) they are
+        kept in `given_entries` instead."""
+        mode = (info.context or {}).get("unused")  # none: a scenario fessim itself re-validates (a worker's)
+        if mode is None:
+            return self
+        given = self._given_entries()
+        if mode == "collect":
+            self._given = given
+            return self
+        idle = next(((path, why) for path, why in given if why), None)
+        if idle:
+            raise ValueError(f"{idle[0]}: has no effect here: {idle[1]}; remove it")
+        return self
+
+    def _given_entries(self) -> list[tuple[str, str | None]]:
+        """(dotted path, why it has no effect or None) of every entry the rules below know, when given."""
+        found: list[tuple[str, str | None]] = []
+
+        def check(path: str, value: Any, default: Any, idle_when: bool, why: str) -> None:
+            if value != default:
+                found.append((path, why if idle_when else None))
+
+        environment = self.environment
+        for name in ("fatigue_time_constant_s", "rest_time_constant_s"):
+            check(f"environment.fatigue.{name}", getattr(environment.fatigue, name),
+                  FatigueSpec.model_fields[name].default, not environment.fatigue.enabled,
+                  "environment.fatigue.enabled is false")
+        load = environment.load
+        check("environment.load.damping_n_m_s_rad", load.damping_n_m_s_rad, LoadSpec.model_fields["damping_n_m_s_rad"].default,
+              load.kind not in ("viscous", "bushing"), f"load kind {load.kind!r} has no damping")
+        for name in ("torque_n_m", "still_below_deg_s"):
+            check(f"environment.load.{name}", getattr(load, name), LoadSpec.model_fields[name].default,
+                  load.kind != "constant", f"load kind {load.kind!r} is not 'constant'")
+        noise = environment.noise
+        for name in ("angle_amplitude_deg", "velocity_amplitude_deg_s", "position_amplitude_m",
+                     "linear_velocity_amplitude_m_s"):
+            check(f"environment.noise.{name}", getattr(noise, name), NoiseSpec.model_fields[name].default,
+                  not noise.enabled, "environment.noise.enabled is false")
+        stimulation = self.stimulation
+        if stimulation is not None:
+            excitation = stimulation.model == "excitation"
+            why = "the excitation model has no stimulator (choose an FES model in stimulation.model)"
+            check("stimulation.update_period_s", stimulation.update_period_s, DEFAULT_UPDATE_PERIOD_S, excitation, why)
+            default_channel = DEFAULT_CHANNEL_BY_MODEL[stimulation.model]
+            for name, value in stimulation.channel.model_dump(exclude_none=True).items():
+                check(f"stimulation.channel.{name}", value, _as_spec_value(getattr(default_channel, name)),
+                      excitation, why)
+            _, fsc = self.controller.build(self.simulation.control_period_s)
+            for group in stimulation.channels:
+                found.append((f"stimulation.channels.{group}",
+                              why if excitation else None if group in fsc.groups else
+                              f"the controller {self.controller.name!r} stimulates {', '.join(fsc.groups)}, "
+                              f"not {group}"))
+        return found
+
+    @property
+    def given_entries(self) -> list[tuple[str, str | None]]:
+        """After validation with context {"unused": "collect"}: (dotted path, why it has no effect, or None
+        when it has one) of the entries the scenario gives that fessim checks for an effect."""
+        return list(self._given)
+
+    @model_validator(mode="after")
     def _tuning_fits(self) -> "Scenario":
         """A [tuning] table names what this controller can tune (fessim.config.tunable), where the scenario is read."""
         if self.tuning is not None:
@@ -596,6 +661,10 @@ class Scenario(BaseModel):
         path.write_bytes(tomli_w.dumps(self.to_dict()).encode())
 
 
+def _as_spec_value(value: Any) -> Any:
+    return tuple(value) if isinstance(value, list) else value
+
+
 def _set_dotted(data: dict[str, Any], dotted_key: str, value: Any) -> None:
     *parents, leaf = dotted_key.split(".")
     node = data
@@ -608,10 +677,12 @@ def _set_dotted(data: dict[str, Any], dotted_key: str, value: Any) -> None:
 
 
 def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None,
-                   base_dir: Path | str | None = None) -> Scenario:
+                   base_dir: Path | str | None = None, unused: str = "error") -> Scenario:
     """Validate scenario data, with dotted-key overrides (e.g. 'controller.name') applied on top.
 
     base_dir: the folder a relative subject.model path is taken from (default: the working one).
+    unused: "error" (an entry with no effect is a ScenarioError naming it) or "collect" (kept in the
+    scenario's given_entries, for a study to warn about).
     Types are strict: `duration_s = true` or `"30"` is not 30 s (integers are accepted as floats)."""
     if not isinstance(data, dict):
         raise ScenarioError(f"scenario: must be a table of fields, got {cut(repr(data))}")
@@ -621,7 +692,7 @@ def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None
             _set_dotted(merged, key, value)
     try:
         return Scenario.model_validate(arrays_as_tuples(json.loads(plain_json(merged))), strict=True,
-                                       context={"base_dir": Path(base_dir or ".")})
+                                       context={"base_dir": Path(base_dir or "."), "unused": unused})
     except ValidationError as error:
         raise ScenarioError(one_line(error, model=Scenario)) from None
 

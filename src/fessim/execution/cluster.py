@@ -19,12 +19,16 @@ scheduler gives them to another worker. `shared_disk` applies to --scheduler and
 
 from __future__ import annotations
 
+import math
+import os
+import re
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from fessim.core.documents import ScenarioError, one_line
+from fessim.core.documents import ScenarioError, cut, one_line
 
 BATCH_SYSTEMS = {"slurm": "SLURMCluster", "pbs": "PBSCluster", "sge": "SGECluster", "lsf": "LSFCluster"}
 CLUSTER_KINDS = ("local", *BATCH_SYSTEMS)
@@ -66,6 +70,64 @@ def split_cluster(data: dict[str, Any]) -> tuple[dict[str, Any], ClusterSpec]:
     """(the file's data without its `[cluster]` table, the validated table)."""
     rest = {key: value for key, value in data.items() if key != "cluster"}
     return rest, cluster_spec(data.get("cluster"))
+
+
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss")
+DEFAULT_CONNECT_TIMEOUT_S = 10.0  # a scheduler that does not answer within it is bad input (--scheduler-timeout)
+MAX_CONNECT_TIMEOUT_S = 3600.0
+WORKERS_PER_CORE = 4  # --workers: at most this many local worker processes per core
+_HOST = r"(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+)"
+
+
+@dataclass(frozen=True)
+class Scheduler:
+    """A Dask scheduler's address, parsed, and how long to wait for it to answer."""
+
+    address: str
+    timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S
+
+    def __str__(self) -> str:
+        return self.address
+
+
+def parse_scheduler(text: str, timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S) -> Scheduler:
+    """`[scheme://]host:port` (scheme tcp, tls, ws or wss; default tcp; port 1-65535) as a Scheduler;
+    ScenarioError naming --scheduler (or --scheduler-timeout: more than 0, at most an hour) otherwise."""
+    if not (isinstance(timeout_s, (int, float)) and math.isfinite(timeout_s) and 0 < timeout_s <= MAX_CONNECT_TIMEOUT_S):
+        raise ScenarioError(f"--scheduler-timeout: {timeout_s!r} s is not a wait; give more than 0 and at most "
+                            f"{MAX_CONNECT_TIMEOUT_S:g} s")
+    scheme, separator, rest = text.strip().rpartition("://")
+    scheme = scheme if separator else "tcp"
+    match = re.fullmatch(_HOST + r":(?P<port>[0-9]{1,5})", rest)
+    if scheme not in SCHEDULER_SCHEMES or match is None or not 1 <= int(match["port"]) <= 65535:
+        raise ScenarioError(f"--scheduler: {cut(repr(text))} is not a scheduler address; give [scheme://]host:port "
+                            f"(scheme {', '.join(SCHEDULER_SCHEMES)}; port 1-65535), e.g. tcp://10.0.0.5:8786")
+    return Scheduler(f"{scheme}://{match['host']}:{int(match['port'])}", float(timeout_s))
+
+
+def local_worker_limit() -> int:
+    """The most local worker processes --workers may start: WORKERS_PER_CORE per core of this computer."""
+    return WORKERS_PER_CORE * (os.cpu_count() or 1)
+
+
+def check_local_workers(workers: int | None) -> None:
+    """ScenarioError naming --workers unless it is None (one per core) or 1 to local_worker_limit()."""
+    if workers is not None and not (isinstance(workers, int) and 1 <= workers <= local_worker_limit()):
+        raise ScenarioError(f"--workers: {cut(repr(workers))} is not a number of local workers; give 1 to "
+                            f"{local_worker_limit()} ({WORKERS_PER_CORE} per core here)")
+
+
+def connect(scheduler: Scheduler):
+    """A Dask client on the scheduler; ScenarioError (one line) when none answers within its timeout."""
+    from dask.distributed import Client
+
+    try:
+        return Client(scheduler.address, timeout=scheduler.timeout_s)
+    except (OSError, TimeoutError) as error:
+        reason = " ".join(str(error).split()) or type(error).__name__
+        raise ScenarioError(f"--scheduler {cut(scheduler.address)}: no Dask scheduler answered within "
+                            f"{scheduler.timeout_s:g} s ({cut(reason)}); start one there, or wait longer with "
+                            "--scheduler-timeout") from None
 
 
 def batch_arguments(kind: str, spec: ClusterSpec) -> dict[str, Any]:

@@ -38,7 +38,14 @@ from fessim.config.scenario import Scenario, ScenarioError, build_scenario, with
 from fessim.config.study_file import StudyGrid, parse_study
 from fessim.core.atomic import atomic_path
 from fessim.core.documents import read_toml
-from fessim.execution.cluster import ClusterSpec, batch_client
+from fessim.execution.cluster import (
+    ClusterSpec,
+    Scheduler,
+    batch_client,
+    check_local_workers,
+    connect,
+    parse_scheduler,
+)
 from fessim.execution.results_home import (
     CHUNK_BYTES,
     INLINE_LIMIT_BYTES,
@@ -96,7 +103,7 @@ def expand_grid(base: dict[str, Any], grid: StudyGrid, base_dir: Path | None = N
         data = _merge(base, {"controller": controller_data, "environment": env_data,
                              "subject": subject_data, "seed": seed})
         try:
-            scenario = build_scenario(data, base_dir=base_dir)
+            scenario = build_scenario(data, base_dir=base_dir, unused="collect")
         except ScenarioError as error:
             name = controller_data.get("name") or "the base controller"
             raise ScenarioError(f"study run {name} / {environment} / {subject} / seed {seed}: {error}") from None
@@ -110,18 +117,56 @@ def load_study(path: Path) -> list[StudyRun]:
     return study_runs(read_toml(path, "study"), Path(path).parent)
 
 
-def study_runs(data: dict[str, Any], base_dir: Path | None = None) -> list[StudyRun]:
+def study_runs(data: dict[str, Any], base_dir: Path | None = None,
+               on_warning: Callable[[str], None] | None = None) -> list[StudyRun]:
     """The runs of study data (a `base` table and `grid` tables), deduplicated by hash; a
     `cluster` table is read by fessim.execution.cluster. base_dir: the study file's folder, where relative
     subject models lie and a 'file.py:Class' exercise or controller may be found
-    (fessim.config.scenario.with_user_code_near)."""
+    (fessim.config.scenario.with_user_code_near).
+
+    An entry with no effect in any run that gives it is a ScenarioError naming it; one with no effect in
+    some of them is one warning line (on_warning; default: Python's warnings) naming those runs."""
     study = parse_study(data)
     base = with_user_code_near(study.base, base_dir) if base_dir is not None else study.base
     runs: dict[str, StudyRun] = {}
     for grid in study.grids:
         for run in expand_grid(base, grid, base_dir):
             runs.setdefault(run.key, run)
+    for message in unreached_entries(list(runs.values())):
+        (on_warning or _python_warning)(message)
     return list(runs.values())
+
+
+def _python_warning(message: str) -> None:
+    import warnings
+
+    warnings.warn(message, UserWarning, stacklevel=3)
+
+
+def _run_name(run: StudyRun) -> str:
+    return f"{run.controller} / {run.environment} / {run.subject} / seed {run.seed}"
+
+
+def unreached_entries(runs: list[StudyRun], shown: int = 4) -> list[str]:
+    """One warning per entry that has no effect in some of the runs giving it (naming up to `shown` of those
+    runs and how many more); ScenarioError for an entry that has no effect in every run giving it."""
+    idle: dict[str, list[tuple[StudyRun, str]]] = {}
+    used: dict[str, int] = {}
+    for run in runs:
+        for path, why in run.scenario.given_entries:
+            if why:
+                idle.setdefault(path, []).append((run, why))
+            else:
+                used[path] = used.get(path, 0) + 1
+    warnings = []
+    for path, where in idle.items():
+        names = ", ".join(_run_name(run) for run, _ in where[:shown])
+        more = f" and {len(where) - shown} more" if len(where) > shown else ""
+        if not used.get(path):
+            raise ScenarioError(f"study field '{path}': has no effect in any run: {where[0][1]}; remove it")
+        warnings.append(f"study field '{path}' has no effect in {len(where)} of its {len(where) + used[path]} "
+                        f"runs ({where[0][1]}): {names}{more}")
+    return warnings
 
 
 def run_folder(study_dir: Path, run: StudyRun) -> Path:
@@ -201,17 +246,19 @@ def write_summary(study_dir: Path, runs: list[StudyRun]) -> pd.DataFrame:
 
 
 @contextmanager
-def dask_client(scheduler: str | None = None, workers: int | None = None, cluster: str | None = None,
+def dask_client(scheduler: str | Scheduler | None = None, workers: int | None = None, cluster: str | None = None,
                 spec: ClusterSpec | None = None):
-    """A Dask client: on an existing scheduler (e.g. tcp://10.0.0.5:8786), on batch jobs (cluster
+    """A Dask client: on an existing scheduler (e.g. tcp://10.0.0.5:8786; a Scheduler sets how long to wait for
+    it, fessim.execution.cluster.parse_scheduler), on batch jobs (cluster
     "slurm", "pbs", "sge" or "lsf", configured by spec: fessim.execution.cluster), or on a local cluster of
     `workers` single-threaded worker processes (default: one per core); closed afterwards."""
     from dask.distributed import Client, LocalCluster
 
     if scheduler and cluster not in (None, "local"):
         raise ScenarioError(f"--scheduler and --cluster {cluster}: give one of them")
+    check_local_workers(workers)
     if scheduler:
-        with Client(scheduler) as client:
+        with connect(scheduler if isinstance(scheduler, Scheduler) else parse_scheduler(scheduler)) as client:
             yield client
         return
     if cluster not in (None, "local"):

@@ -46,7 +46,7 @@ def verify(run_dir: Path, out_dir: Path | None = None, on_step=lambda t_s: None)
     engine = document.get("simulation", {}).get("engine", "opensim")
     other = OTHER_ENGINE[engine]
     document.setdefault("simulation", {})["engine"] = other
-    scenario = build_scenario(document)
+    scenario = build_scenario(document, unused="collect")  # accepted when the run was made (a study's may warn)
     out = Path(out_dir) if out_dir else folder.path.with_name(f"{folder.path.name}-{other}")
     run = simulate(scenario, out_dir=out, on_step=on_step)
     recorded = content.get("metrics") or {}

@@ -58,8 +58,11 @@ def folder_problem(path: Path) -> str | None:
     """Why fessim cannot write a results folder at `path` (one line), or None; checked before a run
     starts, by creating the folder and a file in it."""
     path = Path(path)
-    if path.exists() and not path.is_dir():
-        return f"{path} is a file, not a folder"
+    try:
+        if path.exists() and not path.is_dir():
+            return f"{path} is a file, not a folder"
+    except OSError as error:  # e.g. a name too long for the file system
+        return f"cannot write in {path}: {error.strerror or type(error).__name__}"
     probe = path / ".fessim-write-check"
     try:
         path.mkdir(parents=True, exist_ok=True)
