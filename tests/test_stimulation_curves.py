@@ -32,3 +32,12 @@ def test_recruitment_thresholds():
     assert np.all(veltink.plateau[veltink.values <= 20.0] == 0.0)
     full = veltink.plateau[veltink.values >= 60.0]
     np.testing.assert_allclose(full, full[0], rtol=1e-12)
+
+
+@pytest.mark.parametrize("model", ["ding2003", "hmed2018"])
+def test_force_frequency_curve_is_monotone_with_whole_intervals(model):
+    """3.04 Hz in a 1 s train: its last pulse's interval ends after the train; the plateau is the interval
+    before it, so the curve rises (it fell by 69 % there when the last interval was cut at the train's end)."""
+    curve = sweep(model, "frequency", points=25, fatigue=False)
+    assert curve.values[1] == pytest.approx(3.0416666)
+    assert np.all(np.diff(curve.plateau) > 0.0)

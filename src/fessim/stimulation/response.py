@@ -1,7 +1,9 @@
 """A model's isometric response to a constant train, and its force-frequency or recruitment curve: for calibrating.
 
 Definitions (also used by the tests' independent solutions):
-  plateau: the mean force over the last inter-pulse interval of the train [t_last, t_last + 1/f];
+  plateau: the mean force over the last whole inter-pulse interval inside the train, [t_k, t_k + 1/f] for the
+  last pulse t_k with t_k + 1/f <= the train's duration (so at every frequency the mean is over a whole
+  interval of the stimulated muscle; a train shorter than 1/f has no plateau and is bad input);
   peak: the largest force;
   time to 90 %: the first time the force reaches 90 % of the plateau, from the first pulse at t = 0;
   decay time: from the last pulse to the first time after the last force maximum that the force falls below
@@ -32,6 +34,9 @@ from fessim.stimulation.registry import make_model
 from fessim.stimulation.veltink_riener import VeltinkRiener
 
 SAMPLE_STEP_S = 1e-4
+# Longest trains (s): a train of 120 s takes about 40 s to compute, a sweep of 25 trains of 10 s about 20 s.
+MAX_TRAIN_S = 120.0
+MAX_SWEEP_TRAIN_S = 10.0
 SWEEP_RANGE = {"frequency": FREQUENCY_LIMITS_HZ, "pulse_width": PULSE_WIDTH_LIMITS_US, "current": CURRENT_LIMITS_MA}
 AXIS_LABEL = {"frequency": "frequency (Hz)", "pulse_width": "pulse width (µs)", "current": "current (mA)"}
 
@@ -91,8 +96,7 @@ def isometric_train(model_name: str, frequency_hz: float, pulse_width_us: float 
     pulse_width_us = saturated_us if pulse_width_us is None else pulse_width_us
     current_ma = saturated_ma if current_ma is None else current_ma
     check_pulse(frequency_hz, pulse_width_us, current_ma)
-    if not duration_s > 0.0:
-        raise StimulationError("duration_s", f"{duration_s:g} s is not a train")
+    check_train(duration_s, frequency_hz, MAX_TRAIN_S)
     model = make_model(model_name, channel, **overrides)
     train = [(k / frequency_hz, pulse_width_us, current_ma) for k in range(math.ceil(duration_s * frequency_hz))]
     train = [pulse for pulse in train if pulse[0] < duration_s]
@@ -117,13 +121,34 @@ def isometric_train(model_name: str, frequency_hz: float, pulse_width_us: float 
             model.advance(t_end_s, fired, u if on else 0.0)
         force[i] = _force(model)
     last_pulse_s = train[-1][0]
-    plateau = _mean(times_s, force, last_pulse_s, last_pulse_s + 1.0 / frequency_hz)
+    plateau_start_s = _last_whole_interval_start(frequency_hz, duration_s)
+    plateau = _mean(times_s, force, plateau_start_s, plateau_start_s + 1.0 / frequency_hz)
     return TrainResponse(
         model=model_name, frequency_hz=frequency_hz, pulse_width_us=pulse_width_us, current_ma=current_ma,
         duration_s=duration_s, times_s=times_s, force=force,
         unit="N" if isinstance(model, DingModel) else "normalised", last_pulse_s=last_pulse_s,
         peak=float(force.max()), plateau=plateau, time_to_90_s=_rise_time(times_s, force, 0.9 * plateau),
         decay_time_s=_decay_time(times_s, force, last_pulse_s, 0.1 * plateau))
+
+
+def check_train(duration_s: float, frequency_hz: float, longest_s: float) -> None:
+    """StimulationError naming duration_s unless the train lasts at least one inter-pulse interval (1/f, so it
+    has a plateau) and at most longest_s."""
+    if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0.0):
+        raise StimulationError("duration_s", f"{duration_s!r} s is not a train; give more than 0 and at most "
+                               f"{longest_s:g} s")
+    if duration_s > longest_s:
+        raise StimulationError("duration_s", f"{duration_s:g} s is longer than {longest_s:g} s, a limit on the "
+                               "computation (fessim.stimulation.response)")
+    if isinstance(frequency_hz, (int, float)) and frequency_hz > 0.0 and duration_s < 1.0 / frequency_hz - 1e-9:
+        raise StimulationError("duration_s", f"{duration_s:g} s holds no whole inter-pulse interval at "
+                               f"{frequency_hz:g} Hz; give at least {1.0 / frequency_hz:g} s")
+
+
+def _last_whole_interval_start(frequency_hz: float, duration_s: float) -> float:
+    """t_k = k / f of the last pulse whose interval [t_k, t_k + 1/f] ends within the train (1e-9 s slack)."""
+    k = math.floor(duration_s * frequency_hz + 1e-9) - 1
+    return max(k, 0) / frequency_hz
 
 
 def _force(model) -> float:
@@ -177,6 +202,12 @@ def sweep(model_name: str, over: str | None = None, frequency_hz: float | None =
              "pulse_width": saturated_us if pulse_width_us is None else pulse_width_us,
              "current": saturated_ma if current_ma is None else current_ma}
     low, high = SWEEP_RANGE[over]
+    lowest_hz = low if over == "frequency" else fixed["frequency"]
+    try:
+        check_train(duration_s, lowest_hz, MAX_SWEEP_TRAIN_S)
+    except StimulationError as error:
+        where = " (the sweep's lowest frequency)" if over == "frequency" else ""
+        raise StimulationError("duration_s", error.detail.replace(f"at {lowest_hz:g} Hz", f"at {lowest_hz:g} Hz{where}")) from None
     values = np.linspace(low, high, points)
     plateau = np.empty(points)
     unit = "N"
