@@ -38,7 +38,7 @@ import pandas as pd
 from fessim.analysis.costs import motion_speed_rad_s, seat_speed_m_s, velocity_error_rad_s
 from fessim.analysis.metrics import stimulation_groups, stroke_start_times_s
 from fessim.controllers.groups import SIDES, MuscleGroup
-from fessim.core.user_code import load_user_function
+from fessim.core.user_code import check_signature, load_user_function
 
 CostFunction = Callable[[pd.DataFrame], float]
 
@@ -135,6 +135,8 @@ def fitness_function(name: str, stimulation_weight: float = 0.0, **options: floa
             raise ValueError(f"fitness {name!r} takes no option {unknown[0]!r}; "
                              f"it takes: {', '.join(accepted) or 'none'}")
         cost = partial(cost, **options)
+    if ":" in name:
+        check_signature(cost, name, "fitness function", None)  # the trace, the options bound above
     if stimulation_weight:
         return partial(with_stimulation_cost, cost, float(stimulation_weight))
     return cost

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import hashlib
 import importlib
+import inspect
+import math
 import importlib.machinery
 import importlib.util
 import os
@@ -82,3 +84,39 @@ def load_user_function(name: str, what: str) -> Callable:
     if not callable(function):
         raise ValueError(f"{name!r} is not a function")
     return function
+
+
+def check_signature(function: Callable, name: str, what: str, sample: object, **keywords) -> None:
+    """ValueError (one line) unless `function(sample, **keywords)` matches its signature: the check made
+    when a user's function is loaded, before any call (a function without a signature passes)."""
+    try:
+        signature = inspect.signature(function)
+    except (TypeError, ValueError):  # a builtin without one: its first call says
+        return
+    try:
+        signature.bind(sample, **keywords)
+    except TypeError as error:
+        given = ", ".join(["one argument", *(f"{k}=" for k in keywords)])
+        raise ValueError(f"{what} {name!r} cannot be called with {given}: {error}") from None
+
+
+def checked_number(value: object, name: str, what: str, on: str) -> float:
+    """The user's function's result as a finite float; ValueError naming the function otherwise."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{what} {name!r} returned {type(value).__name__} {str(value)[:80]!r} on {on}; "
+                         "it must return a number") from None
+    if not math.isfinite(number):
+        raise ValueError(f"{what} {name!r} returned {number} on {on}; it must return a finite number")
+    return number
+
+
+def first_call(function: Callable, name: str, what: str, sample: object, on: str) -> float:
+    """`function(sample)`, the first call on a sample when it is loaded: its result a finite float, any error it
+    raises a ValueError naming it."""
+    try:
+        value = function(sample)
+    except Exception as error:  # noqa: BLE001 - a user's function may fail in any way
+        raise ValueError(f"{what} {name!r} failed on {on}: {type(error).__name__}: {error}") from None
+    return checked_number(value, name, what, on)

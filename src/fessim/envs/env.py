@@ -19,10 +19,10 @@ import gymnasium as gym
 import numpy as np
 from pydantic import ValidationError
 
-from fessim.config.gym_spec import GymSpec
+from fessim.config.gym_spec import BUILTIN_REWARD, GymSpec
 from fessim.config.scenario import Scenario, ScenarioError, build_scenario, load_scenario
 from fessim.envs.observations import observation_bounds, observation_names, observation_vector
-from fessim.envs.rewards import Transition, reward_function
+from fessim.envs.rewards import Transition, checked_reward, reward_function
 from fessim.exercises import exercise_for
 from fessim.inputs import build
 from fessim.sim.opensim_log import quiet_opensim
@@ -62,6 +62,7 @@ class FESEnv(gym.Env):
         _, fsc = self.scenario.controller.build(self.control_period_s)
         self.groups = fsc.groups
         self._reward = reward_function(self.gym_spec)
+        self._reward_sampled = False
         if self.gym_spec.action == "through_fsc":
             self.action_names = ("u",)
             braking = getattr(fsc, "opposing_gain", 0.0) > 0 or getattr(fsc, "routing", "") == "sign"
@@ -161,6 +162,13 @@ class FESEnv(gym.Env):
         self._previous_action = np.zeros(len(self.action_names))
         self._done = False
         self._last_observation = self._observe()
+        if not self._reward_sampled and self.gym_spec.reward != BUILTIN_REWARD:  # a user's: first call on a sample
+            observation = self._period.truth  # a Transition holds the true observations
+            idle = {group: 0.0 for group in self.groups}
+            checked_reward(self._reward, self.gym_spec, Transition(
+                self.exercise, 0.0, self.control_period_s, observation, observation, self._reference(0.0), idle,
+                idle, self.n_steps, None), sample=True)
+            self._reward_sampled = True
         return self._last_observation, {"time_s": 0.0}
 
     def _observe(self) -> np.ndarray:
@@ -199,9 +207,9 @@ class FESEnv(gym.Env):
         self._k = k + 1
         self._previous_action = action
         reference_rad_s = self._reference(self._k * self.control_period_s)
-        reward = float(self._reward(Transition(
+        reward = checked_reward(self._reward, self.gym_spec, Transition(
             self.exercise, t_s, self.control_period_s, before, None if failure else period.truth,
-            reference_rad_s, stimulation, applied, self.n_steps - self._k, failure)))
+            reference_rad_s, stimulation, applied, self.n_steps - self._k, failure))
         terminated = failure is not None
         truncated = not terminated and self._k >= self.n_steps
         self._done = terminated or truncated

@@ -11,7 +11,10 @@ fessim.analysis.fitness per step (their terms: fessim.analysis.costs):
 A step that ends the episode with a PlantFailure scores as if the crank then stood still to the
 episode's end (cycling: the reference as velocity error for every remaining sample; rowing: no
 further speed), so failing is never a way out of a costly episode.
-A user's reward is 'package.module:function', called with the step's Transition, returning a float.
+A user's reward is 'package.module:function', called with the step's Transition, returning a float: its
+signature is checked when it is loaded, it is first called on a sample Transition at the first reset (the
+episode's start, no stimulation, before = after), and a reward that is not a finite number, then or at any
+step, is a ValueError naming it.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from dataclasses import dataclass
 from typing import Callable, Mapping
 
 from fessim.config.gym_spec import BUILTIN_REWARD, GymSpec
-from fessim.core.user_code import load_user_function
+from fessim.core.user_code import check_signature, checked_number, first_call, load_user_function
 from fessim.exercises import exercise_for
 
 
@@ -56,4 +59,20 @@ def reward_function(spec: GymSpec) -> Callable[[Transition], float]:
     """The spec's reward as a function of a Transition; ValueError if a user's cannot be loaded."""
     if spec.reward == BUILTIN_REWARD:
         return lambda transition: thesis_reward(transition, spec.velocity_weight, spec.stimulation_weight)
-    return load_user_function(spec.reward, "reward function")
+    reward = load_user_function(spec.reward, "reward function")
+    check_signature(reward, spec.reward, "reward function", None)  # called with one Transition
+    return reward
+
+
+def reward_name(spec: GymSpec) -> str:
+    """How errors name the spec's reward."""
+    return spec.reward if spec.reward != BUILTIN_REWARD else "the thesis reward"
+
+
+def checked_reward(reward: Callable[[Transition], float], spec: GymSpec, transition: Transition, sample: bool = False) -> float:
+    """reward(transition) as a finite float; ValueError naming the reward otherwise (on a sample, any error
+    the function raises too)."""
+    name = reward_name(spec)
+    if sample:
+        return first_call(reward, name, "reward function", transition, "a sample transition (the episode's start)")
+    return checked_number(reward(transition), name, "reward function", f"the step at t = {transition.t_s:g} s")

@@ -28,6 +28,7 @@ from fessim.config.tunable import declared_bounds, tuned_space
 from fessim.controllers.factory import preset_for
 from fessim.controllers.law_and_fsc import LawAndFSC
 from fessim.core.atomic import write_text_atomically
+from fessim.core.user_code import checked_number, first_call
 from fessim.execution.cluster import ClusterSpec
 from fessim.execution.study import compute_runs, dask_client, final_status
 from fessim.store.results_folder import ResultsFolder
@@ -115,8 +116,12 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
     scheduler / workers / cluster / spec: where the individuals run (fessim.execution.study.dask_client)."""
     tuning = scenario.tuning or TuningSpec()
     space = tuning_space(scenario, tuning)
-    cost_of = fitness_function(tuning.fitness, stimulation_weight=tuning.stimulation_weight,
-                               **tuning.fitness_options)
+    cost = fitness_function(tuning.fitness, stimulation_weight=tuning.stimulation_weight, **tuning.fitness_options)
+
+    def cost_of(trace: pd.DataFrame, folder: Path | None = None) -> float:
+        """The cost, a finite number, or a ValueError naming the fitness function (the tuning stops)."""
+        return checked_number(cost(trace), tuning.fitness, "fitness function",
+                              f"the trace of {folder}" if folder else "a trace")
     optimizer = OPTIMIZERS[tuning.optimizer](space, seed=tuning.seed, population_size=tuning.population,
                                              initial_params=initial_parameters(scenario, space))
     tuning_dir = Path(tuning_dir)
@@ -142,6 +147,8 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
         on_evaluation(done, total)
         return [_evaluation(folder, cost_of) for folder in folders]
 
+    if ":" in tuning.fitness:  # a user's cost: its first call on a sample trace, before any work
+        _check_cost_on_sample(cost, evaluated, tuning.fitness)
     with dask_client(scheduler, workers, cluster, spec) as client:
         result = run_tuning(optimizer, evaluate, tuning.generations, tuning_dir / "checkpoint.json")
         refereed = (_referee(client, tuning_dir, evaluated, result, cost_of, (spec or ClusterSpec()).shared_disk)
@@ -171,6 +178,23 @@ def _referee(client, tuning_dir: Path, evaluated: Scenario, result, cost_of, sha
     return table
 
 
+SAMPLE_CONTROL_PERIODS = 3  # the sample trace a user's cost is first called on: this many control periods
+
+
+def _check_cost_on_sample(cost_of, scenario: Scenario, name: str) -> None:
+    """ScenarioError naming tuning.fitness unless the user's cost returns a finite number on a sample: the
+    trace of the scenario's first SAMPLE_CONTROL_PERIODS control periods (simulated here, in memory)."""
+    from fessim.sim.loop import simulate
+
+    period_s = scenario.simulation.control_period_s
+    sample = scenario.model_copy(update={"duration_s": SAMPLE_CONTROL_PERIODS * period_s})
+    run = simulate(sample)
+    try:
+        first_call(cost_of, name, "fitness function", run.trace, f"a sample trace ({len(run.trace)} rows)")
+    except ValueError as error:
+        raise ScenarioError(f"scenario field 'tuning.fitness': {error}") from None
+
+
 def _evaluation(folder: Path, cost_of) -> Evaluation:
     results = ResultsFolder(folder)
     content, why_not = results.read_metrics()
@@ -179,7 +203,7 @@ def _evaluation(folder: Path, cost_of) -> Evaluation:
     metrics = {k: v for k, v in (content.get("metrics") or {}).items() if v is not None}
     if content.get("status") != "completed":
         return Evaluation(None, reason=content.get("reason") or "failed", metrics=metrics, run_folder=str(folder))
-    return Evaluation(float(cost_of(results.trace())), metrics=metrics,
+    return Evaluation(cost_of(results.trace(), folder), metrics=metrics,
                       run_folder=str(folder))
 
 
