@@ -543,6 +543,8 @@ def run_env_case(env: str, scenario: dict, kwargs: dict) -> tuple[str, str]:
 
 def fuzz_commands(folder: Path, rng: random.Random, documents: int, timeout_s: float, live: bool,
                   verbose: bool = True) -> dict[str, collections.Counter]:
+    import fessim.cli.main  # noqa: F401 - imported once here, so each forked case starts at once
+
     by_command: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
     cases = command_cases(folder, rng, documents) + (live_cases(folder) if live else [])
     for command, arguments, mode in cases:
