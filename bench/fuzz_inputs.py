@@ -238,7 +238,10 @@ def bad_flags(folder: Path) -> list[list[str]]:
 # stop that counts as "accepted": the case measures the checks before any work starts, in seconds. "live"
 # cases run as typed (an unreachable scheduler, a hanging update period), with the time bound as their limit.
 
-WORK = ("simulate", "run_study", "tune", "verify")  # fessim.cli.main's names of the work a command starts
+# The work a command starts, by (module, name): the CLI's simulation, study and tuning; verify's re-run (its
+# checks of the run folder come before it).
+WORK = (("fessim.cli.main", "simulate"), ("fessim.cli.main", "run_study"), ("fessim.cli.main", "tune"),
+        ("fessim.execution.verify", "simulate"))
 
 
 class WorkStarted(BaseException):  # not an Exception: nothing in fessim catches it
@@ -272,9 +275,12 @@ def run_case(arguments: list[str], cwd: Path, timeout_s: float = 30.0, mode: str
             from fessim.cli import main as cli
 
             if mode == "check":
-                for name in WORK:
-                    if hasattr(cli, name):
-                        setattr(cli, name, _stop_at_work)
+                import importlib
+
+                for module_name, name in WORK:
+                    module = importlib.import_module(module_name)
+                    if hasattr(module, name):
+                        setattr(module, name, _stop_at_work)
             sys.argv = ["fessim", *arguments]
             try:
                 cli.main()

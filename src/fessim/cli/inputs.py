@@ -54,6 +54,7 @@ def writable_file(path: Path, option: str, suffixes: tuple[str, ...], default_na
     """The file a command writes: a folder (existing, or given with a trailing slash) takes `default_name`
     inside it; its suffix must be one of `suffixes` and its folder writable. ScenarioError naming the option."""
     text = str(path)
+    readable_path(path, option)
     if path.is_dir() or text.endswith(("/", "\\")):
         path = path / default_name
     elif path.exists() and not path.is_file():
@@ -64,4 +65,14 @@ def writable_file(path: Path, option: str, suffixes: tuple[str, ...], default_na
     problem = folder_problem(path.parent)
     if problem:
         raise ScenarioError(f"{option}: {problem}")
+    return path
+
+
+def readable_path(path: Path, what: str) -> Path:
+    """The path, once the file system can look it up (a name too long, a loop of links: ScenarioError naming
+    `what`); whether it exists is the command's to say."""
+    try:
+        path.exists()
+    except OSError as error:
+        raise ScenarioError(f"{what}: cannot look up {cut(str(path))}: {error.strerror or type(error).__name__}") from None
     return path

@@ -17,7 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from fessim.cli.inputs import bad_input, dask_options, short_line, writable_file
+from fessim.cli.inputs import bad_input, dask_options, readable_path, short_line, writable_file
 from fessim.cli.stimulation import stimulation_app
 from fessim.config.scenario import (
     ENGINES,
@@ -420,8 +420,8 @@ def reproduce(
 def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`.")) -> None:
     """Draw a study's bar charts and collect every run's figure into report.html."""
     try:
-        table = read_summary(study_dir)
-    except ReportError as error:
+        table = read_summary(readable_path(study_dir, "STUDY_DIR"))
+    except (ReportError, ScenarioError) as error:
         raise _bad_input(str(error)) from None
     page = write_report(study_dir, table, title=f"fessim study {study_dir.name}")
     console.print(f"wrote {page}")
@@ -435,6 +435,10 @@ def verify_command(
 ) -> None:
     """Run a finished run again on the other engine (opensim <-> reduced); print every metric's difference."""
     scenario_file = run_dir / "scenario.toml"
+    try:
+        readable_path(run_dir, "RUN_DIR")
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
     if out is not None:
         _writable(out)
     with Progress(TextColumn("[bold]verifying"), BarColumn(), TextColumn("{task.completed:.2f} s simulated"),
@@ -464,8 +468,8 @@ def compare(
     """Exercises side by side by muscle energetics (section 7.4): rates per muscle and body mass."""
     _writable(out)
     try:
-        table = compare_runs(folders, out)
-    except CompareError as error:
+        table = compare_runs([readable_path(folder, "FOLDERS") for folder in folders], out)
+    except (CompareError, ScenarioError) as error:
         raise _bad_input(str(error)) from None
     view = Table(title="energetics in each exercise's steady window")
     columns = [("exercise", "exercise"), ("controller", "controller"), ("window (s)", "window_s"),

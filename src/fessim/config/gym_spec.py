@@ -10,6 +10,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from fessim.core.documents import cut
+
 ACTION_MODES = ("through_fsc", "per_channel")
 BUILTIN_REWARD = "thesis"
 
@@ -43,7 +45,7 @@ class GymSpec(BaseModel):
     @classmethod
     def _named_reward(cls, reward: str) -> str:
         if reward != BUILTIN_REWARD and ":" not in reward:
-            raise ValueError(f"'{BUILTIN_REWARD}' or 'module:function', got {reward!r}")
+            raise ValueError(f"'{BUILTIN_REWARD}' or 'module:function', got {cut(repr(reward))}")
         return reward
 
     @field_validator("randomize", "initial_crank_angle_deg")

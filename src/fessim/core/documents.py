@@ -116,6 +116,6 @@ def one_line(error: ValidationError, what: str = "scenario", model: type[BaseMod
     given = first.get("input")
     given = list(given) if isinstance(given, tuple) else given  # the document's array, as written
     got = "" if first["type"] in {"missing", "value_error"} else f" (got {cut(repr(given))})"
-    where = f"{what} field '{location}'" if location else what
+    where = f"{what} field '{cut(location)}'" if location else what  # a key may be a pasted text
     more = f" (and {len(error.errors()) - 1} more)" if len(error.errors()) > 1 else ""
     return f"{where}: {message}{got}{more}"

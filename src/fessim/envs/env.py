@@ -21,6 +21,7 @@ from pydantic import ValidationError
 
 from fessim.config.gym_spec import BUILTIN_REWARD, GymSpec
 from fessim.config.scenario import Scenario, ScenarioError, build_scenario, load_scenario
+from fessim.core.documents import cut
 from fessim.envs.observations import observation_bounds, observation_names, observation_vector
 from fessim.envs.rewards import Transition, checked_reward, reward_function
 from fessim.exercises import exercise_for
@@ -101,7 +102,7 @@ class FESEnv(gym.Env):
         for name, (low, high) in (spec or self.gym_spec).randomize.items():
             fixed = next((f for f in FIXED_FIELDS if name == f or name.startswith(f + ".")), None)
             if fixed:
-                raise ScenarioError(f"scenario field 'gym.randomize.{name}': {fixed} cannot change between "
+                raise ScenarioError(f"scenario field 'gym.randomize.{cut(name)}': {fixed} cannot change between "
                                     "episodes (the spaces and the episode length depend on it)")
             for value in (low, high):
                 build_scenario(self._data, {name: value})
