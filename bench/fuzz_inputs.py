@@ -244,6 +244,9 @@ WORK = (("fessim.cli.main", "simulate"), ("fessim.cli.main", "run_study"), ("fes
         ("fessim.execution.verify", "simulate"))
 
 
+STOP_BOUND_S = 10.0  # a command stops within this after Ctrl-C
+
+
 class WorkStarted(BaseException):  # not an Exception: nothing in fessim catches it
     """Raised in place of a command's work: the inputs were accepted."""
 
@@ -252,10 +255,12 @@ def _stop_at_work(*args, **kwargs):
     raise WorkStarted()
 
 
-def run_case(arguments: list[str], cwd: Path, timeout_s: float = 30.0, mode: str = "check") -> tuple[str, str]:
+def run_case(arguments: list[str], cwd: Path, timeout_s: float = 30.0, mode: str = "check",
+             interrupt_after_s: float | None = None) -> tuple[str, str]:
     """(outcome, the error output) of `fessim ARGUMENTS` in a forked child. Outcomes: accepted (exit 0, or the
     work was reached in check mode), named (exit 2, one line), unnamed (exit 2 with several lines),
-    crash:unexpected (exit 1 "unexpected"), crash:traceback, crash:hang (the time bound), crash:exitN."""
+    crash:unexpected (exit 1 "unexpected"), crash:traceback, crash:hang (the time bound), crash:exitN.
+    interrupt_after_s: send Ctrl-C (SIGINT) to the child then; "stopped" when it exits 130 within the bound."""
     import signal
     import time
 
@@ -265,6 +270,7 @@ def run_case(arguments: list[str], cwd: Path, timeout_s: float = 30.0, mode: str
     if pid == 0:  # the child: one command, as the `fessim` entry point runs it
         code = 1
         try:
+            signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C as at a terminal (not a background job's)
             os.setsid()
             os.chdir(cwd)
             os.dup2(out_file.fileno(), 1)
@@ -300,12 +306,18 @@ def run_case(arguments: list[str], cwd: Path, timeout_s: float = 30.0, mode: str
                 sys.stderr.flush()
             finally:
                 os._exit(code)
-    deadline = time.monotonic() + timeout_s
+    started = time.monotonic()
+    deadline = started + timeout_s
+    interrupt_at = None if interrupt_after_s is None else started + interrupt_after_s
     status = None
     while time.monotonic() < deadline:
         done, status = os.waitpid(pid, os.WNOHANG)
         if done:
             break
+        if interrupt_at is not None and time.monotonic() >= interrupt_at:
+            os.kill(pid, signal.SIGINT)  # the command's own process, as a terminal's Ctrl-C reaches it
+            interrupt_at = None
+            deadline = min(deadline, time.monotonic() + STOP_BOUND_S)
         time.sleep(0.01)
     else:
         for signal_number in (signal.SIGINT, signal.SIGKILL):
@@ -326,6 +338,8 @@ def run_case(arguments: list[str], cwd: Path, timeout_s: float = 30.0, mode: str
     if code == 2:
         lines = [line for line in errors.splitlines() if line.strip()]
         return ("named" if len(lines) == 1 else "unnamed"), errors
+    if interrupt_after_s is not None and code == 130:
+        return "stopped", errors
     if code == 1 and "unexpected" in (output + errors).lower():
         return "crash:unexpected", errors
     if code == 0 or (code == 1 and "results in" in output):
@@ -506,6 +520,24 @@ def live_cases(folder: Path) -> list[tuple[str, list[str], str]]:
             ("run", ["run", str(fine), "--no-progress", "--out", str(folder / "o3")], "live")]
 
 
+def interrupt_cases(folder: Path) -> list[tuple[str, list[str], float]]:
+    """(command, arguments, seconds before Ctrl-C): valid commands stopped at their stages (checks, model
+    building, a cluster starting, simulating, a scheduler not answering). Run with live_cases' files."""
+    study_file, tune_file = str(folder / "live_study.toml"), str(folder / "tune.toml")
+    cases = [("run", ["run", "cycling", "--duration", "5", "--no-progress", "--out", str(folder / "i_run")], t)
+             for t in (0.5, 2.0, 5.0)]
+    cases += [("study", ["study", study_file, "--workers", "1", "--out", str(folder / "i_study")], t)
+              for t in (0.5, 3.0, 8.0)]
+    cases += [("tune", ["tune", tune_file, "--workers", "1", "--out", str(folder / "i_tune")], t) for t in (1.0, 6.0)]
+    cases += [("reproduce", ["reproduce", "rowing", "--duration", "0.1", "--workers", "1",
+                             "--out", str(folder / "i_reproduce")], 4.0),
+              ("stimulation", ["stimulation", "response", "--sweep", "--out", str(folder / "i.png")], 1.0),
+              ("study", ["study", study_file, "--scheduler", "tcp://127.0.0.1:9", "--scheduler-timeout", "60",
+                         "--out", str(folder / "i_sched")], 2.0),
+              ("model", ["model", "cycling", "--out", str(folder / "i.osim")], 0.5)]
+    return cases
+
+
 ENV_KWARGS = {"action": ["bogus", 1, None, LONG], "reward": ["bogus", "nowhere.py:r", "os:getcwd", "os:sep", 3, LONG],
               "velocity_weight": [-1.0, float("nan"), float("inf"), "a"],
               "stimulation_weight": [-1.0, float("inf"), [1.0]],
@@ -559,6 +591,13 @@ def fuzz_commands(folder: Path, rng: random.Random, documents: int, timeout_s: f
         if verbose and outcome not in ("named", "accepted"):
             shown = " ".join(a if len(a) < 60 else a[:20] + f"...({len(a)} chars)" for a in arguments)
             print(f"  {outcome}: fessim {shown} :: {errors.strip()[-200:]}")
+    if live:
+        for command, arguments, after_s in interrupt_cases(folder):
+            outcome, errors = run_case(arguments, folder, after_s + STOP_BOUND_S, "live", interrupt_after_s=after_s)
+            by_command[command][outcome] += 1
+            if verbose and outcome not in ("stopped", "accepted"):
+                print(f"  {outcome} after Ctrl-C at {after_s:g} s: fessim {' '.join(arguments)} :: "
+                      f"{errors.strip()[-200:]}")
     for env, scenario, kwargs in env_cases():
         outcome, message = run_env_case(env, scenario, kwargs)
         by_command["envs"][outcome] += 1

@@ -59,3 +59,14 @@ def test_environment_keyword_arguments_are_checked_when_built(fuzz):
            if outcome[0] not in GOOD]
     assert not bad, "\n".join(bad)
     assert sum(outcome[0] == "named" for outcome, _, _ in outcomes) > 50
+
+
+def test_ctrl_c_while_the_inputs_are_checked_stops_with_130(fuzz, tmp_path):
+    """A user's fitness module that takes a minute to import: Ctrl-C stops `fessim tune` and `fessim run` at
+    at once (the time bound of fuzz.STOP_BOUND_S), exit 130 (Typer's: a terminal shows the ^C), no traceback."""
+    (tmp_path / "slow_fitness.py").write_text("import time\ntime.sleep(60)\n\ndef cost(trace):\n    return 1.0\n")
+    (tmp_path / "slow.toml").write_text('duration_s = 0.1\n[tuning]\nfitness = "slow_fitness.py:cost"\n')
+    for arguments in (["tune", "slow.toml", "--out", "o"], ["run", "slow.toml", "--out", "o2", "--no-progress"]):
+        outcome, errors = fuzz.run_case(arguments, tmp_path, 30.0, "check", interrupt_after_s=1.0)
+        assert outcome == "stopped", (arguments, outcome, errors)
+        assert "Traceback" not in errors and len(errors.strip().splitlines()) <= 1
