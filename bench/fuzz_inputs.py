@@ -580,14 +580,17 @@ def run_env_case(env: str, scenario: dict, kwargs: dict) -> tuple[str, str]:
 
 
 def fuzz_commands(folder: Path, rng: random.Random, documents: int, timeout_s: float, live: bool,
-                  verbose: bool = True) -> dict[str, collections.Counter]:
+                  verbose: bool = True, dump: Path | None = None) -> dict[str, collections.Counter]:
     import fessim.cli.main  # noqa: F401 - imported once here, so each forked case starts at once
 
     by_command: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
     cases = command_cases(folder, rng, documents) + (live_cases(folder) if live else [])
+    dumped = []
     for command, arguments, mode in cases:
         outcome, errors = run_case(arguments, folder, timeout_s, mode)
         by_command[command][outcome] += 1
+        shown = " ".join(a.replace(str(folder), "TMP") if len(a) < 60 else f"<{len(a)} chars>" for a in arguments)
+        dumped.append(f"{command}\t{outcome}\t{shown}\t{' '.join(errors.split())[:300]}")
         if verbose and outcome not in ("named", "accepted"):
             shown = " ".join(a if len(a) < 60 else a[:20] + f"...({len(a)} chars)" for a in arguments)
             print(f"  {outcome}: fessim {shown} :: {errors.strip()[-200:]}")
@@ -601,8 +604,11 @@ def fuzz_commands(folder: Path, rng: random.Random, documents: int, timeout_s: f
     for env, scenario, kwargs in env_cases():
         outcome, message = run_env_case(env, scenario, kwargs)
         by_command["envs"][outcome] += 1
+        dumped.append(f"envs\t{outcome}\t{env}({str(scenario)[:60]}, **{str(kwargs)[:80]})\t{' '.join(message.split())[:300]}")
         if verbose and outcome not in ("named", "accepted"):
             print(f"  {outcome}: {env}({scenario}, **{str(kwargs)[:80]}) :: {message[:200]}")
+    if dump:
+        dump.write_text("\n".join(dumped) + "\n")
     return by_command
 
 
@@ -624,6 +630,7 @@ def main() -> None:
                         help="mutated study and tuning files per command in the every-command part (0 skips it)")
     parser.add_argument("--live", action="store_true", help="also the live cases (scheduler, update period)")
     parser.add_argument("--timeout", type=float, default=30.0, help="time bound of one command case (s)")
+    parser.add_argument("--dump", type=Path, help="write each command case's outcome and error line here (TSV)")
     parser.add_argument("--portable", action="store_true",
                         help="leave out the fields older checkouts lack, to compare before and after on the same documents")
     arguments = parser.parse_args()
@@ -650,7 +657,8 @@ def main() -> None:
                     print(f"  {outcome}: fessim {' '.join(flags)}")
             table("bad flag values and paths", outcomes)
         if arguments.commands:
-            by_command = fuzz_commands(folder, rng, arguments.commands, arguments.timeout, arguments.live)
+            by_command = fuzz_commands(folder, rng, arguments.commands, arguments.timeout, arguments.live,
+                                       dump=arguments.dump)
             print("\nevery command (issue 27): cases by command and outcome")
             outcomes_seen = sorted({o for c in by_command.values() for o in c})
             print("  " + "command".ljust(12) + "".join(o.rjust(18) for o in ["total", *outcomes_seen]))

@@ -164,7 +164,18 @@ def check_model_out(text, tmp_path):
     assert result.exit_code == 2 and "'m.txt' is not a .osim file" in result.output
 
 
+def check_study_size(text):
+    from fessim.execution.study import MAX_STUDY_RUNS
+
+    assert numbers(text) == [MAX_STUDY_RUNS]
+    seeds = {"base": {"duration_s": 0.1}, "grid": {"seeds": list(range(5000)), "controllers": ["qh-manual", "qhg-pi"]}}
+    with pytest.raises(ScenarioError, match="10001 runs|above 10000"):
+        study_runs({**seeds, "grid": {**seeds["grid"], "seeds": list(range(5001))}})
+    assert len(study_runs({"base": {"duration_s": 0.1}, "grid": {"seeds": [0, 1]}})) == 2
+
+
 CHECKS = {
+    "[[grid]]": check_study_size,
     "duration_s": check_duration,
     "simulation.control_period_s": check_interval("control_period_s", "simulation"),
     "simulation.max_step_s": check_interval("max_step_s", "simulation"),

@@ -62,6 +62,7 @@ from fessim.store.results_folder import ResultsFolder
 from fessim.store.study_folder import StudyFolder, run_key
 
 LABELS = ("controller", "environment", "subject", "seed")
+MAX_STUDY_RUNS = 10_000  # grid cells of one study, counted before any is expanded
 
 
 @dataclass(frozen=True)
@@ -127,6 +128,11 @@ def study_runs(data: dict[str, Any], base_dir: Path | None = None,
     An entry with no effect in any run that gives it is a ScenarioError naming it; one with no effect in
     some of them is one warning line (on_warning; default: Python's warnings) naming those runs."""
     study = parse_study(data)
+    cells = sum(max(len(g.controllers), 1) * max(len(g.environments), 1) * max(len(g.subjects), 1)
+                * max(len(g.seeds), 1) for g in study.grids)
+    if cells > MAX_STUDY_RUNS:
+        raise ScenarioError(f"study field 'grid': {cells} runs is above {MAX_STUDY_RUNS}, a limit on a study's size "
+                            "(fessim.execution.study.MAX_STUDY_RUNS); split it into studies")
     base = with_user_code_near(study.base, base_dir) if base_dir is not None else study.base
     runs: dict[str, StudyRun] = {}
     for grid in study.grids:
