@@ -104,6 +104,12 @@ def check_workers(text):
             dask_options(None, bad, None)
     with pytest.raises(ScenarioError, match="--workers"):
         dask_options("tcp://h:1", 2, None)
+    assert "a batch `--cluster`" in text
+    with pytest.raises(ScenarioError, match="--workers: not with --cluster slurm"):
+        dask_options(None, 2, None, "slurm")
+    with pytest.raises(ScenarioError, match="--scheduler: not with --cluster pbs"):
+        dask_options("tcp://h:1", None, None, "pbs")
+    dask_options(None, 1, None, "local")
 
 
 def check_scheduler(text):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from types import SimpleNamespace
 
 import pandas as pd
@@ -68,6 +69,8 @@ def test_a_results_number_must_be_finite_and_names_the_function():
         first_call(lambda t: 1 / 0, "m:r", "reward function", None, "a sample")
     with pytest.raises(ValueError, match="cannot be called with one argument"):
         check_signature(lambda: 0.0, "m:f", "fitness function", None)
+    with pytest.raises(ValueError, match=r"fitness function 'm:f' called sys.exit\(3\) on a sample"):
+        first_call(lambda t: sys.exit(3), "m:f", "fitness function", None, "a sample")
 
 
 @pytest.mark.parametrize("function, said", [("nan_cost", "returned nan on a sample trace"),

@@ -38,8 +38,14 @@ def bad_input(message: str) -> typer.Exit:
     return typer.Exit(EXIT_BAD_INPUT)
 
 
-def dask_options(scheduler: str | None, workers: int | None, timeout_s: float | None) -> Scheduler | None:
-    """--scheduler parsed (with --scheduler-timeout) and --workers bounded; ScenarioError naming the option."""
+def dask_options(scheduler: str | None, workers: int | None, timeout_s: float | None,
+                 cluster: str | None = None) -> Scheduler | None:
+    """--scheduler parsed (with --scheduler-timeout) and --workers bounded, neither with a batch --cluster;
+    ScenarioError naming the option."""
+    if cluster not in (None, "local") and (scheduler is not None or workers is not None):
+        option = "--scheduler" if scheduler is not None else "--workers"
+        raise ScenarioError(f"{option}: not with --cluster {cluster}, whose [cluster] table sets the workers; "
+                            "give one of them")
     if timeout_s is not None and scheduler is None:
         raise ScenarioError("--scheduler-timeout: it times a --scheduler's answer; give --scheduler too")
     if scheduler is not None and workers is not None:

@@ -224,7 +224,7 @@ def study(
     """Run every scenario of a study grid in parallel on Dask; resume where it stopped."""
     try:
         _check_cluster_kind(cluster)
-        scheduler = dask_options(scheduler, workers, scheduler_timeout)
+        scheduler = dask_options(scheduler, workers, scheduler_timeout, cluster)
         data = read_toml(study_file, "study")
         if engine is not None:
             _set_engine(data, engine)
@@ -298,7 +298,7 @@ def tune_command(
                  "simulation.engine": engine}
     try:
         _check_cluster_kind(cluster)
-        scheduler = dask_options(scheduler, workers, scheduler_timeout)
+        scheduler = dask_options(scheduler, workers, scheduler_timeout, cluster)
         data, spec = split_cluster(_scenario_data(scenario_file))
         scenario = build_scenario(data, overrides, base_dir=scenario_file.parent)
         space = tuning_space(scenario, scenario.tuning or TuningSpec())

@@ -117,6 +117,8 @@ def first_call(function: Callable, name: str, what: str, sample: object, on: str
     raises a ValueError naming it."""
     try:
         value = function(sample)
+    except SystemExit as stop:  # reported, not obeyed
+        raise ValueError(f"{what} {name!r} called sys.exit({stop.code!r}) on {on}") from None
     except Exception as error:  # noqa: BLE001 - a user's function may fail in any way
         raise ValueError(f"{what} {name!r} failed on {on}: {type(error).__name__}: {error}") from None
     return checked_number(value, name, what, on)
