@@ -1,5 +1,5 @@
 """`python -m fessim` runs the command line, as the `fessim` command does."""
 
-from fessim.cli.main import main
+from fessim.cli import main
 
 main()

@@ -1,1 +1,16 @@
-"""The `fessim` command line: one Typer app over the layers below."""
+"""The `fessim` command line: one Typer app over the layers below.
+
+`main` is the command's entry point: the command line's modules take seconds to load, and a Ctrl-C while
+they load exits 130 without a traceback, as a Ctrl-C does at every later stage.
+"""
+
+import sys
+
+
+def main() -> None:
+    """The `fessim` command (fessim.cli.main.main), its modules loaded under Ctrl-C's exit 130."""
+    try:
+        from fessim.cli.main import main as command
+    except KeyboardInterrupt:
+        sys.exit(130)
+    command()

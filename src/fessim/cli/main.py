@@ -32,7 +32,7 @@ from fessim.controllers.aliases import distinct_presets
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.core.documents import read_toml
-from fessim.core.stopping import stop_signals_interrupt
+from fessim.core.stopping import stop_signals_deferred, stop_signals_interrupt
 from fessim.execution.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
 from fessim.execution.study import run_study, study_runs
 from fessim.execution.tuning_run import tune, tuning_space
@@ -176,8 +176,8 @@ def run(
                                   on_step=lambda t_s: bar.update(task, completed=t_s))
             except SubjectError as error:
                 raise _bad_input(f"scenario field '{error.field}': {error}") from None
-            except KeyboardInterrupt:  # a second stop while the results were being written
-                typer.echo("interrupted while writing the results", err=True)
+            except KeyboardInterrupt:  # a stop while the model was built, or a second one as the results were written
+                typer.echo("interrupted before the first step or while writing the results", err=True)
                 raise typer.Exit(signals.exit_code) from None
     _print_metrics(result.metrics, exercise_for(scenario.exercise))
     console.print(f"stimulation model: {scenario.stimulation_model}, engine: {scenario.simulation.engine}")
@@ -205,7 +205,8 @@ def model(
         out = writable_file(out, "--out", (".osim",), f"{scenario.exercise_name}.osim")
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
-    built = exercise_for(exercise).build_model(scenario)
+    with stop_signals_deferred():  # a Ctrl-C acts once the model is whole (one cut half-way crashes as it is freed)
+        built = exercise_for(exercise).build_model(scenario)
     out.parent.mkdir(parents=True, exist_ok=True)
     built.printToXML(str(out))
     console.print(f"wrote {out}")

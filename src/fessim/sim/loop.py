@@ -18,7 +18,7 @@ from typing import Callable
 from fessim.analysis.metrics import stimulator_metrics
 from fessim.config.scenario import Scenario
 from fessim.controllers.guard import ControllerFailure, controller_errors, finite_command
-from fessim.core.stopping import stop_name
+from fessim.core.stopping import stop_name, stop_signals_deferred
 from fessim.exercises import Exercise, exercise_for
 from fessim.exercises.subjects import SubjectError
 from fessim.inputs import build
@@ -114,16 +114,20 @@ def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_st
     exercise = exercise_for(scenario.exercise)
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
     fes_layer = build.stimulation_layer(scenario.stimulation, fsc.groups, scenario.simulation.control_period_s)
-    # before model.osim is written, so the file is the model that ran
-    model, driven_muscles = prepare_model(scenario, exercise, fsc.groups, fes_layer, scenario.simulation.energetics)
+    # before model.osim is written, so the file is the model that ran; a Ctrl-C acts once the model is whole (an
+    # OpenSim model cut half-way through its building crashes the process as it is freed)
+    with stop_signals_deferred():
+        model, driven_muscles = prepare_model(scenario, exercise, fsc.groups, fes_layer,
+                                              scenario.simulation.energetics)
     if folder:
         folder.start(scenario, model)
     recorder = TraceRecorder(folder.trace_path if folder else None)
     plant, states, misfit, masses = None, None, None, {}
     status, reason = "failed", "stopped by an error outside OpenSim"  # until the loop says otherwise
     try:
-        plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer,
-                            metabolics_muscles=tuple(driven_muscles) if scenario.simulation.energetics else ())
+        with stop_signals_deferred():  # as the model above
+            plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer,
+                                metabolics_muscles=tuple(driven_muscles) if scenario.simulation.energetics else ())
         if folder:
             states = StatesFile(folder.states_path, plant.model_name, plant.state_labels)
         masses = plant.masses
