@@ -394,7 +394,8 @@ class StimulationSpec(BaseModel):
 
 
 class TuningSpec(BaseModel):
-    """How `fessim tune` tunes this scenario's controller; ignored by `fessim run`.
+    """How `fessim tune` tunes this scenario's controller: used by `fessim tune` only, and checked wherever the
+    scenario is read (its parameters and bounds against the controller, fessim.config.tunable).
 
     parameters: the subset to tune (default: every tunable one the controller declares);
     bounds: overrides of declared bounds; fitness: a named cost or 'module:function' of the trace;
