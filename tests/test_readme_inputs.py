@@ -21,7 +21,7 @@ from fessim.stimulation import response
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 SECTION = README.split("## What each input accepts", 1)[1].split("\n## ", 1)[0]
 ROWS = dict(re.findall(r"^\| `([^`]+)` \| (.+) \|$", SECTION.split("<!-- inputs -->")[1].split("<!-- /inputs -->")[0],
-                       re.M))
+                       re.MULTILINE))
 runner = CliRunner()
 
 
@@ -215,7 +215,7 @@ def test_the_row_holds(name, tmp_path):
 
 
 def sentence(label: str) -> str:
-    return " ".join(re.search(r"- \*\*" + re.escape(label) + r"\*\*(.+?)(?=\n- \*\*|\Z)", SECTION, re.S)
+    return " ".join(re.search(r"- \*\*" + re.escape(label) + r"\*\*(.+?)(?=\n- \*\*|\Z)", SECTION, re.DOTALL)
                     .group(1).split())
 
 

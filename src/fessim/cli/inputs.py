@@ -19,8 +19,8 @@ from fessim.store.results_folder import folder_problem
 EXIT_BAD_INPUT = 2
 SHORT = 200  # characters of a quoted value in an error line
 LONGEST_LINE = 1000  # characters of a whole error line
-_QUOTED = re.compile(r"'[^'\n]{%d,}'|\"[^\"\n]{%d,}\"" % (SHORT + 1, SHORT + 1))
-_TOKEN = re.compile(r"\S{%d,}" % (SHORT + 1))
+_QUOTED = re.compile(rf"'[^'\n]{{{SHORT + 1},}}'|\"[^\"\n]{{{SHORT + 1},}}\"")
+_TOKEN = re.compile(rf"\S{{{SHORT + 1},}}")
 
 
 def short_line(message: str) -> str:
