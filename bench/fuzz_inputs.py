@@ -1,7 +1,10 @@
-"""Fuzz fessim's inputs and count how each class of bad input ends (issue 12's table).
+"""Fuzz fessim's inputs and count how each class of bad input ends (issue 12's table; issue 27's by command).
 
-    python bench/fuzz_inputs.py                      # 500 scenario + 200 study documents, 30 CLI files, every bad flag
-    python bench/fuzz_inputs.py --cli 0 --flags 0    # the documents only (seconds)
+    python bench/fuzz_inputs.py                      # 500 scenario + 200 study documents, 30 CLI files, every bad flag,
+                                                     # and every command's cases (study ... model, the environments)
+    python bench/fuzz_inputs.py --cli 0 --flags 0 --commands 0   # the documents only (seconds)
+    python bench/fuzz_inputs.py --documents 0 --studies 0 --cli 0 --flags 0 --live --dump cases.tsv
+                                                     # every command, with the live and Ctrl-C cases (minutes)
 
 Outcomes:
     accepted     the input is valid and would run
@@ -13,6 +16,14 @@ The mutations come from the documents themselves: a random field (leaf or table)
 (bool, string, TOML date, NaN, inf, huge number, list, table, deep nesting), or is deleted, or gets an unknown
 sibling; some files get non-UTF-8 bytes or are cut short. Run it on an older checkout with PYTHONPATH=<that>/src
 to get the "before" column; it uses only load_scenario, ScenarioError, study_runs and `python -m fessim`.
+
+Every command (issue 27): ~300 flag and file cases for study, tune, run, reproduce, stimulation, compare,
+report, verify and model, and ~90 keyword-argument cases of the environments (fessim.envs), each command in a
+forked child through fessim.cli.main.main within a time bound (run_case: "check" mode stops at the command's
+work, so the cases measure the checks before it; --live adds an unreachable scheduler, a tiny update period
+and Ctrl-C at each command's stages). Outcomes there: accepted, named (exit 2, one line), stopped (exit 130
+after Ctrl-C), and crash:unexpected / crash:traceback / crash:hang / crash:exitN. tests/test_input_fuzz.py
+runs a derandomized CI-sized part.
 """
 
 from __future__ import annotations
