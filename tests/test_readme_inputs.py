@@ -274,7 +274,8 @@ def test_cluster_table_sentence(tmp_path, monkeypatch):
 
 def test_no_effect_sentence():
     text = sentence("An entry with no effect is an error naming it:")
-    cases = {"fatigue time constants": {"environment": {"fatigue": {"rest_time_constant_s": 5.0}}},
+    cases = {"`rigid_tendon_muscles`": {"simulation": {"rigid_tendons": True, "rigid_tendon_muscles": ["soleus"]}},
+             "fatigue time constants": {"environment": {"fatigue": {"rest_time_constant_s": 5.0}}},
              "`damping_n_m_s_rad`": {"environment": {"load": {"kind": "constant", "damping_n_m_s_rad": 3.0}}},
              "`torque_n_m`": {"environment": {"load": {"kind": "viscous", "torque_n_m": 3.0}}},
              "`still_below_deg_s`": {"environment": {"load": {"still_below_deg_s": 3.0}}},

@@ -564,6 +564,8 @@ class Scenario(BaseModel):
             if value != default:
                 found.append((path, why if idle_when else None))
 
+        check("simulation.rigid_tendon_muscles", self.simulation.rigid_tendon_muscles, (),
+              self.simulation.rigid_tendons, "simulation.rigid_tendons is true: every tendon is rigid")
         environment = self.environment
         for name in ("fatigue_time_constant_s", "rest_time_constant_s"):
             check(f"environment.fatigue.{name}", getattr(environment.fatigue, name),
