@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 import fessim
-from fessim.config.scenario import build_scenario, load_scenario
+from fessim.config.scenario import ScenarioError, build_scenario, load_scenario
 from fessim.execution.study import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,3 +91,13 @@ def test_a_short_run_keeps_its_trace():
     assert last.crank_velocity_rad_s == pytest.approx(3.3775237689684707, rel=1e-9)
     assert last.metabolic_total_w == pytest.approx(246.76588263955162, rel=1e-9)
     assert trace.stim_RH.max() == pytest.approx(0.2851896747802529, rel=1e-9)
+
+
+def test_the_default_stimulation_given_explicitly_hashes_as_the_default():
+    unnamed = build_scenario({})
+    explicit = build_scenario({"stimulation": {"model": "excitation"}})
+    assert explicit.stimulation is None and explicit.digest() == unnamed.digest() == PINNED["cycling"][1]
+    assert build_scenario({"stimulation": {"model": "ding2007"}}).digest() != unnamed.digest()
+    # a value other than the default under excitation has no effect: an error naming it (issue 27), not a new hash
+    with pytest.raises(ScenarioError, match="'stimulation.update_period_s': has no effect here"):
+        build_scenario({"stimulation": {"model": "excitation", "update_period_s": 0.005}})

@@ -8,6 +8,8 @@
                     each file above with the trace's row count, so a reuse can check them
     figure.png      the run laid out like the thesis's Figure 5.7 (cycling) or 6.3 (rowing)
     opensim.log     OpenSim's own log of the run (not checked on reuse: it is no result)
+    animation.gif   on request (`fessim animate`, `fessim run --animate`): drawn from the files
+                    above, not recorded in metrics.json
 
 metrics.json is written last and atomically: a folder without a final one holds no finished run.
 ResultsFolder is the only code that knows this layout: every reader and writer goes through it.
@@ -113,6 +115,8 @@ class ResultsFolder:
         self.states_path = self.path / "states.sto"  # streamed by the loop (fessim.sim.states_file)
         self.log_path = self.path / "opensim.log"  # OpenSim's own messages (fessim.sim.opensim_log)
         self.metrics_path = self.path / "metrics.json"
+        self.model_path = self.path / "model.osim"
+        self.animation_path = self.path / "animation.gif"  # fessim animate's default
 
     def read_metrics(self) -> tuple[object, str | None]:
         """(metrics.json's parsed content, None), or (None, why it cannot be read, in one line).
@@ -155,6 +159,17 @@ class ResultsFolder:
                 return None, f"trace.parquet holds {rows} rows, not the {content.get('trace_rows')} recorded"
         return content, None
 
+    def differs_from_record(self, name: str) -> bool:
+        """True when metrics.json records the file `name` and the file's size or SHA-256 is not that
+        record (cut short, or replaced); False when it matches or nothing recorded it."""
+        content, _ = self.read_metrics()
+        files = content.get("files") if isinstance(content, dict) else None
+        recorded = files.get(name) if isinstance(files, dict) else None
+        path = self.path / name
+        if recorded is None or not path.is_file():
+            return False
+        return path.stat().st_size != recorded.get("bytes") or file_record(path) != recorded
+
     def final_status(self) -> str | None:
         """'completed' or 'failed' when the folder holds a finished run whose files are as it wrote
         them, else None (to compute it again)."""
@@ -178,14 +193,14 @@ class ResultsFolder:
         model.printToXML(str(self.path / "model.osim"))
         self._write_json({"status": "running", "scenario_hash": scenario.digest()})
 
-    def finish(self, run: "Run", plot: Callable, csv: bool = False) -> None:
-        """Write the figure (drawn by `plot`), the CSV trace on request and, last, metrics.json.
+    def finish(self, run: "Run", plot: Callable | None, csv: bool = False) -> None:
+        """Write the figure (drawn by `plot`; None: no figure), the CSV trace on request and, last, metrics.json.
 
         The trace and the states are already there: the loop streams them."""
         if csv:
             run.trace.to_csv(self.path / "trace.csv", index=False)
-        if len(run.summary):
-            plot(run.summary, self.path / "figure.png", title=f"{run.scenario.controller.name} ({run.status})")
+        if plot and len(run.summary):
+            plot(run.summary, self.path / "figure.png", title=figure_title(run.scenario, run.status))
         self._write_json({
             "status": run.status,
             "reason": run.reason,
@@ -243,3 +258,13 @@ class ResultsFolder:
     def _write_json(self, content: dict) -> None:
         """Write metrics.json atomically: a killed process never leaves half a file."""
         write_text_atomically(self.path / "metrics.json", json.dumps(content, indent=2) + "\n")
+
+
+def figure_title(scenario: "Scenario", status: str) -> str:
+    """A run figure's title: the controller, the FES model and the engine when not the defaults, the status."""
+    parts = [scenario.controller.name]
+    if scenario.stimulation_model != "excitation":
+        parts.append(scenario.stimulation_model)
+    if scenario.simulation.engine != "opensim":
+        parts.append(f"{scenario.simulation.engine} engine")
+    return f"{', '.join(parts)} ({status})"
