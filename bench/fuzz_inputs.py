@@ -429,7 +429,8 @@ def command_cases(folder: Path, rng: random.Random, documents: int = 40) -> list
     cases: list[tuple[str, list[str], str]] = []
 
     def add(command: str, arguments: list[str], mode: str = "check") -> None:
-        cases.append((command, arguments, mode))
+        """A case; its --out folder its own (a study folder belongs to the study file that first used it)."""
+        cases.append((command, [f"{out}_{len(cases)}" if a == out else a for a in arguments], mode))
 
     def write(name: str, document: dict) -> str:
         file = folder / name
@@ -503,11 +504,16 @@ def command_cases(folder: Path, rng: random.Random, documents: int = 40) -> list
                   ["--out", "/proc/fessim/x.png"], ["--out", str(folder / "no" / "such" / "x.pdf")],
                   ["--model", "veltink-riener", "--frequency", "3.04", "--duration", "0.1"]):
         add("stimulation", ["stimulation", "response", *flags])
-    # compare, report, verify, model: odd folders and files
+    # compare, report, verify, animate, model: odd folders and files
     for path in (missing, text, empty, str(paths["garbage_run"]), str(paths["garbage_study"]), LONG):
         add("compare", ["compare", path, "--out", out])
         add("report", ["report", path])
         add("verify", ["verify", path, "--no-progress"])
+        add("animate", ["animate", path])
+    for flags in (["--out", empty], ["--out", str(folder / "x.txt")], ["--out", LONG], ["--out", "/proc/fessim/a.gif"],
+                  *[["--fps", value] for value in ("0", "-1", "inf", "nan", "1e9")],
+                  *[["--speed", value] for value in ("0", "inf", "1e-9")], ["--from", "5", "--to", "1"]):
+        add("animate", ["animate", str(paths["garbage_run"]), *flags])
     add("compare", ["compare", str(paths["garbage_run"]), "--out", text])
     for flags in (["bogus", "--out", out + ".osim"], [LONG, "--out", out + ".osim"],
                   ["nowhere.py:X", "--out", out + ".osim"], ["cycling", "--out", empty],

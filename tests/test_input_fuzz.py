@@ -39,9 +39,13 @@ def builds_a_model(arguments: list[str]) -> bool:
 def test_every_command_ends_in_exit_0_or_one_line_exit_2(fuzz, tmp_path):
     every = [case for case in fuzz.command_cases(tmp_path, random.Random(27), documents=4)
              if not builds_a_model(case[1])]
-    cases = every[::2]  # every other case: CI-sized (bench/fuzz_inputs.py runs them all, and more)
+    by_command: dict[str, list] = {}
+    for case in every:
+        by_command.setdefault(case[0], []).append(case)
+    cases = [case for group in by_command.values() for case in group[::2]]  # every other case of each command:
+    # CI-sized (bench/fuzz_inputs.py runs them all, and more)
     assert len(cases) > 100 and {c for c, _, _ in cases} >= {"study", "tune", "run", "reproduce", "stimulation",
-                                                               "compare", "report", "verify", "model"}
+                                                               "compare", "report", "verify", "model", "animate"}
     bad = []
     for command, arguments, mode in cases:
         outcome, errors = fuzz.run_case(arguments, tmp_path, TIME_BOUND_S, mode)

@@ -222,6 +222,12 @@ def animate_command(
     end: Optional[float] = typer.Option(None, "--to", help="Last instant shown (s) \\[default: the run's end]."),
 ) -> None:
     """Replay a run through its OpenSim model and draw it: bodies, machine, muscles, velocity, FSC state."""
+    try:
+        for path, what in ((run_dir, "RUN_DIR"), (out, "--out")):
+            if path is not None:
+                readable_path(path, what)
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
     if out is not None and out.is_dir():
         raise _bad_input(f"--out: {out} is a folder; give the .gif or .mp4 file to write")
     if out is not None:
