@@ -17,6 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from fessim.cli.inputs import bad_input, dask_options, readable_path, short_line, writable_file
 from fessim.cli.records import print_records
 from fessim.cli.stimulation import stimulation_app
 from fessim.config.scenario import (
@@ -32,7 +33,7 @@ from fessim.controllers.aliases import distinct_presets
 from fessim.controllers.presets import PRESETS
 from fessim.controllers.rowing_presets import ROWING_PRESETS
 from fessim.core.documents import read_toml
-from fessim.core.stopping import stop_signals_interrupt
+from fessim.core.stopping import stop_signals_deferred, stop_signals_interrupt
 from fessim.execution.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
 from fessim.execution.study import run_study, study_runs
 from fessim.execution.tuning_run import tune, tuning_space
@@ -67,7 +68,10 @@ console = Console()
 EXIT_FAILED, EXIT_BAD_INPUT = 1, 2  # a stop's exit code comes from fessim.core.stopping
 # Options of the commands that run on Dask.
 SchedulerAddress = Annotated[Optional[str], typer.Option(help="Address of a running Dask scheduler.")]
-LocalWorkers = Annotated[Optional[int], typer.Option(help="Local Dask workers \\[default: one per core].")]
+LocalWorkers = Annotated[Optional[int], typer.Option(
+    help="Local Dask workers, 1 to 4 per core \\[default: one per core].")]
+SchedulerTimeout = Annotated[Optional[float], typer.Option(
+    help="Seconds to wait for --scheduler to answer (more than 0, at most 3600) \\[default: 10].")]
 ClusterKind = Annotated[Optional[str], typer.Option(
     "--cluster", help="local, or batch jobs from the file's \\[cluster] table: slurm, pbs, sge or lsf.")]
 Animations = Annotated[bool, typer.Option(
@@ -84,8 +88,7 @@ def _set_engine(study: dict, engine: str) -> None:
 
 
 def _bad_input(message: str) -> typer.Exit:
-    typer.echo(f"error: {message}", err=True)
-    return typer.Exit(EXIT_BAD_INPUT)
+    return bad_input(message)  # one line, a quoted value cut to about 200 characters (fessim.cli.inputs)
 
 
 def _writable(folder: Path, option: str = "--out") -> Path:
@@ -181,8 +184,8 @@ def run(
                                   on_step=lambda t_s: bar.update(task, completed=t_s))
             except SubjectError as error:
                 raise _bad_input(f"scenario field '{error.field}': {error}") from None
-            except KeyboardInterrupt:  # a second stop while the results were being written
-                typer.echo("interrupted while writing the results", err=True)
+            except KeyboardInterrupt:  # a stop while the model was built, or a second one as the results were written
+                typer.echo("interrupted before the first step or while writing the results", err=True)
                 raise typer.Exit(signals.exit_code) from None
     _print_metrics(result.metrics, exercise_for(scenario.exercise))
     console.print(f"stimulation model: {scenario.stimulation_model}, engine: {scenario.simulation.engine}")
@@ -219,6 +222,12 @@ def animate_command(
     end: Optional[float] = typer.Option(None, "--to", help="Last instant shown (s) \\[default: the run's end]."),
 ) -> None:
     """Replay a run through its OpenSim model and draw it: bodies, machine, muscles, velocity, FSC state."""
+    try:
+        for path, what in ((run_dir, "RUN_DIR"), (out, "--out")):
+            if path is not None:
+                readable_path(path, what)
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
     if out is not None and out.is_dir():
         raise _bad_input(f"--out: {out} is a folder; give the .gif or .mp4 file to write")
     if out is not None:
@@ -237,10 +246,12 @@ def model(
         scenario = build_scenario({"exercise": exercise, "simulation": {"rigid_tendons": rigid_tendons}})
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
-    if out.is_dir():
-        raise _bad_input(f"--out: {out} is a folder; give the .osim file to write")
-    _writable(out.parent)
-    built = exercise_for(exercise).build_model(scenario)
+    try:
+        out = writable_file(out, "--out", (".osim",), f"{scenario.exercise_name}.osim")
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
+    with stop_signals_deferred():  # a Ctrl-C acts once the model is whole (one cut half-way crashes as it is freed)
+        built = exercise_for(exercise).build_model(scenario)
     out.parent.mkdir(parents=True, exist_ok=True)
     built.printToXML(str(out))
     console.print(f"wrote {out}")
@@ -256,14 +267,16 @@ def study(
     cluster: ClusterKind = None,
     engine: Engine = None,
     force: bool = typer.Option(False, "--force", help="Use a folder that holds another study file's runs."),
+    scheduler_timeout: SchedulerTimeout = None,
 ) -> None:
     """Run every scenario of a study grid in parallel on Dask; resume where it stopped."""
     try:
         _check_cluster_kind(cluster)
+        scheduler = dask_options(scheduler, workers, scheduler_timeout, cluster)
         data = read_toml(study_file, "study")
         if engine is not None:
             _set_engine(data, engine)
-        runs = study_runs(data, base_dir=study_file.parent)
+        runs = study_runs(data, base_dir=study_file.parent, on_warning=_warn)
         spec = split_cluster(data)[1]
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
@@ -279,6 +292,11 @@ def study(
 def _check_cluster_kind(cluster: str | None) -> None:
     if cluster is not None and cluster not in CLUSTER_KINDS:
         raise ScenarioError(f"--cluster: unknown kind {cluster!r}; use one of {', '.join(CLUSTER_KINDS)}")
+
+
+def _warn(message: str) -> None:
+    """A warning line on stderr: the work goes on."""
+    typer.echo(f"warning: {short_line(message)}", err=True)
 
 
 def _run_study_with_progress(runs, folder: Path, scheduler: str | None, workers: int | None,
@@ -324,6 +342,7 @@ def tune_command(
     workers: LocalWorkers = None,
     cluster: ClusterKind = None,
     engine: Engine = None,
+    scheduler_timeout: SchedulerTimeout = None,
 ) -> None:
     """Tune the scenario's controller parameters; resumes from the folder's checkpoint. On the reduced
     engine, the best individuals are run again on OpenSim (referee.csv)."""
@@ -332,6 +351,7 @@ def tune_command(
                  "simulation.engine": engine}
     try:
         _check_cluster_kind(cluster)
+        scheduler = dask_options(scheduler, workers, scheduler_timeout, cluster)
         data, spec = split_cluster(_scenario_data(scenario_file))
         scenario = build_scenario(data, overrides, base_dir=scenario_file.parent)
         space = tuning_space(scenario, scenario.tuning or TuningSpec())
@@ -381,10 +401,15 @@ def reproduce(
                         "referee, unless --no-referee)."),
     referee: bool = typer.Option(True, "--referee/--no-referee", help="With --engine reduced: also run OpenSim."),
     animations: Animations = False,
+    scheduler_timeout: SchedulerTimeout = None,
 ) -> None:
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
         raise _bad_input(f"nothing to reproduce for {exercise!r}; use one of {', '.join(THESIS_STUDIES)}")
+    try:
+        scheduler = dask_options(scheduler, workers, scheduler_timeout)
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
     tricycles = exercise_for(exercise).equipment_presets
     if equipment and not tricycles:
         owners = ", ".join(name for name in BUILT_IN if exercise_for(name).equipment_presets)
@@ -403,7 +428,8 @@ def reproduce(
     folder = _writable(out or Path("studies") / f"reproduce-{exercise}")
     started = time.perf_counter()
     by_variant = {}
-    for preset, engine_name in variants:
+
+    def variant_runs(preset: str, engine_name: str):
         data = tomllib.loads(resources.files("fessim.thesis.studies").joinpath(study_file).read_text())
         if duration is not None:
             data["base"]["duration_s"] = duration
@@ -413,9 +439,13 @@ def reproduce(
         if tricycles and preset != "fessim":  # fessim's own leaves the scenarios as they were
             data["base"]["equipment"] = {"preset": preset}
         try:
-            runs = study_runs(data)
+            return study_runs(data)
         except ScenarioError as error:
             raise _bad_input(str(error)) from None
+
+    all_runs = {variant: variant_runs(*variant) for variant in variants}  # every variant checked before any runs
+    for preset, engine_name in variants:
+        runs = all_runs[preset, engine_name]
         varied = [("equipment", preset)] * (len(presets) > 1) + [("engine", engine_name)] * (len(engines) > 1)
         label = " ".join(f"{what} {value}" for what, value in varied)  # e.g. "equipment lab-2016 engine reduced"
         where = folder / "-".join(value for _, value in varied) if varied else folder
@@ -447,8 +477,8 @@ def report(study_dir: Path = typer.Argument(..., help="A study folder written by
            animations: Animations = False) -> None:
     """Draw a study's bar charts and collect every run's figure into report.html."""
     try:
-        table = read_summary(study_dir)
-    except ReportError as error:
+        table = read_summary(readable_path(study_dir, "STUDY_DIR"))
+    except (ReportError, ScenarioError) as error:
         raise _bad_input(str(error)) from None
     page = write_report(study_dir, table, title=f"fessim study {study_dir.name}", animations=animations)
     console.print(f"wrote {page}")
@@ -462,6 +492,12 @@ def verify_command(
 ) -> None:
     """Run a finished run again on the other engine (opensim <-> reduced); print every metric's difference."""
     scenario_file = run_dir / "scenario.toml"
+    try:
+        readable_path(run_dir, "RUN_DIR")
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
+    if out is not None:
+        _writable(out)
     with Progress(TextColumn("[bold]verifying"), BarColumn(), TextColumn("{task.completed:.2f} s simulated"),
                   TimeElapsedColumn(), console=console, disable=not progress) as bar:
         task = bar.add_task("run", total=None)
@@ -514,8 +550,8 @@ def compare(
     created = not out.exists()
     _writable(out)
     try:
-        table = compare_runs(folders, out)
-    except CompareError as error:
+        table = compare_runs([readable_path(folder, "FOLDERS") for folder in folders], out)
+    except (CompareError, ScenarioError) as error:
         if created:  # a failed comparison leaves no empty folder behind
             out.rmdir()
         raise _bad_input(str(error)) from None
@@ -627,7 +663,7 @@ def main() -> None:
         if _is_usage_error(error):  # a flag's value, an unknown option, a missing argument
             context = getattr(error, "ctx", None)
             help_hint = f" (see `{context.command_path} --help`)" if context else ""
-            typer.echo(f"error: {' '.join(error.format_message().split())}{help_hint}", err=True)
+            typer.echo(f"error: {short_line(error.format_message())}{help_hint}", err=True)
             sys.exit(EXIT_BAD_INPUT)
         if debug:
             raise

@@ -28,6 +28,7 @@ from pydantic import (
 
 from fessim.config.gym_spec import GymSpec
 from fessim.config.integrators import FIDELITY, INTEGRATOR_NAMES
+from fessim.config.tunable import tuned_space
 from fessim.controllers.contract import CONTROL_PERIOD_S, FiniteStateController, LowLevelController
 from fessim.controllers.factory import (
     ResolvedController,
@@ -59,6 +60,13 @@ MAX_VELOCITY_DEG_S = 3600.0  # 600 rpm
 MAX_TORQUE_N_M = 1000.0
 MAX_TIME_CONSTANT_S = 86400.0
 MAX_TUNING_SIZE = 10_000  # individuals per generation, and generations
+MAX_TUNING_EVALUATIONS = 100_000  # population x generations: simulations of one tuning
+# The FES drive's update period: the FES states integrate in RK4 steps of at most 1 ms, so a finer drive
+# only multiplies OpenSim's integrations (1e-6 s simulated 0.02 s in 40 s).
+MIN_UPDATE_PERIOD_S = 0.001
+# The integrator's step bounds: a largest step below 10 us makes a second take 100 000 steps or more.
+MIN_MAX_STEP_S = 1e-5
+MIN_MIN_STEP_S = 1e-12
 
 
 class ReferenceSpec(BaseModel):
@@ -158,8 +166,8 @@ class SimulationSpec(BaseModel):
     control_period_s: float = Field(CONTROL_PERIOD_S, gt=0.0, le=1.0)
     accuracy: float = Field(ge=MIN_ACCURACY, le=1e-1)  # a scenario's unset accuracy is its exercise's
     integrator: Literal[INTEGRATOR_NAMES] = FIDELITY["default"]  # type: ignore[valid-type]
-    min_step_s: float | None = Field(None, gt=0.0, le=1.0)
-    max_step_s: float | None = Field(None, gt=0.0, le=1.0)
+    min_step_s: float | None = Field(None, ge=MIN_MIN_STEP_S, le=1.0)
+    max_step_s: float | None = Field(None, ge=MIN_MAX_STEP_S, le=1.0)
     rigid_tendons: bool = False
     rigid_tendon_muscles: tuple[str, ...] = ()
     energetics: bool = True
@@ -395,7 +403,7 @@ class StimulationSpec(BaseModel):
 
     model_config = STRICT
     model: Literal[tuple(MODELS)] = "excitation"  # type: ignore[valid-type]
-    update_period_s: float = Field(DEFAULT_UPDATE_PERIOD_S, gt=0.0, le=1.0)
+    update_period_s: float = Field(DEFAULT_UPDATE_PERIOD_S, ge=MIN_UPDATE_PERIOD_S, le=1.0)
     channel: ChannelSpec = Field(default_factory=ChannelSpec)
     channels: dict[str, ChannelSpec] = Field(default_factory=dict)
 
@@ -424,7 +432,8 @@ class StimulationSpec(BaseModel):
 
 
 class TuningSpec(BaseModel):
-    """How `fessim tune` tunes this scenario's controller; ignored by `fessim run`.
+    """How `fessim tune` tunes this scenario's controller: used by `fessim tune` only, and checked wherever the
+    scenario is read (its parameters and bounds against the controller, fessim.config.tunable).
 
     parameters: the subset to tune (default: every tunable one the controller declares);
     bounds: overrides of declared bounds; fitness: a named cost or 'module:function' of the trace;
@@ -441,6 +450,22 @@ class TuningSpec(BaseModel):
     fitness: str = "velocity-error"
     fitness_options: dict[str, float] = Field(default_factory=dict)
     stimulation_weight: float = Field(0.0, ge=0.0)
+
+    @field_validator("bounds")
+    @classmethod
+    def _bounds_ordered(cls, bounds: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+        for name, (low, high) in bounds.items():
+            if not low < high:
+                raise ValueError(f"{name}: [{low:g}, {high:g}] is not a range; give [low, high] with low < high")
+        return bounds
+
+    @model_validator(mode="after")
+    def _size_bounded(self) -> "TuningSpec":
+        if self.population * self.generations > MAX_TUNING_EVALUATIONS:
+            raise ValueError(f"generations: {self.population} x {self.generations} evaluations is above "
+                             f"{MAX_TUNING_EVALUATIONS}, a limit on a tuning's size "
+                             "(fessim.config.scenario.MAX_TUNING_EVALUATIONS)")
+        return self
 
     @model_validator(mode="after")
     def _fitness_known(self) -> "TuningSpec":
@@ -476,6 +501,7 @@ class Scenario(BaseModel):
     tuning: TuningSpec | None = None
     gym: GymSpec | None = None
     exercise_options: dict[str, float | bool | str] | None = None
+    _given: list = PrivateAttr(default_factory=list)
 
     @model_validator(mode="before")
     @classmethod
@@ -559,6 +585,79 @@ class Scenario(BaseModel):
         return self
 
     @model_validator(mode="after")
+    def _every_entry_has_an_effect(self, info: ValidationInfo) -> "Scenario":
+        """An entry given (a value other than its default) that changes nothing in this run is an error naming
+        it (build_scenario's context {"unused": "error"}); with {"unused": "collect"} (a study's runs) they are
+        kept in `given_entries` instead."""
+        mode = (info.context or {}).get("unused")  # none: a scenario fessim itself re-validates (a worker's)
+        if mode is None:
+            return self
+        given = self._given_entries()
+        if mode == "collect":
+            self._given = given
+            return self
+        idle = next(((path, why) for path, why in given if why), None)
+        if idle:
+            raise ValueError(f"{idle[0]}: has no effect here: {idle[1]}; remove it")
+        return self
+
+    def _given_entries(self) -> list[tuple[str, str | None]]:
+        """(dotted path, why it has no effect or None) of every entry the rules below know, when given."""
+        found: list[tuple[str, str | None]] = []
+
+        def check(path: str, value: Any, default: Any, idle_when: bool, why: str) -> None:
+            if value != default:
+                found.append((path, why if idle_when else None))
+
+        check("simulation.rigid_tendon_muscles", self.simulation.rigid_tendon_muscles, (),
+              self.simulation.rigid_tendons, "simulation.rigid_tendons is true: every tendon is rigid")
+        environment = self.environment
+        for name in ("fatigue_time_constant_s", "rest_time_constant_s"):
+            check(f"environment.fatigue.{name}", getattr(environment.fatigue, name),
+                  FatigueSpec.model_fields[name].default, not environment.fatigue.enabled,
+                  "environment.fatigue.enabled is false")
+        load = environment.load
+        check("environment.load.damping_n_m_s_rad", load.damping_n_m_s_rad, LoadSpec.model_fields["damping_n_m_s_rad"].default,
+              load.kind not in ("viscous", "bushing"), f"load kind {load.kind!r} has no damping")
+        for name in ("torque_n_m", "still_below_deg_s"):
+            check(f"environment.load.{name}", getattr(load, name), LoadSpec.model_fields[name].default,
+                  load.kind != "constant", f"load kind {load.kind!r} is not 'constant'")
+        noise = environment.noise
+        for name in ("angle_amplitude_deg", "velocity_amplitude_deg_s", "position_amplitude_m",
+                     "linear_velocity_amplitude_m_s"):
+            check(f"environment.noise.{name}", getattr(noise, name), NoiseSpec.model_fields[name].default,
+                  not noise.enabled, "environment.noise.enabled is false")
+        stimulation = self.stimulation
+        if stimulation is not None:
+            excitation = stimulation.model == "excitation"
+            why = "the excitation model has no stimulator (choose an FES model in stimulation.model)"
+            check("stimulation.update_period_s", stimulation.update_period_s, DEFAULT_UPDATE_PERIOD_S, excitation, why)
+            default_channel = DEFAULT_CHANNEL_BY_MODEL[stimulation.model]
+            for name, value in stimulation.channel.model_dump(exclude_none=True).items():
+                check(f"stimulation.channel.{name}", value, _as_spec_value(getattr(default_channel, name)),
+                      excitation, why)
+            _, fsc = self.controller.build(self.simulation.control_period_s)
+            for group in stimulation.channels:
+                found.append((f"stimulation.channels.{group}",
+                              why if excitation else None if group in fsc.groups else
+                              f"the controller {self.controller.name!r} stimulates {', '.join(fsc.groups)}, "
+                              f"not {group}"))
+        return found
+
+    @property
+    def given_entries(self) -> list[tuple[str, str | None]]:
+        """After validation with context {"unused": "collect"}: (dotted path, why it has no effect, or None
+        when it has one) of the entries the scenario gives that fessim checks for an effect."""
+        return list(self._given)
+
+    @model_validator(mode="after")
+    def _tuning_fits(self) -> "Scenario":
+        """A [tuning] table names what this controller can tune (fessim.config.tunable), where the scenario is read."""
+        if self.tuning is not None:
+            tuned_space(self.controller.resolved(), self.tuning.parameters, self.tuning.bounds)
+        return self
+
+    @model_validator(mode="after")
     def _at_least_one_step(self) -> "Scenario":
         if self.duration_s < self.simulation.control_period_s:
             raise ValueError("duration_s: must be at least one control period")
@@ -612,6 +711,10 @@ class Scenario(BaseModel):
         path.write_bytes(tomli_w.dumps(self.to_dict()).encode())
 
 
+def _as_spec_value(value: Any) -> Any:
+    return tuple(value) if isinstance(value, list) else value
+
+
 def _set_dotted(data: dict[str, Any], dotted_key: str, value: Any) -> None:
     *parents, leaf = dotted_key.split(".")
     node = data
@@ -624,10 +727,12 @@ def _set_dotted(data: dict[str, Any], dotted_key: str, value: Any) -> None:
 
 
 def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None,
-                   base_dir: Path | str | None = None) -> Scenario:
+                   base_dir: Path | str | None = None, unused: str = "error") -> Scenario:
     """Validate scenario data, with dotted-key overrides (e.g. 'controller.name') applied on top.
 
     base_dir: the folder a relative subject.model path is taken from (default: the working one).
+    unused: "error" (an entry with no effect is a ScenarioError naming it) or "collect" (kept in the
+    scenario's given_entries, for a study to warn about).
     Types are strict: `duration_s = true` or `"30"` is not 30 s (integers are accepted as floats)."""
     if not isinstance(data, dict):
         raise ScenarioError(f"scenario: must be a table of fields, got {cut(repr(data))}")
@@ -637,7 +742,7 @@ def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None
             _set_dotted(merged, key, value)
     try:
         return Scenario.model_validate(arrays_as_tuples(json.loads(plain_json(merged))), strict=True,
-                                       context={"base_dir": Path(base_dir or ".")})
+                                       context={"base_dir": Path(base_dir or "."), "unused": unused})
     except ValidationError as error:
         raise ScenarioError(one_line(error, model=Scenario)) from None
 

@@ -25,51 +25,33 @@ from matplotlib.ticker import MaxNLocator
 
 from fessim.analysis.fitness import fitness_function, reads_energetics
 from fessim.config.scenario import Scenario, ScenarioError, TuningSpec
-from fessim.controllers.factory import is_custom, preset_for
-from fessim.controllers.fsc import CrankAngleFSC
+from fessim.config.tunable import declared_bounds, tuned_space
+from fessim.controllers.factory import preset_for
 from fessim.controllers.law_and_fsc import LawAndFSC
 from fessim.core.atomic import write_text_atomically
+from fessim.core.user_code import checked_number, first_call
 from fessim.execution.cluster import ClusterSpec
 from fessim.execution.study import compute_runs, dask_client, final_status
 from fessim.store.results_folder import ResultsFolder
 from fessim.store.study_folder import StudyFolder
 from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, run_tuning
-from fessim.tuning.space import parse_window_bound, window_bound_name
+from fessim.tuning.space import parse_window_bound
 
 
 def declared_space(scenario: Scenario) -> ParameterSpace:
-    """Every tunable parameter of the scenario's controller, with the declared bounds.
-
-    A preset tunes the declared parameters it sets (a PI preset keeps kd out); a user's law
-    tunes all it declares.
-    """
-    spec = scenario.controller.resolved()
-    preset = preset_for(spec.name)
-    declared = getattr(preset.law, "TUNABLE", {})
-    custom = is_custom(spec.name)
-    bounds = {name: b for name, b in declared.items() if custom or name in spec.parameters or not spec.parameters}
-    if isinstance(preset, LawAndFSC):
-        bounds.update(getattr(preset.fsc, "TUNABLE", {}))
-    fsc_bounds = CrankAngleFSC.TUNABLE  # the FSC declares its own
-    for group in spec.windows_deg or {}:
-        for index in (0, 1):
-            bounds[window_bound_name(group, index)] = fsc_bounds["window_deg"]
-    if spec.opposing_gain:
-        bounds["opposing_gain"] = fsc_bounds["opposing_gain"]
-    return ParameterSpace(bounds)
+    """Every tunable parameter of the scenario's controller, with the declared bounds
+    (fessim.config.tunable.declared_bounds)."""
+    return ParameterSpace(declared_bounds(scenario.controller.resolved()))
 
 
 def tuning_space(scenario: Scenario, tuning: TuningSpec) -> ParameterSpace:
-    """The declared space, cut to tuning.parameters and with tuning.bounds applied."""
-    space = declared_space(scenario)
-    bounds = space.bounds
-    for name in list(tuning.parameters or []) + list(tuning.bounds):
-        if name not in bounds:
-            raise ScenarioError(f"scenario field 'tuning': {name!r} is not tunable here; "
-                                f"tunable: {', '.join(bounds)}")
-    bounds.update({name: tuple(b) for name, b in tuning.bounds.items()})
-    chosen = ParameterSpace(bounds)
-    return chosen.subset(tuning.parameters) if tuning.parameters else chosen
+    """The declared space, cut to tuning.parameters and with tuning.bounds applied; ScenarioError (one line)
+    when a name is not tunable (the scenario's own validation checks its [tuning] table the same way)."""
+    try:
+        return tuned_space(scenario.controller.resolved(), tuning.parameters, tuning.bounds)
+    except ValueError as error:
+        raise ScenarioError(f"scenario field {str(error).partition(':')[0]!r}:"
+                            f"{str(error).partition(':')[2]}") from None
 
 
 def initial_parameters(scenario: Scenario, space: ParameterSpace) -> dict[str, float]:
@@ -135,8 +117,12 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
     scheduler / workers / cluster / spec: where the individuals run (fessim.execution.study.dask_client)."""
     tuning = scenario.tuning or TuningSpec()
     space = tuning_space(scenario, tuning)
-    cost_of = fitness_function(tuning.fitness, stimulation_weight=tuning.stimulation_weight,
-                               **tuning.fitness_options)
+    cost = fitness_function(tuning.fitness, stimulation_weight=tuning.stimulation_weight, **tuning.fitness_options)
+
+    def cost_of(trace: pd.DataFrame, folder: Path | None = None) -> float:
+        """The cost, a finite number, or a ValueError naming the fitness function (the tuning stops)."""
+        return checked_number(cost(trace), tuning.fitness, "fitness function",
+                              f"the trace of {folder}" if folder else "a trace")
     optimizer = OPTIMIZERS[tuning.optimizer](space, seed=tuning.seed, population_size=tuning.population,
                                              initial_params=initial_parameters(scenario, space))
     tuning_dir = Path(tuning_dir)
@@ -163,6 +149,8 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
         on_evaluation(done, total)
         return [_evaluation(folder, cost_of) for folder in folders]
 
+    if ":" in tuning.fitness:  # a user's cost: its first call on a sample trace, before any work
+        _check_cost_on_sample(cost, evaluated, tuning.fitness)
     with dask_client(scheduler, workers, cluster, spec) as client:
         result = run_tuning(optimizer, evaluate, tuning.generations, tuning_dir / "checkpoint.json")
         refereed = (_referee(client, tuning_dir, evaluated, result, cost_of, (spec or ClusterSpec()).shared_disk)
@@ -192,6 +180,23 @@ def _referee(client, tuning_dir: Path, evaluated: Scenario, result, cost_of, sha
     return table
 
 
+SAMPLE_CONTROL_PERIODS = 3  # the sample trace a user's cost is first called on: this many control periods
+
+
+def _check_cost_on_sample(cost_of, scenario: Scenario, name: str) -> None:
+    """ScenarioError naming tuning.fitness unless the user's cost returns a finite number on a sample: the
+    trace of the scenario's first SAMPLE_CONTROL_PERIODS control periods (simulated here, in memory)."""
+    from fessim.sim.loop import simulate
+
+    period_s = scenario.simulation.control_period_s
+    sample = scenario.model_copy(update={"duration_s": SAMPLE_CONTROL_PERIODS * period_s})
+    run = simulate(sample)
+    try:
+        first_call(cost_of, name, "fitness function", run.trace, f"a sample trace ({len(run.trace)} rows)")
+    except ValueError as error:
+        raise ScenarioError(f"scenario field 'tuning.fitness': {error}") from None
+
+
 def _evaluation(folder: Path, cost_of) -> Evaluation:
     results = ResultsFolder(folder)
     content, why_not = results.read_metrics()
@@ -200,7 +205,7 @@ def _evaluation(folder: Path, cost_of) -> Evaluation:
     metrics = {k: v for k, v in (content.get("metrics") or {}).items() if v is not None}
     if content.get("status") != "completed":
         return Evaluation(None, reason=content.get("reason") or "failed", metrics=metrics, run_folder=str(folder))
-    return Evaluation(float(cost_of(results.trace())), metrics=metrics,
+    return Evaluation(cost_of(results.trace(), folder), metrics=metrics,
                       run_folder=str(folder))
 
 
