@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 ACTION_MODES = ("through_fsc", "per_channel")
 BUILTIN_REWARD = "thesis"
@@ -26,6 +26,9 @@ class GymSpec(BaseModel):
     observe_fatigue: add each group's fatigue (environment.fatigue) or force capacity (FES model);
     randomize: scenario fields (dotted, e.g. 'reference.initial_velocity_deg_s') drawn uniformly
         from [low, high] at each reset, from the environment's seeded generator;
+    randomize_step: a grid for some randomised fields (e.g. {'subject.height_m': 0.05}): the
+        draw is rounded to the nearest multiple of the step inside its range, so that randomised
+        bodies reuse a few models (the reduced engine samples each new body once, 3.5-6 s);
     initial_crank_angle_deg: cycling, the crank's starting angle drawn uniformly from [low, high]
         (thesis convention) at each reset; None keeps the model's assembled angle.
     """
@@ -37,7 +40,25 @@ class GymSpec(BaseModel):
     stimulation_weight: float = Field(0.1, ge=0.0)
     observe_fatigue: bool = False
     randomize: dict[str, tuple[float, float]] = Field(default_factory=dict)
+    randomize_step: dict[str, float] = Field(default_factory=dict)
     initial_crank_angle_deg: tuple[float, float] | None = None
+
+    @model_validator(mode="after")
+    def _steps_of_randomised_fields(self) -> "GymSpec":
+        for name, step in self.randomize_step.items():
+            if name not in self.randomize:
+                raise ValueError(f"randomize_step.{name}: not a randomised field (randomize has no {name!r})")
+            if not step > 0:
+                raise ValueError(f"randomize_step.{name}: a step must be > 0, got {step}")
+        return self
+
+    def draw(self, name: str, uniform: float) -> float:
+        """A randomised field's value from a uniform draw in its range, on its step's grid if it has one."""
+        step = self.randomize_step.get(name)
+        if step is None:
+            return uniform
+        low, high = self.randomize[name]
+        return float(min(max(round(uniform / step) * step, low), high))
 
     @field_validator("reward")
     @classmethod

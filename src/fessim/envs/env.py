@@ -119,11 +119,16 @@ class FESEnv(gym.Env):
         """The [gym] ranges for one reset: options may set `randomize` and `initial_crank_angle_deg`."""
         if not options:
             return self.gym_spec
-        unknown = sorted(set(options) - {"randomize", "initial_crank_angle_deg"})
+        unknown = sorted(set(options) - {"randomize", "randomize_step", "initial_crank_angle_deg"})
         if unknown:
-            raise ValueError(f"reset option {unknown[0]!r}: the options are randomize and initial_crank_angle_deg")
+            raise ValueError(f"reset option {unknown[0]!r}: the options are randomize, randomize_step and "
+                             "initial_crank_angle_deg")
         try:
-            spec = GymSpec.model_validate({**self.gym_spec.model_dump(), **options})
+            fields = {**self.gym_spec.model_dump(), **options}
+            if "randomize_step" not in options:  # the table's steps, for the fields still randomised
+                fields["randomize_step"] = {name: step for name, step in fields["randomize_step"].items()
+                                            if name in fields["randomize"]}
+            spec = GymSpec.model_validate(fields)
         except ValidationError as error:
             raise ScenarioError(f"reset options: {error.errors()[0]['msg']}") from None
         if spec.initial_crank_angle_deg is not None:
@@ -136,7 +141,7 @@ class FESEnv(gym.Env):
         `initial_crank_angle_deg` ranges for this reset."""
         super().reset(seed=seed)
         ranges = self._ranges(options)
-        draws = {name: float(self.np_random.uniform(low, high))
+        draws = {name: ranges.draw(name, float(self.np_random.uniform(low, high)))
                  for name, (low, high) in sorted(ranges.randomize.items())}
         angle_range = ranges.initial_crank_angle_deg
         angle_deg = float(self.np_random.uniform(*angle_range)) if angle_range else None
@@ -147,8 +152,7 @@ class FESEnv(gym.Env):
         initial_pose = None if angle_deg is None else _failing_as_the_plant(exercise.initial_pose(angle_deg))
         _, fsc = scenario.controller.build(self.control_period_s)
         fes_layer = build.stimulation_layer(scenario.stimulation, fsc.groups, self.control_period_s)
-        model, _ = prepare_model(scenario, exercise, fsc.groups, fes_layer, energetics=False)
-        plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer, initial_pose, initial_phase_deg=angle_deg)
+        plant = self._build_plant(scenario, exercise, fsc.groups, fes_layer, initial_pose, angle_deg)
         environment = build.environment(scenario.environment, scenario.seed)
         self._period = ControlPeriod(
             plant, exercise, environment, fsc,
@@ -163,6 +167,11 @@ class FESEnv(gym.Env):
         self._last_observation = self._observe()
         return self._last_observation, {"time_s": 0.0}
 
+    def _build_plant(self, scenario: Scenario, exercise, groups, fes_layer, initial_pose, angle_deg):
+        """The episode's plant on the scenario's engine (fessim.envs.vector puts it in a batch instead)."""
+        model, _ = prepare_model(scenario, exercise, groups, fes_layer, energetics=False)
+        return build_plant(scenario, exercise, model, groups, fes_layer, initial_pose, initial_phase_deg=angle_deg)
+
     def _observe(self) -> np.ndarray:
         t_s = self._k * self.control_period_s
         return observation_vector(self.exercise, self._period.observation, self._reference(t_s), t_s,
@@ -176,6 +185,17 @@ class FESEnv(gym.Env):
         return [self._period.fes_layer.models[g].force_capacity for g in self.groups]
 
     def step(self, action):
+        pending = self._send(action)
+        failure = None
+        try:
+            self._period.advance(self._k)
+        except PlantFailure as error:
+            failure = str(error)
+        return self._finish(pending, failure)
+
+    def _send(self, action) -> tuple:
+        """The first half of a step: the action checked and through the FSC, sent to the plant side
+        (fatigue, actuators, stimulator); returns what _finish needs once the plant has advanced."""
         if self._period is None or self._done:
             raise RuntimeError("call reset() first: the episode has not started or has ended")
         action = np.asarray(action, dtype=np.float64).reshape(self.action_space.shape)
@@ -191,12 +211,14 @@ class FESEnv(gym.Env):
             stimulation = {group: float(level) for group, level in zip(self.groups, action)}
         before = period.truth
         applied, _ = period.send(t_s, stimulation)
-        failure = None
-        try:
-            period.advance(k)
-        except PlantFailure as error:
-            failure = str(error)
-        self._k = k + 1
+        return action, t_s, stimulation, applied, before
+
+    def _finish(self, pending: tuple, failure: str | None):
+        """The second half of a step, after the plant advanced (and sensed) or failed: the reward,
+        the next observation and the step's flags and info."""
+        action, t_s, stimulation, applied, before = pending
+        period = self._period
+        self._k += 1
         self._previous_action = action
         reference_rad_s = self._reference(self._k * self.control_period_s)
         reward = float(self._reward(Transition(

@@ -118,10 +118,15 @@ class ControlPeriod:
 
     def advance(self, k: int) -> None:
         """Drive the plant over control period k with what `send` set, integrate, and sense."""
+        self.drive(k)
+        self.plant.advance((k + 1) * self.control_period_s)
+        self.sense()
+
+    def drive(self, k: int) -> None:
+        """Set the plant's inputs over control period k from what `send` set, without integrating
+        (fessim.envs.vector integrates many plants in one call, then senses each)."""
         if self.fes_layer:  # the FES force over the coming period drives the muscles
             times_s, drive = self.fes_layer.drive_profile((k + 1) * self.control_period_s)
             self.plant.apply_profile(times_s, drive, self.controls)
         else:
             self.plant.apply(self.applied, self.controls)
-        self.plant.advance((k + 1) * self.control_period_s)
-        self.sense()
