@@ -394,6 +394,59 @@ def reproduce(
 
 
 @app.command()
+def learn(
+    target: str = typer.Argument(..., help="'cycling' or a cycling scenario TOML file (its [gym] and [learn] tables too)."),
+    algorithm: str = typer.Option("ppo", help="ppo or sac (stable-baselines3)."),
+    steps: int = typer.Option(200_000, help="Environment steps to train for, in all."),
+    envs: int = typer.Option(8, help="Environments stepped together on the batched reduced plant."),
+    seed: int = typer.Option(0, help="Seed of the network, the exploration and every environment."),
+    out: Optional[Path] = typer.Option(None, help="Folder \[default: runs/learn-<algorithm>-<hash>]; a rerun resumes there."),
+    evaluate: bool = typer.Option(True, "--evaluate/--no-evaluate", help="Run the policy on OpenSim at the end."),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+) -> None:
+    """Train a stimulation policy by reinforcement learning on the reduced plant (the `rl` extra);
+    write policy.npz and policy.toml, the learning curve, and the policy's run on OpenSim."""
+    try:
+        from fessim.envs.learn import learn as train, learn_options
+    except ImportError as error:
+        raise _bad_input(f"fessim learn needs the rl extra (pip install \"fessim[rl]\"): {error}") from None
+    try:
+        if target.endswith(".toml") or Path(target).exists():
+            data = _scenario_data(Path(target))
+            options = data.pop("learn", None)
+            scenario = build_scenario(split_cluster(data)[0], {}, base_dir=Path(target).parent)
+        else:
+            scenario, options = _scenario_from(target, {}), None
+        if scenario.exercise != "cycling":
+            raise ScenarioError(f"scenario field 'exercise': fessim learn trains cycling policies, got {scenario.exercise!r}")
+        learn_options(algorithm, options)
+    except (ScenarioError, ValueError) as error:
+        raise _bad_input(str(error)) from None
+    folder = _writable(out or Path("runs") / f"learn-{algorithm}-{scenario.digest()[:12]}")
+    with Progress(TextColumn(f"[bold]learning ({algorithm})"), BarColumn(), TextColumn("{task.completed:.0f} / {task.total:.0f} steps"),
+                  TextColumn("{task.fields[mean]}"), TimeElapsedColumn(), console=console,
+                  disable=not progress) as bar:
+        task = bar.add_task("learn", total=steps, mean="")
+
+        def on_progress(done: int, mean_return: float | None) -> None:
+            if done % 64 == 0 or done >= steps:
+                bar.update(task, completed=done,
+                           mean="" if mean_return is None else f"episode return {mean_return:.1f} (last 10)")
+        try:
+            result = train(scenario, algorithm, steps, envs, seed, folder, options, evaluate, on_progress)
+        except KeyboardInterrupt as error:  # Ctrl-C, or SIGTERM/SIGHUP as Stopped
+            typer.echo(f"interrupted: checkpoint in {folder / 'checkpoint'}; run the same command to resume", err=True)
+            raise typer.Exit(128 + getattr(error, "signal_number", 2)) from None
+    if result.resumed_from:
+        console.print(f"resumed from the checkpoint at {result.resumed_from} steps")
+    console.print(f"{result.timesteps} steps in {result.train_wall_s:.0f} s wall of training; "
+                  f"policy in {folder / 'policy.npz'}, scenario {folder / 'policy.toml'}")
+    for engine, metrics in result.evaluation.items():
+        console.print(f"on {engine}: {metrics.get('status')}, t1 RMSE {metrics.get('t1_rmse_deg_s', float('nan')):.1f} deg/s, "
+                      f"t2 RMSE {metrics.get('t2_rmse_deg_s', float('nan')):.1f} deg/s")
+
+
+@app.command()
 def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`.")) -> None:
     """Draw a study's bar charts and collect every run's figure into report.html."""
     try:

@@ -19,7 +19,9 @@ ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
 
 @dataclass
 class MLPPolicy:
-    """action = W_n act(... act(W_1 normalise(obs) + b_1) ...) + b_n, clipped to [action_low, action_high].
+    """action = W_n act(... act(W_1 normalise(obs) + b_1) ...) + b_n, clipped to [action_low, action_high]
+    (output 'linear', PPO's Gaussian mean), or that last layer's tanh scaled onto the bounds (output
+    'tanh', SAC's squashed mean).
 
     weights[i]: (outputs, inputs) of layer i; observation_mean / observation_var / clip_observation:
     the running normalisation training applied (None: none).
@@ -38,8 +40,11 @@ class MLPPolicy:
     observation_var: np.ndarray | None = None
     clip_observation: float = 10.0
     info: dict = field(default_factory=dict)
+    output: str = "linear"
 
     def __post_init__(self) -> None:
+        if self.output not in ("linear", "tanh"):
+            raise ValueError(f"output must be linear or tanh, got {self.output!r}")
         if self.activation not in ACTIVATIONS:
             raise ValueError(f"activation must be one of {', '.join(ACTIVATIONS)}, got {self.activation!r}")
         if len(self.weights) != len(self.biases) or not self.weights:
@@ -61,12 +66,16 @@ class MLPPolicy:
         act = ACTIVATIONS[self.activation]
         for weight, bias in zip(self.weights[:-1], self.biases[:-1]):
             x = act(weight @ x + bias)
-        return np.clip(self.weights[-1] @ x + self.biases[-1], self.action_low, self.action_high)
+        y = self.weights[-1] @ x + self.biases[-1]
+        if self.output == "tanh":
+            y = self.action_low + (np.tanh(y) + 1.0) * 0.5 * (self.action_high - self.action_low)
+        return np.clip(y, self.action_low, self.action_high)
 
     def save(self, path: Path | str) -> None:
         meta = {"activation": self.activation, "exercise": self.exercise, "action_mode": self.action_mode,
                 "observation_names": list(self.observation_names), "action_names": list(self.action_names),
-                "clip_observation": self.clip_observation, "layers": len(self.weights), "info": self.info}
+                "clip_observation": self.clip_observation, "layers": len(self.weights), "info": self.info,
+                "output": self.output}
         arrays = {f"weight_{i}": w for i, w in enumerate(self.weights)}
         arrays.update({f"bias_{i}": b for i, b in enumerate(self.biases)})
         arrays.update(action_low=self.action_low, action_high=self.action_high)
@@ -89,4 +98,5 @@ class MLPPolicy:
                    meta["activation"], meta["exercise"], meta["action_mode"],
                    tuple(meta["observation_names"]), tuple(meta["action_names"]),
                    arrays["action_low"], arrays["action_high"], arrays.get("observation_mean"),
-                   arrays.get("observation_var"), meta["clip_observation"], meta.get("info", {}))
+                   arrays.get("observation_var"), meta["clip_observation"], meta.get("info", {}),
+                   meta.get("output", "linear"))

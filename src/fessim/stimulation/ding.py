@@ -152,52 +152,20 @@ class DingModel(ResponseModel):
 
     def _rk4_fatigue(self, steps: int, h: float) -> None:
         p = self.parameters
-        tau_c, tau2, g = p.tau_c_s, p.tau2_s, self.force_gain
-        a_rest, tau1_rest, km_rest, rate = p.a_rest_n_per_s, p.tau1_rest_s, p.km_rest, 1.0 / p.tau_fat_s
-        alpha_a, alpha_tau1, alpha_km = p.alpha_a_per_s2, p.alpha_tau1_per_n, p.alpha_km_per_s_n
-        e_half = math.exp(-0.5 * h / tau_c)
-        e_full = e_half * e_half
-        half_h, h_over_tau_c, h_6 = 0.5 * h, h / tau_c, h / 6.0
-        cn, s, f = self.cn, self.calcium_sum, self.f_n
-        a, tau1, km = self.a_n_per_s, self.tau1_s, self.km
-        for _ in range(steps):
-            cn_mid = e_half * (cn + 0.5 * s * h_over_tau_c)
-            cn_end = e_full * (cn + s * h_over_tau_c)
-            x = cn / (km + cn)
-            f1 = a * g * x - f / (tau1 + tau2 * x)
-            a1 = alpha_a * f - (a - a_rest) * rate
-            t1 = alpha_tau1 * f - (tau1 - tau1_rest) * rate
-            m1 = alpha_km * f - (km - km_rest) * rate
-            f2s, a2s, t2s, m2s = f + half_h * f1, a + half_h * a1, tau1 + half_h * t1, km + half_h * m1
-            x = cn_mid / (m2s + cn_mid)
-            f2 = a2s * g * x - f2s / (t2s + tau2 * x)
-            a2 = alpha_a * f2s - (a2s - a_rest) * rate
-            t2 = alpha_tau1 * f2s - (t2s - tau1_rest) * rate
-            m2 = alpha_km * f2s - (m2s - km_rest) * rate
-            f3s, a3s, t3s, m3s = f + half_h * f2, a + half_h * a2, tau1 + half_h * t2, km + half_h * m2
-            x = cn_mid / (m3s + cn_mid)
-            f3 = a3s * g * x - f3s / (t3s + tau2 * x)
-            a3 = alpha_a * f3s - (a3s - a_rest) * rate
-            t3 = alpha_tau1 * f3s - (t3s - tau1_rest) * rate
-            m3 = alpha_km * f3s - (m3s - km_rest) * rate
-            f4s, a4s, t4s, m4s = f + h * f3, a + h * a3, tau1 + h * t3, km + h * m3
-            x = cn_end / (m4s + cn_end)
-            f4 = a4s * g * x - f4s / (t4s + tau2 * x)
-            a4 = alpha_a * f4s - (a4s - a_rest) * rate
-            t4 = alpha_tau1 * f4s - (t4s - tau1_rest) * rate
-            m4 = alpha_km * f4s - (m4s - km_rest) * rate
-            f += h_6 * (f1 + 2.0 * (f2 + f3) + f4)
-            a += h_6 * (a1 + 2.0 * (a2 + a3) + a4)
-            tau1 += h_6 * (t1 + 2.0 * (t2 + t3) + t4)
-            km += h_6 * (m1 + 2.0 * (m2 + m3) + m4)
-            cn, s = cn_end, s * e_full
-        self.cn, self.calcium_sum, self.f_n = cn, s, f
-        self.a_n_per_s, self.tau1_s, self.km = a, tau1, km
+        e_half = math.exp(-0.5 * h / p.tau_c_s)
+        (self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km) = _rk4_fatigue_steps(
+            steps, h, e_half, p.tau_c_s, p.tau2_s, self.force_gain, p.a_rest_n_per_s, p.tau1_rest_s, p.km_rest,
+            1.0 / p.tau_fat_s, p.alpha_a_per_s2, p.alpha_tau1_per_n, p.alpha_km_per_s_n,
+            self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km)
 
     @property
     def reference_force_n(self) -> float:
         """The unfatigued steady force at the channel's saturation (see the class docstring)."""
-        return _reference_force_n(type(self), self.parameters, self.channel, self.max_step_s)
+        key = (self.parameters, self.channel, self.max_step_s)
+        cached = self.__dict__.get("_reference_memo")  # asked for every control period: no hashing then
+        if cached is None or any(a is not b for a, b in zip(cached[0], key)):
+            cached = self.__dict__["_reference_memo"] = (key, _reference_force_n(type(self), *key))
+        return cached[1]
 
     @property
     def force_n(self) -> float:
@@ -225,3 +193,51 @@ def _reference_force_n(cls: type[DingModel], parameters: DingParameters, channel
         raise StimulationError("saturation", f"{channel.saturation:g} ({channel.modulated}) gives no force "
                                              f"in {cls.name}")
     return force_n
+
+
+def _rk4_fatigue_steps(steps, h, e_half, tau_c, tau2, g, a_rest, tau1_rest, km_rest, rate, alpha_a, alpha_tau1,
+                       alpha_km, cn, s, f, a, tau1, km):
+    """DingModel._rk4_fatigue's steps (F and the fatigue states by RK4, CN and S exactly), compiled by
+    numba when it is installed (the same arithmetic in the same order: the same numbers)."""
+    e_full = e_half * e_half
+    half_h, h_over_tau_c, h_6 = 0.5 * h, h / tau_c, h / 6.0
+    for _ in range(steps):
+        cn_mid = e_half * (cn + 0.5 * s * h_over_tau_c)
+        cn_end = e_full * (cn + s * h_over_tau_c)
+        x = cn / (km + cn)
+        f1 = a * g * x - f / (tau1 + tau2 * x)
+        a1 = alpha_a * f - (a - a_rest) * rate
+        t1 = alpha_tau1 * f - (tau1 - tau1_rest) * rate
+        m1 = alpha_km * f - (km - km_rest) * rate
+        f2s, a2s, t2s, m2s = f + half_h * f1, a + half_h * a1, tau1 + half_h * t1, km + half_h * m1
+        x = cn_mid / (m2s + cn_mid)
+        f2 = a2s * g * x - f2s / (t2s + tau2 * x)
+        a2 = alpha_a * f2s - (a2s - a_rest) * rate
+        t2 = alpha_tau1 * f2s - (t2s - tau1_rest) * rate
+        m2 = alpha_km * f2s - (m2s - km_rest) * rate
+        f3s, a3s, t3s, m3s = f + half_h * f2, a + half_h * a2, tau1 + half_h * t2, km + half_h * m2
+        x = cn_mid / (m3s + cn_mid)
+        f3 = a3s * g * x - f3s / (t3s + tau2 * x)
+        a3 = alpha_a * f3s - (a3s - a_rest) * rate
+        t3 = alpha_tau1 * f3s - (t3s - tau1_rest) * rate
+        m3 = alpha_km * f3s - (m3s - km_rest) * rate
+        f4s, a4s, t4s, m4s = f + h * f3, a + h * a3, tau1 + h * t3, km + h * m3
+        x = cn_end / (m4s + cn_end)
+        f4 = a4s * g * x - f4s / (t4s + tau2 * x)
+        a4 = alpha_a * f4s - (a4s - a_rest) * rate
+        t4 = alpha_tau1 * f4s - (t4s - tau1_rest) * rate
+        m4 = alpha_km * f4s - (m4s - km_rest) * rate
+        f += h_6 * (f1 + 2.0 * (f2 + f3) + f4)
+        a += h_6 * (a1 + 2.0 * (a2 + a3) + a4)
+        tau1 += h_6 * (t1 + 2.0 * (t2 + t3) + t4)
+        km += h_6 * (m1 + 2.0 * (m2 + m3) + m4)
+        cn, s = cn_end, s * e_full
+    return cn, s, f, a, tau1, km
+
+
+try:
+    import numba
+except ImportError:  # pure Python: the same loop
+    pass
+else:
+    _rk4_fatigue_steps = numba.njit(cache=True)(_rk4_fatigue_steps)
