@@ -408,6 +408,7 @@ def learn(
     write policy.npz and policy.toml, the learning curve, and the policy's run on OpenSim."""
     try:
         from fessim.envs.learn import learn as train, learn_options
+        from fessim.envs.vector import FESCyclingVectorEnv
     except ImportError as error:
         raise _bad_input(f"fessim learn needs the rl extra (pip install \"fessim[rl]\"): {error}") from None
     try:
@@ -417,8 +418,9 @@ def learn(
             scenario = build_scenario(split_cluster(data)[0], {}, base_dir=Path(target).parent)
         else:
             scenario, options = _scenario_from(target, {}), None
-        if scenario.exercise != "cycling":
-            raise ScenarioError(f"scenario field 'exercise': fessim learn trains cycling policies, got {scenario.exercise!r}")
+        if scenario.exercise != FESCyclingVectorEnv.exercise:
+            raise ScenarioError(f"scenario field 'exercise': fessim learn trains {FESCyclingVectorEnv.exercise} "
+                                f"policies, got {scenario.exercise!r}")
         learn_options(algorithm, options)
     except (ScenarioError, ValueError) as error:
         raise _bad_input(str(error)) from None

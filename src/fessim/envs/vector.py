@@ -180,6 +180,7 @@ class FESCyclingVectorEnv(VectorEnv):
     """
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    exercise = FESCyclingEnv.exercise
 
     def __init__(self, num_envs: int, scenario: str | Path | dict | Scenario | None = None,
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP, **gym_fields: Any):
@@ -313,6 +314,6 @@ def _scenario_data(scenario) -> dict:
     if isinstance(scenario, (str, Path)):
         return load_scenario(Path(scenario)).to_dict()
     data = dict(scenario or {})
-    data.setdefault("exercise", "cycling")
+    data.setdefault("exercise", FESCyclingEnv.exercise)
     data["simulation"] = dict(data.get("simulation") or {})
     return data
