@@ -400,7 +400,7 @@ def learn(
     steps: int = typer.Option(200_000, help="Environment steps to train for, in all."),
     envs: int = typer.Option(8, help="Environments stepped together on the batched reduced plant."),
     seed: int = typer.Option(0, help="Seed of the network, the exploration and every environment."),
-    out: Optional[Path] = typer.Option(None, help="Folder \[default: runs/learn-<algorithm>-<hash>]; a rerun resumes there."),
+    out: Optional[Path] = typer.Option(None, help="Folder \\[default: runs/learn-<algorithm>-<hash>]; a rerun resumes there."),
     evaluate: bool = typer.Option(True, "--evaluate/--no-evaluate", help="Run the policy on OpenSim at the end."),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
 ) -> None:
