@@ -10,7 +10,7 @@ fatigued Km.
 
 Integration: the sum S = sum_i lambda_i R_i exp(-(t - t_i)/tau_c) and CN are linear between pulses and advance
 exactly, S(t0 + s) = S0 e^(-s/tau_c), CN(t0 + s) = e^(-s/tau_c) (CN0 + S0 s/tau_c); F and the fatigue states
-advance by classic RK4 in equal steps of at most max_step_s between pulses.
+advance by classic RK4 in equal steps of at most max_step_s between pulses, compiled by numba.
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar
+
+import numba
 
 from fessim.stimulation.device import Channel, StimulationError
 from fessim.stimulation.model import ResponseModel, steady_force_n, with_overrides
@@ -73,6 +75,7 @@ class DingModel(ResponseModel):
         self.parameters = with_overrides(self.PARAMETERS, overrides, self.name)
         self.fatigue = fatigue
         self.max_step_s = max_step_s
+        self._reference: tuple[DingParameters, float] | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -129,43 +132,24 @@ class DingModel(ResponseModel):
 
     def _rk4(self, steps: int, h: float) -> None:
         p = self.parameters
-        tau_c, tau2 = p.tau_c_s, p.tau2_s
-        ag, tau1, km = self.a_n_per_s * self.force_gain, self.tau1_s, self.km
-        e_half = math.exp(-0.5 * h / tau_c)
-        e_full = e_half * e_half
-        half_h, h_over_tau_c = 0.5 * h, h / tau_c
-        cn, s, f = self.cn, self.calcium_sum, self.f_n
-        for _ in range(steps):
-            cn_mid = e_half * (cn + 0.5 * s * h_over_tau_c)
-            cn_end = e_full * (cn + s * h_over_tau_c)
-            x = cn / (km + cn)
-            k1 = ag * x - f / (tau1 + tau2 * x)
-            x = cn_mid / (km + cn_mid)
-            g_mid, d_mid = ag * x, tau1 + tau2 * x
-            k2 = g_mid - (f + half_h * k1) / d_mid
-            k3 = g_mid - (f + half_h * k2) / d_mid
-            x = cn_end / (km + cn_end)
-            k4 = ag * x - (f + h * k3) / (tau1 + tau2 * x)
-            f += h * (k1 + 2.0 * (k2 + k3) + k4) / 6.0
-            cn, s = cn_end, s * e_full
-        self.cn, self.calcium_sum, self.f_n = cn, s, f
+        self.cn, self.calcium_sum, self.f_n = _rk4_force(
+            steps, h, p.tau_c_s, p.tau2_s, self.a_n_per_s * self.force_gain, self.tau1_s, self.km,
+            self.cn, self.calcium_sum, self.f_n)
 
     def _rk4_fatigue(self, steps: int, h: float) -> None:
         p = self.parameters
-        e_half = math.exp(-0.5 * h / p.tau_c_s)
-        (self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km) = _rk4_fatigue_steps(
-            steps, h, e_half, p.tau_c_s, p.tau2_s, self.force_gain, p.a_rest_n_per_s, p.tau1_rest_s, p.km_rest,
+        (self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km) = _rk4_force_fatigue(
+            steps, h, p.tau_c_s, p.tau2_s, self.force_gain, p.a_rest_n_per_s, p.tau1_rest_s, p.km_rest,
             1.0 / p.tau_fat_s, p.alpha_a_per_s2, p.alpha_tau1_per_n, p.alpha_km_per_s_n,
             self.cn, self.calcium_sum, self.f_n, self.a_n_per_s, self.tau1_s, self.km)
 
     @property
     def reference_force_n(self) -> float:
         """The unfatigued steady force at the channel's saturation (see the class docstring)."""
-        key = (self.parameters, self.channel, self.max_step_s)
-        cached = self.__dict__.get("_reference_memo")  # asked for every control period: no hashing then
-        if cached is None or any(a is not b for a, b in zip(cached[0], key)):
-            cached = self.__dict__["_reference_memo"] = (key, _reference_force_n(type(self), *key))
-        return cached[1]
+        if self._reference is None or self._reference[0] is not self.parameters:  # read at every drive sample
+            self._reference = (self.parameters, _reference_force_n(type(self), self.parameters, self.channel,
+                                                                   self.max_step_s))
+        return self._reference[1]
 
     @property
     def force_n(self) -> float:
@@ -195,10 +179,36 @@ def _reference_force_n(cls: type[DingModel], parameters: DingParameters, channel
     return force_n
 
 
-def _rk4_fatigue_steps(steps, h, e_half, tau_c, tau2, g, a_rest, tau1_rest, km_rest, rate, alpha_a, alpha_tau1,
-                       alpha_km, cn, s, f, a, tau1, km):
-    """DingModel._rk4_fatigue's steps (F and the fatigue states by RK4, CN and S exactly), compiled by
-    numba when it is installed (the same arithmetic in the same order: the same numbers)."""
+# The RK4 loops between pulses, compiled by numba without fast-math (the arithmetic Python did, in its order):
+# a 30-minute session takes millions of these steps.
+
+@numba.njit(cache=True)
+def _rk4_force(steps, h, tau_c, tau2, ag, tau1, km, cn, s, f):
+    """CN, S and F after `steps` RK4 steps of h with the fatigue states held (ag = A g)."""
+    e_half = math.exp(-0.5 * h / tau_c)
+    e_full = e_half * e_half
+    half_h, h_over_tau_c = 0.5 * h, h / tau_c
+    for _ in range(steps):
+        cn_mid = e_half * (cn + 0.5 * s * h_over_tau_c)
+        cn_end = e_full * (cn + s * h_over_tau_c)
+        x = cn / (km + cn)
+        k1 = ag * x - f / (tau1 + tau2 * x)
+        x = cn_mid / (km + cn_mid)
+        g_mid, d_mid = ag * x, tau1 + tau2 * x
+        k2 = g_mid - (f + half_h * k1) / d_mid
+        k3 = g_mid - (f + half_h * k2) / d_mid
+        x = cn_end / (km + cn_end)
+        k4 = ag * x - (f + h * k3) / (tau1 + tau2 * x)
+        f += h * (k1 + 2.0 * (k2 + k3) + k4) / 6.0
+        cn, s = cn_end, s * e_full
+    return cn, s, f
+
+
+@numba.njit(cache=True)
+def _rk4_force_fatigue(steps, h, tau_c, tau2, g, a_rest, tau1_rest, km_rest, rate, alpha_a, alpha_tau1, alpha_km,
+                       cn, s, f, a, tau1, km):
+    """CN, S, F, A, tau1 and Km after `steps` RK4 steps of h (rate = 1 / tau_fat)."""
+    e_half = math.exp(-0.5 * h / tau_c)
     e_full = e_half * e_half
     half_h, h_over_tau_c, h_6 = 0.5 * h, h / tau_c, h / 6.0
     for _ in range(steps):
@@ -233,11 +243,3 @@ def _rk4_fatigue_steps(steps, h, e_half, tau_c, tau2, g, a_rest, tau1_rest, km_r
         km += h_6 * (m1 + 2.0 * (m2 + m3) + m4)
         cn, s = cn_end, s * e_full
     return cn, s, f, a, tau1, km
-
-
-try:
-    import numba
-except ImportError:  # pure Python: the same loop
-    pass
-else:
-    _rk4_fatigue_steps = numba.njit(cache=True)(_rk4_fatigue_steps)
