@@ -448,6 +448,65 @@ def learn(
                       f"t2 RMSE {metrics.get('t2_rmse_deg_s', float('nan')):.1f} deg/s")
 
 
+benchmark_app = typer.Typer(no_args_is_help=True, help="Benchmarks from real runs.")
+app.add_typer(benchmark_app, name="benchmark")
+
+
+@benchmark_app.command("controllers")
+def benchmark_controllers(
+    controller: Optional[list[str]] = typer.Option(
+        None, help="A controller preset to judge (repeat) \\[default: the learned presets and every thesis cycling preset]."),
+    variation: Optional[list[str]] = typer.Option(None, help="A variation (repeat) \\[default: all of them]."),
+    retune: Optional[list[str]] = typer.Option(
+        None, help="A thesis preset to re-tune by the GA on the reduced plant first, judged as NAME+ga (repeat)."),
+    retune_budget: Optional[float] = typer.Option(
+        None, help="Simulated seconds the GA may spend per preset \\[default: the first learned preset's steps x 0.02 s]."),
+    retune_population: int = typer.Option(10, help="The GA's population."),
+    tuning_scenario: Optional[Path] = typer.Option(
+        None, help="Scenario the GA tunes on \\[default: the first learned preset's training scenario]."),
+    stimulation: Optional[str] = typer.Option(None, help="Base scenario's stimulation model \\[default: excitation]."),
+    engine: str = typer.Option("opensim", help="The judging engine."),
+    workers: int = typer.Option(1, help="Dask workers of the GA re-tunes."),
+    out: Path = typer.Option(Path("benchmark"), help="Folder of the runs, benchmark.csv/.md/.png."),
+) -> None:
+    """Controllers side by side on the default scenario and held-out variations (learned presets against
+    the thesis's, and the thesis's re-tuned by the GA with the learner's budget of simulated time)."""
+    from fessim.controllers.presets import LEARNED_PRESETS
+    from fessim.reporting.benchmark import VARIATIONS, benchmark, markdown, retune_on_reduced
+
+    _writable(out)
+    chosen = list(controller or [*LEARNED_PRESETS, *[n for n in distinct_presets(PRESETS)
+                                                     if n not in LEARNED_PRESETS and "@" not in n]])
+    controllers: dict = {name: name for name in chosen}
+    unknown = [v for v in (variation or []) if v not in VARIATIONS]
+    if unknown:
+        raise _bad_input(f"--variation: unknown {unknown[0]!r}; known: {', '.join(VARIATIONS)}")
+    learned = next(iter(LEARNED_PRESETS.values()), None)
+    for name in retune or []:
+        if name not in PRESETS:
+            raise _bad_input(f"--retune: unknown preset {name!r}")
+        scenario_file = tuning_scenario or (learned.training_file if learned else None)
+        if scenario_file is None:
+            raise _bad_input("--retune needs --tuning-scenario (no learned preset ships)")
+        budget = retune_budget or (learned.training.steps * 0.02 if learned else 6000.0)
+        table, summary = retune_on_reduced(name, read_toml(Path(scenario_file)), budget, retune_population,
+                                           out / "retune" / name, workers=workers)
+        console.print(f"{name}+ga: {summary['population']} x {summary['generations']} on the reduced plant "
+                      f"({summary['simulated_s']:.0f} s simulated), best cost {summary['best_cost']:.1f}")
+        controllers[f"{name}+ga"] = table
+    base = {"stimulation": {"model": stimulation}} if stimulation else {}
+    with Progress(TextColumn("[bold]benchmark"), TextColumn("{task.description}"), TimeElapsedColumn(),
+                  console=console) as bar:
+        task = bar.add_task("", total=None)
+        try:
+            table = benchmark(controllers, list(variation or VARIATIONS), out, engine, base,
+                              on_run=lambda c, v: bar.update(task, description=f"{c} on {v}"))
+        except (ScenarioError, ValueError) as error:
+            raise _bad_input(str(error)) from None
+    console.print(markdown(table), markup=False)
+    console.print(f"table in {out / 'benchmark.md'}, figure {out / 'benchmark.png'}")
+
+
 @app.command()
 def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`.")) -> None:
     """Draw a study's bar charts and collect every run's figure into report.html."""

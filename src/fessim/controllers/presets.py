@@ -11,6 +11,7 @@ from typing import Any, Mapping
 
 from fessim.controllers.aliases import with_thesis_aliases
 from fessim.controllers.fuzzy import FuzzyController
+from fessim.controllers.learned import LearnedPolicy, LearnedPreset, Training
 from fessim.controllers.oscillators import OscillatorPIController
 from fessim.controllers.pid import PIDController
 
@@ -105,5 +106,16 @@ PRESETS: dict[str, Preset] = {
         FuzzyController, {"g_e": 1.3, "g_de": 0.022, "rule_table": "printed", "sigma": 0.2,
                           "out_of_range": "saturate"}, QHG_PI_WINDOWS),
 }
+
+# Policies trained by `fessim learn` on the reduced plant (controllers/learned.py), through the re-tuned
+# QHG-PI's windows and braking they were trained through (tests/test_learned_presets.py checks the
+# files' own record of them and their SHA-256).
+LEARNED_PRESETS: dict[str, LearnedPreset] = {}
+_QHG_PI = PRESETS["qhg-pi"]
+for _name, _learned in LEARNED_PRESETS.items():
+    PRESETS[_name] = Preset(_learned.description(), LearnedPolicy,
+                            {"policy": _learned.policy, "sha256": _learned.sha256, "gain": 1.0},
+                            _QHG_PI.windows_deg, opposing_gain=_QHG_PI.opposing_gain,
+                            opposing_groups=_QHG_PI.opposing_groups)
 
 DEFAULT_CONTROLLER = "qh-manual"

@@ -158,7 +158,8 @@ def learn(scenario: Scenario, algorithm: str, steps: int, envs: int, seed: int, 
     probe = FESCyclingVectorEnv(1, scenario)
     info = {"algorithm": f"{algorithm.upper()} (stable-baselines3)", "timesteps": int(model.num_timesteps),
             "envs": envs, "seed": seed, "train_wall_s": round(train_wall_s, 1),
-            "final_mean_return": float(np.mean([row[2] for row in curve[-10:]])) if curve else None}
+            "final_mean_return": float(np.mean([row[2] for row in curve[-10:]])) if curve else None,
+            "training_scenario": _training_summary(scenario)}
     export_policy(model, algorithm, normalize, probe, out / "policy.npz", info)
     policy_toml = out / "policy.toml"
     import tomli_w
@@ -263,6 +264,14 @@ def plot_curve(curve: list[tuple], path: Path, title: str) -> None:
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
+
+
+def _training_summary(scenario: Scenario) -> dict:
+    """What a policy file records of its training scenario: the drive and the windows it was trained through."""
+    controller = scenario.to_dict()["controller"]
+    return {"stimulation_model": scenario.stimulation_model, "controller": controller["name"],
+            "windows_deg": controller["windows_deg"], "opposing_gain": controller["opposing_gain"],
+            "opposing_groups": controller["opposing_groups"], "duration_s": scenario.duration_s}
 
 
 def _read_state(checkpoint: Path) -> dict | None:

@@ -1,0 +1,45 @@
+"""`fessim benchmark controllers` on a small matrix: the table comes from real runs (reduced engine,
+20 s), its charge and saturation read from the traces, and a rerun reuses the finished runs."""
+
+import math
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+import fessim.reporting.benchmark as bench
+from fessim.cli.main import app
+from fessim.store.results_folder import ResultsFolder
+
+pytestmark = pytest.mark.opensim  # the reduced engine reduces the built model (cached)
+
+
+def test_small_matrix_from_real_runs(tmp_path, monkeypatch):
+    out = tmp_path / "bench"
+    table = bench.benchmark({"qh-manual": "qh-manual"}, ["default", "ding2007"], out, engine="reduced",
+                            base={"duration_s": 20.0})
+    assert table.status.tolist() == ["completed", "completed"]
+    default, ding = table.to_dict("records")
+    assert math.isnan(default["charge_per_turn_uc"]) and ding["charge_per_turn_uc"] > 0
+    trace = pd.read_parquet(out / "runs" / "qh-manual" / "ding2007" / "trace.parquet")
+    assert ding["saturated_fraction"] == bench.saturated_fraction(trace)
+    assert 0 < ding["t1_rmse_deg_s"] < 200 and default["t1_rmse_deg_s"] < ding["t1_rmse_deg_s"]
+    assert (out / "benchmark.png").stat().st_size > 0
+    assert "| qh-manual | ding2007 |" in (out / "benchmark.md").read_text()
+
+    monkeypatch.setattr(bench, "simulate", lambda *a, **k: pytest.fail("a finished run was simulated again"))
+    again = bench.benchmark({"qh-manual": "qh-manual"}, ["default", "ding2007"], out, engine="reduced",
+                            base={"duration_s": 20.0})
+    pd.testing.assert_frame_equal(again, table)
+
+
+def test_charge_per_turn_by_hand():
+    trace = pd.DataFrame({"current_ma_RQ": [50.0, 0.0], "pulse_width_us_RQ": [300.0, 0.0],
+                          "frequency_hz_RQ": [33.0, 0.0], "crank_velocity_rad_s": [math.pi, math.pi]})
+    # 50 mA x 300 us x 33 Hz x 0.02 s = 9.9 uC over (2 pi x 0.02) / 2 pi = 0.02 turns
+    assert bench.charge_per_turn_uc(trace, 0.02) == pytest.approx(9.9 / 0.02)
+
+
+def test_cli_refuses_an_unknown_variation(tmp_path):
+    result = CliRunner().invoke(app, ["benchmark", "controllers", "--variation", "moon", "--out", str(tmp_path)])
+    assert result.exit_code == 2 and "moon" in result.output
