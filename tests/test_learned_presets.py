@@ -27,8 +27,11 @@ def test_learned_preset_files(name):
     assert policy.info["timesteps"] >= learned.training.steps and policy.info["seed"] == learned.training.seed
 
 
-def test_controllers_lists_them_with_their_training():
-    output = CliRunner().invoke(app, ["controllers"], terminal_width=400).output
+def test_controllers_lists_them_with_their_training(monkeypatch):
+    import fessim.cli.main as cli
+
+    monkeypatch.setattr(cli.console, "width", 600)  # one line per preset
+    output = CliRunner().invoke(app, ["controllers"]).output
     for name, learned in LEARNED_PRESETS.items():
         assert name in output and f"{learned.training.steps} steps" in output
         assert f"seed {learned.training.seed}" in output and learned.training.scenario in output

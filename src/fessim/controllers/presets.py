@@ -110,7 +110,14 @@ PRESETS: dict[str, Preset] = {
 # Policies trained by `fessim learn` on the reduced plant (controllers/learned.py), through the re-tuned
 # QHG-PI's windows and braking they were trained through (tests/test_learned_presets.py checks the
 # files' own record of them and their SHA-256).
-LEARNED_PRESETS: dict[str, LearnedPreset] = {}
+LEARNED_PRESETS: dict[str, LearnedPreset] = {
+    "rl-ppo-ding2007": LearnedPreset(
+        "rl-ppo-ding2007.npz", "ef9ff7b0980b078093a99922a0ff2eb003b47b51e9c16e255675d71599be31d4", "ding2007",
+        Training("rl-ppo-ding2007.toml", "ppo", 176128, 8, 0)),
+    "rl-ppo": LearnedPreset(
+        "rl-ppo.npz", "9b100e37e4cb2c3239bba5723adf0ee7c8094f45a43a33a39740004894233fe6", "excitation",
+        Training("rl-ppo.toml", "ppo", 255216, 8, 0)),
+}
 _QHG_PI = PRESETS["qhg-pi"]
 for _name, _learned in LEARNED_PRESETS.items():
     PRESETS[_name] = Preset(_learned.description(), LearnedPolicy,

@@ -105,14 +105,15 @@ def learn(scenario: Scenario, algorithm: str, steps: int, envs: int, seed: int, 
         done = int(state["timesteps"])
         curve = _read_curve(out / "learning_curve.csv")
         wall_before = float(state["train_wall_s"])
+        cpu_before = float(state.get("train_cpu_s", 0.0))
     else:
         normalize = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=options["gamma"])
         model = _new_model(algorithm, normalize, options, seed)
-        done, curve, wall_before = 0, [], 0.0
+        done, curve, wall_before, cpu_before = 0, [], 0.0, 0.0
         (out / "learning_curve.csv").unlink(missing_ok=True)
     venv.seed(seed + done)
     checkpoint_steps = int(options["checkpoint_steps"])
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
 
     def save() -> None:
         checkpoint.mkdir(exist_ok=True)
@@ -122,7 +123,8 @@ def learn(scenario: Scenario, algorithm: str, steps: int, envs: int, seed: int, 
         normalize.save(str(checkpoint / "vec_normalize.pkl"))
         _write_curve(out / "learning_curve.csv", curve)
         _write_json(checkpoint / "state.json", {"identity": identity, "timesteps": int(model.num_timesteps),
-                                                "train_wall_s": wall_before + time.perf_counter() - started})
+                                                "train_wall_s": wall_before + time.perf_counter() - started,
+                                                "train_cpu_s": cpu_before + time.process_time() - cpu_started})
 
     class Progress(BaseCallback):
         def __init__(self):
@@ -158,6 +160,7 @@ def learn(scenario: Scenario, algorithm: str, steps: int, envs: int, seed: int, 
     probe = FESCyclingVectorEnv(1, scenario)
     info = {"algorithm": f"{algorithm.upper()} (stable-baselines3)", "timesteps": int(model.num_timesteps),
             "envs": envs, "seed": seed, "train_wall_s": round(train_wall_s, 1),
+            "train_cpu_s": round(cpu_before + time.process_time() - cpu_started, 1),
             "final_mean_return": float(np.mean([row[2] for row in curve[-10:]])) if curve else None,
             "training_scenario": _training_summary(scenario)}
     export_policy(model, algorithm, normalize, probe, out / "policy.npz", info)
