@@ -17,6 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from fessim.cli.records import print_records
 from fessim.cli.stimulation import stimulation_app
 from fessim.config.scenario import (
     ENGINES,
@@ -40,11 +41,13 @@ from fessim.execution.worker_check import WorkerMismatch
 from fessim.exercises import Exercise, exercise_for, exercise_names
 from fessim.exercises.registry import BUILT_IN
 from fessim.exercises.subjects import SubjectError
+from fessim.reporting.animation import AnimationError, animate
 from fessim.reporting.compare import CompareError, compare_runs
 from fessim.reporting.report import ReportError, read_summary, write_report
 from fessim.sim.loop import simulate
 from fessim.stimulation import MODELS
 from fessim.store.results_folder import ResultsFolder, folder_problem
+from fessim.store.study_folder import StudyFolder, default_study_folder
 from fessim.thesis.claims import (
     REPRODUCE_EQUIPMENT,
     THESIS_STUDIES,
@@ -67,6 +70,8 @@ SchedulerAddress = Annotated[Optional[str], typer.Option(help="Address of a runn
 LocalWorkers = Annotated[Optional[int], typer.Option(help="Local Dask workers \\[default: one per core].")]
 ClusterKind = Annotated[Optional[str], typer.Option(
     "--cluster", help="local, or batch jobs from the file's \\[cluster] table: slurm, pbs, sge or lsf.")]
+Animations = Annotated[bool, typer.Option(
+    "--animations", help="A short animation (GIF) of each run beside its figure: its last 3 s.")]
 Engine = Annotated[Optional[str], typer.Option(
     help="opensim (the referee) or reduced (the exact 1-DOF plant, cycling) \\[default: the file's, else opensim].")]
 
@@ -137,6 +142,7 @@ def run(
     csv: bool = typer.Option(False, "--csv", help="Also write the trace as CSV."),
     force: bool = typer.Option(False, "--force", help="Recompute even if the folder holds this run."),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+    animation: bool = typer.Option(False, "--animate", help="Also write animation.gif beside figure.png."),
 ) -> None:
     """Simulate one scenario and write its results folder. Flags override the file's values."""
     overrides = {"controller.name": controller, "duration_s": duration, "reference.kind": reference,
@@ -162,6 +168,8 @@ def run(
     if previous is not None and not force:
         console.print(f"already computed in {folder} (use --force to recompute)")
         _print_metrics(previous, exercise_for(scenario.exercise))
+        if animation:
+            _animate_run(folder)
         return
     with Progress(TextColumn("[bold]simulating"), BarColumn(),
                   TextColumn("{task.completed:.2f} / {task.total:.2f} s simulated"),
@@ -179,12 +187,43 @@ def run(
     _print_metrics(result.metrics, exercise_for(scenario.exercise))
     console.print(f"stimulation model: {scenario.stimulation_model}, engine: {scenario.simulation.engine}")
     console.print(f"results in {folder} ({result.wall_time_s:.1f} s wall time)")
+    if animation and len(result.summary):
+        _animate_run(folder)
     if result.status == "failed":
         typer.echo(f"simulation failed: {result.reason} (OpenSim's log: {folder / 'opensim.log'})", err=True)
         raise typer.Exit(EXIT_FAILED)
     if result.status == "interrupted":
         typer.echo(f"interrupted: {result.reason}; the trace so far is kept", err=True)
         raise typer.Exit(signals.exit_code)
+
+
+def _animate_run(run_dir: Path, out: Path | None = None, **window) -> None:
+    """Write a run's animation and say where, or exit 2 with AnimationError's line."""
+    started = time.perf_counter()
+    try:
+        written = animate(run_dir, out, **window)
+    except AnimationError as error:
+        raise _bad_input(str(error)) from None
+    console.print(f"animation in {written.path}: {written.frames} frames at {written.fps:g} fps of "
+                  f"{written.start_s:g}-{written.end_s:g} s ({time.perf_counter() - started:.1f} s)")
+
+
+@app.command("animate")
+def animate_command(
+    run_dir: Path = typer.Argument(..., help="A results folder (with states.sto and model.osim)."),
+    out: Optional[Path] = typer.Option(
+        None, help="ride.gif or ride.mp4 (MP4: fessim\\[video]) \\[default: RUN_DIR/animation.gif]."),
+    fps: float = typer.Option(25.0, help="Frames per second of the file."),
+    speed: float = typer.Option(1.0, help="Simulated seconds per second of playback."),
+    start: Optional[float] = typer.Option(None, "--from", help="First instant shown (s) \\[default: the run's start]."),
+    end: Optional[float] = typer.Option(None, "--to", help="Last instant shown (s) \\[default: the run's end]."),
+) -> None:
+    """Replay a run through its OpenSim model and draw it: bodies, machine, muscles, velocity, FSC state."""
+    if out is not None and out.is_dir():
+        raise _bad_input(f"--out: {out} is a folder; give the .gif or .mp4 file to write")
+    if out is not None:
+        _writable(out.parent)
+    _animate_run(run_dir, out, fps=fps, speed=speed, start_s=start, end_s=end)
 
 
 @app.command()
@@ -210,11 +249,13 @@ def model(
 @app.command()
 def study(
     study_file: Path = typer.Argument(..., help="A study TOML file (base scenario + grids)."),
-    out: Optional[Path] = typer.Option(None, help="Study folder \\[default: studies/<file name>]."),
+    out: Optional[Path] = typer.Option(None, help="Study folder \\[default: studies/<the study's name, or its "
+                                       "path with '-' for '/'>]."),
     scheduler: SchedulerAddress = None,
     workers: LocalWorkers = None,
     cluster: ClusterKind = None,
     engine: Engine = None,
+    force: bool = typer.Option(False, "--force", help="Use a folder that holds another study file's runs."),
 ) -> None:
     """Run every scenario of a study grid in parallel on Dask; resume where it stopped."""
     try:
@@ -226,7 +267,12 @@ def study(
         spec = split_cluster(data)[1]
     except ScenarioError as error:
         raise _bad_input(str(error)) from None
-    folder = _writable(out or Path("studies") / study_file.stem)
+    name = data.get("name") if isinstance(data.get("name"), str) else None
+    folder = _writable(out or default_study_folder(study_file, name))
+    problem = None if force else StudyFolder(folder).source_problem(study_file)
+    if problem:
+        raise _bad_input(problem)
+    StudyFolder(folder).claim(study_file)
     _run_study_with_progress(runs, folder, scheduler, workers, cluster, spec)
 
 
@@ -334,6 +380,7 @@ def reproduce(
         "opensim", help="opensim, or reduced (cycling: the exact 1-DOF plant; its verdicts beside OpenSim's, the "
                         "referee, unless --no-referee)."),
     referee: bool = typer.Option(True, "--referee/--no-referee", help="With --engine reduced: also run OpenSim."),
+    animations: Animations = False,
 ) -> None:
     """Run the thesis's study matrix and report each claim beside the value measured here."""
     if exercise not in THESIS_STUDIES:
@@ -378,10 +425,12 @@ def reproduce(
         settings = runs[0].scenario.simulation
         used = (f"fidelity {fidelity}: integrator {settings.integrator}, accuracy {settings.accuracy:g}, "
                 f"{'rigid' if settings.rigid_tendons else 'elastic'} tendons"
-                + (f", equipment {preset}" if tricycles else "") + f", engine {engine_name}")
+                + (f", equipment {preset}" if tricycles else "") + f", engine {engine_name}"
+                + (f"; runs shortened to {duration:g} s (claims whose window lies beyond are not evaluated)"
+                   if duration is not None else ""))
         console.print(f"simulated with {used} ({time.perf_counter() - variant_started:.0f} s)")
         page = write_report(where, table, title=f"fessim reproduces the thesis's {exercise} study",
-                            claims_html=claims_table_html({"measured here": claims}))
+                            claims_html=claims_table_html({"measured here": claims}), animations=animations)
         (where / "claims.md").write_text(f"Simulated with {used}.\n\n" + claims_markdown(claims) + "\n")
         held = sum(c.holds is True for c in claims)
         console.print(f"{held} of {len(claims)} claims hold here; report in {page}, claims in {where / 'claims.md'}")
@@ -508,13 +557,14 @@ def benchmark_controllers(
 
 
 @app.command()
-def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`.")) -> None:
+def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`."),
+           animations: Animations = False) -> None:
     """Draw a study's bar charts and collect every run's figure into report.html."""
     try:
         table = read_summary(study_dir)
     except ReportError as error:
         raise _bad_input(str(error)) from None
-    page = write_report(study_dir, table, title=f"fessim study {study_dir.name}")
+    page = write_report(study_dir, table, title=f"fessim study {study_dir.name}", animations=animations)
     console.print(f"wrote {page}")
 
 
@@ -545,64 +595,81 @@ def verify_command(
         raise typer.Exit(EXIT_FAILED)
 
 
+@app.command("calibrate")
+def calibrate_command(
+    ride: Path = typer.Argument(..., help="The recorded ride, a CSV file (README: \"Calibrating to a recorded ride\")."),
+    scenario: Path = typer.Option(..., "--scenario", help="The scenario of the ride: machine, rider, FES model."),
+    out: Path = typer.Option(Path("calibration"), help="Folder for scenario.toml, calibration.json and calibration.png."),
+) -> None:
+    """Fit the rider's strength per group and the FES model's fatigue rates to a recorded ride (reduced engine)."""
+    from fessim.execution.calibrate import calibrate  # scipy's optimiser: only when asked for
+
+    _writable(out)
+    try:
+        result = calibrate(ride, scenario, out)
+    except ScenarioError as error:
+        raise _bad_input(str(error)) from None
+    table = Table(title=f"fitted to {ride} (cadence {result.cadence_rms_rpm:.2f} rpm RMS off, "
+                        f"{result.evaluations} replays)")
+    for column in ("parameter", "value", "standard error", "identifiable"):
+        table.add_column(column, justify="left" if column == "parameter" else "right")
+    for name, value, error, identifiable in zip(result.names, result.values, result.standard_errors, result.identifiable):
+        table.add_row(name, f"{value:.4g}", f"{error:.2g}", "yes" if identifiable else "no: the ride does not determine it")
+    console.print(table)
+    typer.echo(f"fitted scenario in {out / 'scenario.toml'}")
+
+
 @app.command()
 def compare(
     folders: list[Path] = typer.Argument(..., help="Results folders of cycling and rowing runs."),
     out: Path = typer.Option(Path("comparison"), help="Folder for comparison.csv and comparison.png."),
 ) -> None:
     """Exercises side by side by muscle energetics (section 7.4): rates per muscle and body mass."""
+    created = not out.exists()
     _writable(out)
     try:
         table = compare_runs(folders, out)
     except CompareError as error:
+        if created:  # a failed comparison leaves no empty folder behind
+            out.rmdir()
         raise _bad_input(str(error)) from None
-    view = Table(title="energetics in each exercise's steady window")
-    columns = [("exercise", "exercise"), ("controller", "controller"), ("window (s)", "window_s"),
-               ("avg / nonzero stim", None), ("metabolic W/kg muscle (peak)", "metabolic"),
-               ("work W/kg muscle (peak)", "work"), ("metabolic W/kg body", "metabolic_rate_w_kg_body"),
-               ("work W/kg body", "work_rate_w_kg_body"), ("efficiency %", "efficiency_percent"),
-               ("muscle / body mass (kg)", "masses")]
-    for label, _ in columns:
-        view.add_column(label)
-    for r in table.itertuples():
-        view.add_row(r.exercise, r.controller, r.window_s,
-                     f"{r.average_stimulation:.3f} / {r.nonzero_average_stimulation:.3f}",
-                     f"{r.metabolic_rate_w_kg_muscle:.1f} ({r.metabolic_peak_w_kg_muscle:.0f})",
-                     f"{r.work_rate_w_kg_muscle:.2f} ({r.work_peak_w_kg_muscle:.0f})",
-                     f"{r.metabolic_rate_w_kg_body:.3f}", f"{r.work_rate_w_kg_body:.3f}",
-                     f"{r.efficiency_percent:.2f}", f"{r.driven_muscle_mass_kg:.2f} / {r.body_mass_kg:.2f}")
-    console.print(view)
+    columns = ("exercise", "controller", "window (s)", "avg / nonzero stim", "metabolic W/kg muscle (peak)",
+               "work W/kg muscle (peak)", "metabolic W/kg body", "work W/kg body", "efficiency %",
+               "muscle / body mass (kg)")
+    rows = [(r.exercise, r.controller, r.window_s, f"{r.average_stimulation:.3f} / {r.nonzero_average_stimulation:.3f}",
+             f"{r.metabolic_rate_w_kg_muscle:.1f} ({r.metabolic_peak_w_kg_muscle:.0f})",
+             f"{r.work_rate_w_kg_muscle:.2f} ({r.work_peak_w_kg_muscle:.0f})",
+             f"{r.metabolic_rate_w_kg_body:.3f}", f"{r.work_rate_w_kg_body:.3f}",
+             f"{r.efficiency_percent:.2f}", f"{r.driven_muscle_mass_kg:.2f} / {r.body_mass_kg:.2f}")
+            for r in table.itertuples()]
+    print_records(console, "energetics in each exercise's steady window", columns, rows)
     console.print(f"table and chart in {out}")
 
 
 @app.command()
 def controllers() -> None:
     """List the controller presets with their parameters and FSC windows."""
-    table = Table(title="controller presets (use with --controller NAME)")
-    for column in ("name", "law", "parameters", "right-leg windows (deg)", "opposing", "description"):
-        table.add_column(column, overflow="fold")
+    rows = []
     for name, preset in distinct_presets(PRESETS).items():
-        parameters = _parameter_text(preset.parameters)
         windows = ", ".join(f"{g} [{a:g}, {b:g}]" for g, (a, b) in preset.windows_deg.items())
         opposing = (f"{preset.opposing_gain:g} x {'+'.join(preset.opposing_groups)}"
                     if preset.opposing_gain else "-")
-        table.add_row(name, preset.law.__name__, parameters, windows, opposing, preset.description)
-    console.print(table)
-    rowing = Table(title="rowing controller presets (exercise = \"rowing\")")
-    for column in ("name", "law", "parameters", "FSC", "description"):
-        rowing.add_column(column, overflow="fold")
-    for name, preset in distinct_presets(ROWING_PRESETS).items():
-        rowing.add_row(name, preset.law.__name__, _parameter_text(preset.parameters),
-                       f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
-    console.print(rowing)
+        rows.append((name, preset.law.__name__, _parameter_text(preset.parameters), windows, opposing,
+                     preset.description))
+    print_records(console, "controller presets (use with --controller NAME)",
+                  ("name", "law", "parameters", "right-leg windows (deg)", "opposing", "description"), rows)
+    law_and_fsc_columns = ("name", "law", "parameters", "FSC", "description")
+
+    def law_and_fsc_rows(presets):
+        return [(name, preset.law.__name__, _parameter_text(preset.parameters),
+                 f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
+                for name, preset in presets.items()]
+
+    print_records(console, "rowing controller presets (exercise = \"rowing\")", law_and_fsc_columns,
+                  law_and_fsc_rows(distinct_presets(ROWING_PRESETS)))
     for exercise in [exercise_for(name) for name in exercise_names() if name not in BUILT_IN]:
-        table = Table(title=f"{exercise.name} controller presets (an installed exercise)")
-        for column in ("name", "law", "parameters", "FSC", "description"):
-            table.add_column(column, overflow="fold")
-        for name, preset in exercise.presets.items():
-            table.add_row(name, preset.law.__name__, _parameter_text(preset.parameters),
-                          f"{preset.fsc.__name__} ({_parameter_text(preset.fsc_parameters)})", preset.description)
-        console.print(table)
+        print_records(console, f"{exercise.name} controller presets (an installed exercise)", law_and_fsc_columns,
+                      law_and_fsc_rows(exercise.presets))
     console.print("Every NAME also answers as NAME@thesis, which keeps the thesis's values; "
                   "a user's law runs as --controller module:Class or path/file.py:Class.")
 
@@ -642,12 +709,16 @@ def _print_stimulator_metrics(metrics: dict) -> None:
         return
     table = Table(title=f"stimulator (means while firing; {100 * metrics['saturated_fraction']:.1f} % "
                         "of firing steps at saturation)")
-    for column in ("channel", "pulse width (us)", "current (mA)", "frequency (Hz)", "force capacity at end"):
+    peaks = f"pulse_width_peak_{groups[0]}_us" in metrics  # the session measures (cycling's)
+    for column in ("channel", "pulse width (us)", "current (mA)", "frequency (Hz)", "force capacity at end",
+                   *(("peak pulse width (us)", "peak current (mA)", "charge (mC)") if peaks else ())):
         table.add_column(column, justify="left" if column == "channel" else "right")
     for group in groups:
         table.add_row(group, f"{metrics[f'pulse_width_mean_{group}_us']:.0f}",
                       f"{metrics[f'current_mean_{group}_ma']:.1f}", f"{metrics[f'frequency_mean_{group}_hz']:.1f}",
-                      f"{metrics[f'force_capacity_end_{group}']:.3f}")
+                      f"{metrics[f'force_capacity_end_{group}']:.3f}",
+                      *((f"{metrics[f'pulse_width_peak_{group}_us']:.0f}", f"{metrics[f'current_peak_{group}_ma']:.1f}",
+                         f"{metrics[f'charge_{group}_mc']:.1f}") if peaks else ()))
     console.print(table)
 
 

@@ -197,9 +197,14 @@ class EquipmentSpec(BaseModel):
     for `[equipment] preset = "lab-2016"`."""
 
     model_config = STRICT
-    preset: Literal["fessim", "lab-2016"] | None = None
-    resistance: Literal["trike"] | None = None  # rolling resistance + chain loss (cycling.TrikeResistance)
+    preset: Literal[tuple(machines.TRICYCLES)] | None = None  # type: ignore[valid-type]
+    # "trike": rolling resistance + chain loss (cycling.TrikeResistance); "ergometer": the ergometer's
+    # brake at resistance_n_m (N m) or resistance_w (W) (cycling.ErgometerResistance)
+    resistance: Literal["trike", "ergometer"] | None = None
+    resistance_n_m: float | None = Field(None, ge=0.0, le=MAX_TORQUE_N_M)
+    resistance_w: float | None = Field(None, ge=0.0, le=2000.0)
     drivetrain_inertia_kg_m2: float = Field(DEFAULT_DRIVETRAIN_INERTIA_KG_M2, gt=0.0, le=100.0)
+    flywheel_inertia_kg_m2: float | None = Field(None, gt=0.0, le=100.0)  # about the crank axle, welded to it
     arm_pull_force_n: float = Field(ARM_PULL_FORCE_N, ge=0.0, le=1000.0)
 
     @model_validator(mode="before")
@@ -210,7 +215,18 @@ class EquipmentSpec(BaseModel):
         if isinstance(data, dict) and data.get("preset") in machines.TRICYCLES:
             bodies = machines.TRICYCLES[data["preset"]]
             data = {"drivetrain_inertia_kg_m2": bodies.default_drivetrain_inertia_kg_m2, **data}
+            if data["preset"] == "ergometer":
+                data = {"flywheel_inertia_kg_m2": machines.ERGOMETER_FLYWHEEL_INERTIA_KG_M2, **data}
         return data
+
+    @model_validator(mode="after")
+    def _one_brake_setting(self) -> "EquipmentSpec":
+        given = [name for name in ("resistance_n_m", "resistance_w") if getattr(self, name) is not None]
+        if self.resistance == "ergometer" and len(given) != 1:
+            raise ValueError("resistance: 'ergometer' needs one of resistance_n_m (N m) and resistance_w (W)")
+        if self.resistance != "ergometer" and given:
+            raise ValueError(f"{given[0]}: the ergometer's brake, for resistance = 'ergometer' only")
+        return self
 
     @property
     def tricycle(self) -> str:
@@ -267,9 +283,31 @@ class EnvironmentSpec(BaseModel):
 class SubjectSpec(BaseModel):
     """The subject: the base model scaled to a height (mass None keeps the base model's BMI), or a
     participant's own model: `model`, an .osim file with gait10dof18musc's coordinates and muscles
-    (e.g. from OpenSim's Scale Tool), a relative path taken from the scenario file's folder."""
+    (e.g. from OpenSim's Scale Tool), a relative path taken from the scenario file's folder.
+    rider: a preset of machines.RIDERS ("able-bodied", the model as it is, or "sci");
+    strength, ding_fatigue_rate_factor: the rider's values overridden (e.g. as `fessim calibrate` fits
+    them): a group kind's maximum isometric forces as a fraction of the able-bodied model's, the factor
+    on the Ding models' fatigue rates."""
+
+    @field_validator("strength")
+    @classmethod
+    def _strengths_physical(cls, strength):
+        for kind, fraction in (strength or {}).items():
+            if not 0.0 < fraction <= 10.0:
+                raise ValueError(f"{kind}: a fraction of the able-bodied strength in (0, 10], got {fraction}")
+        return strength
+
+    @property
+    def preset(self) -> machines.Rider:
+        """The rider with this subject's overrides."""
+        rider = machines.RIDERS[self.rider or machines.DEFAULT_RIDER]
+        return machines.Rider({**rider.strength_by_kind, **(self.strength or {})}, rider.paralysed,
+                              self.ding_fatigue_rate_factor or rider.ding_fatigue_rate_factor)
 
     model_config = STRICT
+    rider: Literal[tuple(machines.RIDERS)] | None = None  # type: ignore[valid-type]  # None: able-bodied
+    strength: dict[Literal["Q", "H", "G"], float] | None = None  # type: ignore[valid-type]
+    ding_fatigue_rate_factor: float | None = Field(None, gt=0.0, le=100.0)
     height_m: float = Field(1.80, gt=0.5, lt=2.5)
     mass_kg: float | None = Field(None, gt=10.0, lt=300.0)
     model: str | None = None
@@ -466,6 +504,13 @@ class Scenario(BaseModel):
                                   **given_simulation}
         return data
 
+    @field_validator("stimulation")
+    @classmethod
+    def _default_stimulation_is_none(cls, stimulation: StimulationSpec | None) -> StimulationSpec | None:
+        """A [stimulation] table that only restates the defaults (e.g. `--stimulation excitation`) is the
+        scenario without one: the same run, so the same hash and results folder."""
+        return None if stimulation == StimulationSpec() else stimulation
+
     @field_validator("exercise")
     @classmethod
     def _known_exercise(cls, name: str) -> str:
@@ -550,6 +595,8 @@ class Scenario(BaseModel):
                    "scenario": {k: v for k, v in self.to_dict().items() if k not in ("tuning", "gym")}}
         if content["scenario"]["simulation"]["engine"] == "opensim":  # the hash of every scenario before engines
             del content["scenario"]["simulation"]["engine"]
+        if content["scenario"]["subject"].get("rider") == machines.DEFAULT_RIDER:  # the model as before riders
+            del content["scenario"]["subject"]["rider"]
         if self.subject.model is not None:  # the file's content, wherever it lies
             content["scenario"]["subject"]["model"] = "sha256:" + self.subject.model_sha256
         if is_custom(self.controller.name):
