@@ -473,6 +473,120 @@ def reproduce(
 
 
 @app.command()
+def learn(
+    target: str = typer.Argument(..., help="'cycling' or a cycling scenario TOML file (its [gym] and [learn] tables too)."),
+    algorithm: str = typer.Option("ppo", help="ppo or sac (stable-baselines3)."),
+    steps: int = typer.Option(200_000, help="Environment steps to train for, in all."),
+    envs: int = typer.Option(8, help="Environments stepped together on the batched reduced plant."),
+    seed: int = typer.Option(0, help="Seed of the network, the exploration and every environment."),
+    out: Optional[Path] = typer.Option(None, help="Folder \\[default: runs/learn-<algorithm>-<hash>]; a rerun resumes there."),
+    evaluate: bool = typer.Option(True, "--evaluate/--no-evaluate", help="Run the policy on OpenSim at the end."),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+) -> None:
+    """Train a stimulation policy by reinforcement learning on the reduced plant (the `rl` extra);
+    write policy.npz and policy.toml, the learning curve, and the policy's run on OpenSim."""
+    try:
+        from fessim.envs.learn import learn as train, learn_options
+        from fessim.envs.vector import FESCyclingVectorEnv
+    except ImportError as error:
+        raise _bad_input(f"fessim learn needs the rl extra (pip install \"fessim[rl]\"): {error}") from None
+    try:
+        if target.endswith(".toml") or Path(target).exists():
+            data = _scenario_data(Path(target))
+            options = data.pop("learn", None)
+            scenario = build_scenario(split_cluster(data)[0], {}, base_dir=Path(target).parent)
+        else:
+            scenario, options = _scenario_from(target, {}), None
+        if scenario.exercise != FESCyclingVectorEnv.exercise:
+            raise ScenarioError(f"scenario field 'exercise': fessim learn trains {FESCyclingVectorEnv.exercise} "
+                                f"policies, got {scenario.exercise!r}")
+        learn_options(algorithm, options)
+    except (ScenarioError, ValueError) as error:
+        raise _bad_input(str(error)) from None
+    folder = _writable(out or Path("runs") / f"learn-{algorithm}-{scenario.digest()[:12]}")
+    with Progress(TextColumn(f"[bold]learning ({algorithm})"), BarColumn(), TextColumn("{task.completed:.0f} / {task.total:.0f} steps"),
+                  TextColumn("{task.fields[mean]}"), TimeElapsedColumn(), console=console,
+                  disable=not progress) as bar:
+        task = bar.add_task("learn", total=steps, mean="")
+
+        def on_progress(done: int, mean_return: float | None) -> None:
+            if done % 64 == 0 or done >= steps:
+                bar.update(task, completed=done,
+                           mean="" if mean_return is None else f"episode return {mean_return:.1f} (last 10)")
+        try:
+            result = train(scenario, algorithm, steps, envs, seed, folder, options, evaluate, on_progress)
+        except KeyboardInterrupt as error:  # Ctrl-C, or SIGTERM/SIGHUP as Stopped
+            typer.echo(f"interrupted: checkpoint in {folder / 'checkpoint'}; run the same command to resume", err=True)
+            raise typer.Exit(128 + getattr(error, "signal_number", 2)) from None
+    if result.resumed_from:
+        console.print(f"resumed from the checkpoint at {result.resumed_from} steps")
+    console.print(f"{result.timesteps} steps in {result.train_wall_s:.0f} s wall of training; "
+                  f"policy in {folder / 'policy.npz'}, scenario {folder / 'policy.toml'}")
+    for engine, metrics in result.evaluation.items():
+        console.print(f"on {engine}: {metrics.get('status')}, t1 RMSE {metrics.get('t1_rmse_deg_s', float('nan')):.1f} deg/s, "
+                      f"t2 RMSE {metrics.get('t2_rmse_deg_s', float('nan')):.1f} deg/s")
+
+
+benchmark_app = typer.Typer(no_args_is_help=True, help="Benchmarks from real runs.")
+app.add_typer(benchmark_app, name="benchmark")
+
+
+@benchmark_app.command("controllers")
+def benchmark_controllers(
+    controller: Optional[list[str]] = typer.Option(
+        None, help="A controller preset to judge (repeat) \\[default: the learned presets and every thesis cycling preset]."),
+    variation: Optional[list[str]] = typer.Option(None, help="A variation (repeat) \\[default: all of them]."),
+    retune: Optional[list[str]] = typer.Option(
+        None, help="A thesis preset to re-tune by the GA on the reduced plant first, judged as NAME+ga (repeat)."),
+    retune_budget: Optional[float] = typer.Option(
+        None, help="Simulated seconds the GA may spend per preset \\[default: the first learned preset's steps x 0.02 s]."),
+    retune_population: int = typer.Option(10, help="The GA's population."),
+    tuning_scenario: Optional[Path] = typer.Option(
+        None, help="Scenario the GA tunes on \\[default: the first learned preset's training scenario]."),
+    stimulation: Optional[str] = typer.Option(None, help="Base scenario's stimulation model \\[default: excitation]."),
+    engine: str = typer.Option("opensim", help="The judging engine."),
+    workers: int = typer.Option(1, help="Dask workers of the GA re-tunes."),
+    out: Path = typer.Option(Path("benchmark"), help="Folder of the runs, benchmark.csv/.md/.png."),
+) -> None:
+    """Controllers side by side on the default scenario and held-out variations (learned presets against
+    the thesis's, and the thesis's re-tuned by the GA with the learner's budget of simulated time)."""
+    from fessim.controllers.presets import LEARNED_PRESETS
+    from fessim.reporting.benchmark import VARIATIONS, benchmark, markdown, retune_on_reduced
+
+    _writable(out)
+    chosen = list(controller or [*LEARNED_PRESETS, *[n for n in distinct_presets(PRESETS)
+                                                     if n not in LEARNED_PRESETS and "@" not in n]])
+    controllers: dict = {name: name for name in chosen}
+    unknown = [v for v in (variation or []) if v not in VARIATIONS]
+    if unknown:
+        raise _bad_input(f"--variation: unknown {unknown[0]!r}; known: {', '.join(VARIATIONS)}")
+    learned = next(iter(LEARNED_PRESETS.values()), None)
+    for name in retune or []:
+        if name not in PRESETS:
+            raise _bad_input(f"--retune: unknown preset {name!r}")
+        scenario_file = tuning_scenario or (learned.training_file if learned else None)
+        if scenario_file is None:
+            raise _bad_input("--retune needs --tuning-scenario (no learned preset ships)")
+        budget = retune_budget or (learned.training.steps * 0.02 if learned else 6000.0)
+        table, summary = retune_on_reduced(name, read_toml(Path(scenario_file)), budget, retune_population,
+                                           out / "retune" / name, workers=workers)
+        console.print(f"{name}+ga: {summary['population']} x {summary['generations']} on the reduced plant "
+                      f"({summary['simulated_s']:.0f} s simulated), best cost {summary['best_cost']:.1f}")
+        controllers[f"{name}+ga"] = table
+    base = {"stimulation": {"model": stimulation}} if stimulation else {}
+    with Progress(TextColumn("[bold]benchmark"), TextColumn("{task.description}"), TimeElapsedColumn(),
+                  console=console) as bar:
+        task = bar.add_task("", total=None)
+        try:
+            table = benchmark(controllers, list(variation or VARIATIONS), out, engine, base,
+                              on_run=lambda c, v: bar.update(task, description=f"{c} on {v}"))
+        except (ScenarioError, ValueError) as error:
+            raise _bad_input(str(error)) from None
+    console.print(markdown(table), markup=False)
+    console.print(f"table in {out / 'benchmark.md'}, figure {out / 'benchmark.png'}")
+
+
+@app.command()
 def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`."),
            animations: Animations = False) -> None:
     """Draw a study's bar charts and collect every run's figure into report.html."""
