@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Mapping
 
@@ -50,6 +51,8 @@ class ReducedPlant:
         names = self.reduction.muscle_names
         if force_scale and metabolics_muscles:
             raise ValueError("force_scale: the probes' muscle masses follow the model's forces; build the model instead")
+        if force_scale:  # on this plant's copy: a reduction may be shared (fessim.envs.vector keeps them)
+            self.reduction = dataclasses.replace(self.reduction, parameters=self.reduction.parameters.copy())
         for muscle, factor in (force_scale or {}).items():
             self.reduction.parameters[names.index(muscle), millard.FISO_N] *= factor
         self.group_muscles = {group: tuple(muscles) for group, muscles in group_muscles.items()}
