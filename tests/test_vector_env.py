@@ -18,7 +18,7 @@ SCENARIO = {"duration_s": 0.3, "controller": {"name": "qhg-pi"}, "simulation": {
             "environment": {"noise": {"enabled": True}, "load": {"kind": "viscous"}}}
 GYM = {"initial_crank_angle_deg": (0.0, 360.0),
        "randomize": {"environment.load.damping_n_m_s_rad": (0.0, 3.0),
-                     "environment.fatigue.fatigue_time_constant_s": (20.0, 40.0)}}
+                     "reference.initial_velocity_deg_s": (150.0, 300.0)}}  # fields with an effect under either drive
 
 
 def actions(steps: int, n: int, seed: int = 0) -> np.ndarray:
