@@ -34,6 +34,8 @@ from fessim.core.documents import read_toml
 from fessim.core.stopping import stop_signals_interrupt
 from fessim.execution.cluster import CLUSTER_KINDS, ClusterSpec, split_cluster
 from fessim.execution.study import run_study, study_runs
+from fessim.execution.pareto_pick import pick
+from fessim.execution.pareto_run import tune_pareto
 from fessim.execution.tuning_run import tune, tuning_space
 from fessim.execution.verify import verify
 from fessim.execution.worker_check import WorkerMismatch
@@ -273,6 +275,11 @@ def tune_command(
     seed: Optional[int] = typer.Option(None, help="Seed of the optimiser's draws [0]."),
     fitness: Optional[str] = typer.Option(
         None, help="velocity-error, balanced, rowing-speed, rowing-strokes or module:function."),
+    objectives: Optional[str] = typer.Option(
+        None, help="Several objectives, comma-separated (NSGA-II unless --optimizer nsga3): metrics, rmse, charge, "
+                   "fatigue, knee_moment or module:function, each NAME (minimised) or max(NAME)."),
+    constraint: Optional[list[str]] = typer.Option(
+        None, help="With --objectives: NAME <= BOUND or NAME >= BOUND, e.g. 'saturated_fraction <= 0.05'; repeatable."),
     out: Optional[Path] = typer.Option(None, help="Tuning folder \\[default: tunings/<file name>]."),
     scheduler: SchedulerAddress = None,
     workers: LocalWorkers = None,
@@ -280,10 +287,15 @@ def tune_command(
     engine: Engine = None,
 ) -> None:
     """Tune the scenario's controller parameters; resumes from the folder's checkpoint. On the reduced
-    engine, the best individuals are run again on OpenSim (referee.csv)."""
+    engine, the best individuals are run again on OpenSim (referee.csv). With --objectives, the Pareto
+    front of several objectives (`fessim tune pick` chooses a point of it)."""
     overrides = {"tuning.optimizer": optimizer, "tuning.population": population,
                  "tuning.generations": generations, "tuning.seed": seed, "tuning.fitness": fitness,
-                 "simulation.engine": engine}
+                 "simulation.engine": engine,
+                 "tuning.objectives": None if objectives is None else [o.strip() for o in objectives.split(",")],
+                 "tuning.constraints": constraint or None}
+    if objectives is not None and optimizer is None:
+        overrides["tuning.optimizer"] = "nsga2"
     try:
         _check_cluster_kind(cluster)
         data, spec = split_cluster(_scenario_data(scenario_file))
@@ -293,6 +305,9 @@ def tune_command(
         raise _bad_input(str(error)) from None
     tuning = scenario.tuning or TuningSpec()
     folder = _writable(out or Path("tunings") / scenario_file.stem)
+    if tuning.multi_objective:
+        _tune_pareto(scenario, folder, space.names, scheduler, workers, cluster, spec)
+        return
     console.print(f"tuning {', '.join(space.names)} of {scenario.controller.name} with {tuning.optimizer}: "
                   f"{tuning.population} x {tuning.generations}, cost {tuning.fitness}")
     started = time.perf_counter()
@@ -315,6 +330,72 @@ def tune_command(
     best = ", ".join(f"{k}={v:.4g}" for k, v in result.best_params.items())
     console.print(f"best cost {result.best_cost:.6g} with {best}; {failed} failed evaluations; "
                   f"{time.perf_counter() - started:.0f} s; best scenario in {folder / 'best.toml'}")
+
+
+def _tune_pareto(scenario: Scenario, folder: Path, names, scheduler, workers, cluster, spec) -> None:
+    """The multi-objective tuning with a progress bar of evaluations and the hypervolume so far."""
+    tuning = scenario.tuning
+    console.print(f"tuning {', '.join(names)} of {scenario.controller.name} with {tuning.optimizer}: "
+                  f"{tuning.population} x {tuning.generations}, objectives {', '.join(tuning.objectives)}"
+                  + (f", constraints {'; '.join(tuning.constraints)}" if tuning.constraints else ""), markup=False)
+    started = time.perf_counter()
+    with Progress(TextColumn("[bold]tuning"), BarColumn(), TextColumn("{task.completed}/{task.total} evaluations"),
+                  TextColumn("generation {task.fields[generation]}, hypervolume {task.fields[hypervolume]}"),
+                  TimeElapsedColumn(), console=console) as bar:
+        task = bar.add_task("evaluations", total=tuning.population * tuning.generations, generation="-",
+                            hypervolume="-")
+
+        def generation_done(generation: int, hypervolume: float) -> None:
+            bar.update(task, generation=generation + 1, hypervolume=f"{hypervolume:.4f}")
+            bar.console.print(f"generation {generation + 1}: hypervolume {hypervolume:.4f}")
+
+        with stop_signals_interrupt() as signals:  # SIGTERM, SIGHUP: as Ctrl-C
+            try:
+                result = tune_pareto(scenario, folder, scheduler, workers,
+                                     on_evaluation=lambda done, total: bar.update(task, completed=done),
+                                     on_generation=generation_done, cluster=cluster, spec=spec)
+            except (WorkerMismatch, ScenarioError, ValueError) as error:
+                raise _bad_input(str(error)) from None
+            except KeyboardInterrupt:
+                typer.echo(f"interrupted: run again to resume from {folder / 'checkpoint.json'}", err=True)
+                raise typer.Exit(signals.exit_code) from None
+    failed = int((result.evaluations.status == "failed").sum())
+    console.print(f"{len(result.front)} individuals on the front of {len(result.evaluations)} evaluations "
+                  f"({failed} failed); hypervolume {result.history.hypervolume.iloc[-1]:.4f}; "
+                  f"{time.perf_counter() - started:.0f} s; front in {folder / 'pareto.csv'}, figure "
+                  f"{folder / 'pareto.png'}; choose one with `fessim tune pick {folder} --knee`")
+
+
+@app.command("tune-pick")
+def tune_pick(
+    tuning_dir: Path = typer.Argument(..., help="A folder written by `fessim tune --objectives`."),
+    knee: bool = typer.Option(False, "--knee", help="The front's knee (farthest from the extremes' plane)."),
+    weights: Optional[str] = typer.Option(
+        None, help="Comma-separated weights, one per objective, of the normalised objectives (0 best, 1 worst on the front)."),
+    out: Optional[Path] = typer.Option(None, help="The scenario to write \\[default: TUNING_DIR/picked.toml]."),
+    referee: bool = typer.Option(True, "--verify/--no-verify",
+                                 help="On a fast engine, run the pick again on OpenSim and compare its objectives."),
+) -> None:
+    """Write one individual of the front as a scenario (`fessim tune pick TUNING_DIR --knee`)."""
+    if knee == (weights is not None):
+        raise _bad_input("give --knee or --weights W1,W2,...")
+    try:
+        values = None if weights is None else [float(w) for w in weights.split(",")]
+    except ValueError:
+        raise _bad_input(f"--weights: {weights!r} is not comma-separated numbers") from None
+    try:
+        picked = pick(tuning_dir, values, out, referee)
+    except (ScenarioError, ValueError) as error:
+        raise _bad_input(str(error)) from None
+    table = Table(title=f"picked individual {picked.generation}.{picked.individual} of {tuning_dir} "
+                        f"({'knee' if knee else 'weights ' + weights})")
+    for column in ("objective", picked.engine) + (("opensim",) if picked.opensim else ()):
+        table.add_column(column, justify="left" if column == "objective" else "right")
+    for name, value in picked.values.items():
+        table.add_row(name, f"{value:.5g}", *((f"{picked.opensim[name]:.5g}",) if picked.opensim else ()))
+    console.print(table)
+    console.print(", ".join(f"{k}={v:.4g}" for k, v in picked.params.items()))
+    console.print(f"scenario in {picked.scenario_path}" + (f"; OpenSim run in {picked.opensim_folder}" if picked.opensim else ""))
 
 
 @app.command()
@@ -548,6 +629,8 @@ def main() -> None:
     debug = "--debug" in sys.argv[1:]
     if debug:
         sys.argv.remove("--debug")
+    if sys.argv[1:3] == ["tune", "pick"]:  # `fessim tune pick DIR`: tune's own argument is a scenario file
+        sys.argv[1:3] = ["tune-pick"]
     try:
         code = app(standalone_mode=False)
     except typer.Abort:  # Ctrl-C outside a command's own handling

@@ -391,10 +391,12 @@ class TuningSpec(BaseModel):
     parameters: the subset to tune (default: every tunable one the controller declares);
     bounds: overrides of declared bounds; fitness: a named cost or 'module:function' of the trace;
     fitness_options: keyword arguments of that cost (e.g. balanced's unstimulated_weight).
+    objectives, constraints: a multi-objective tuning's (fessim.tuning.objectives: 'rmse',
+    'max(NAME)', 'saturated_fraction <= 0.05'); objectives without an optimizer choose nsga2.
     """
 
     model_config = STRICT
-    optimizer: Literal["ga", "cmaes"] = "ga"
+    optimizer: Literal["ga", "cmaes", "nsga2", "nsga3"] = "ga"
     population: int = Field(10, ge=2, le=MAX_TUNING_SIZE)
     generations: int = Field(10, ge=1, le=MAX_TUNING_SIZE)
     seed: int = Field(0, ge=0)
@@ -403,6 +405,40 @@ class TuningSpec(BaseModel):
     fitness: str = "velocity-error"
     fitness_options: dict[str, float] = Field(default_factory=dict)
     stimulation_weight: float = Field(0.0, ge=0.0)
+    objectives: tuple[str, ...] | None = None
+    constraints: tuple[str, ...] = ()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _objectives_choose_nsga2(cls, data: Any) -> Any:
+        if isinstance(data, dict) and data.get("objectives") and data.get("optimizer") is None:
+            return {**data, "optimizer": "nsga2"}
+        return data
+
+    @property
+    def multi_objective(self) -> bool:
+        """Whether this tuning is NSGA's, over objectives and constraints."""
+        return self.optimizer in ("nsga2", "nsga3")
+
+    @model_validator(mode="after")
+    def _objectives_parse(self) -> "TuningSpec":
+        from fessim.tuning.objectives import parse_constraint, parse_objectives  # only when tuning is asked for
+
+        if self.multi_objective != bool(self.objectives):
+            raise ValueError("objectives need optimizer nsga2 or nsga3, and nsga2 and nsga3 need objectives "
+                             "(ga and cmaes minimise one fitness)")
+        if self.constraints and not self.multi_objective:
+            raise ValueError("constraints need objectives (optimizer nsga2 or nsga3)")
+        if self.multi_objective:
+            if self.population < 4:
+                raise ValueError(f"population: nsga2 and nsga3 need at least 4 individuals, got {self.population}")
+            for parse, texts in ((parse_objectives, [list(self.objectives)]), (parse_constraint, self.constraints)):
+                for text in texts:
+                    try:
+                        parse(text)
+                    except ValueError as error:
+                        raise ValueError(str(error)) from None
+        return self
 
     @model_validator(mode="after")
     def _fitness_known(self) -> "TuningSpec":
@@ -596,7 +632,7 @@ def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None
 
 
 def with_user_code_near(data: Any, folder: Path) -> Any:
-    """Scenario data whose 'file.py:name' exercise, controller.name and tuning.fitness, when not
+    """Scenario data whose 'file.py:name' exercise, controller.name, tuning.fitness and tuning.objectives, when not
     found from the working directory, are looked for beside `folder` (the scenario or study file's)."""
     if not isinstance(data, dict):
         return data
@@ -606,6 +642,9 @@ def with_user_code_near(data: Any, folder: Path) -> Any:
     for table, key in (("controller", "name"), ("tuning", "fitness")):
         if isinstance(data.get(table), dict) and isinstance(data[table].get(key), str):
             data[table] = {**data[table], key: near(data[table][key], folder)}
+    if isinstance(data.get("tuning"), dict) and isinstance(data["tuning"].get("objectives"), list):
+        data["tuning"] = {**data["tuning"], "objectives": [near(o, folder) if isinstance(o, str) and ".py:" in o else o
+                                                         for o in data["tuning"]["objectives"]]}
     return data
 
 
