@@ -43,6 +43,7 @@ from fessim.exercises import Exercise, exercise_for, exercise_names
 from fessim.exercises.registry import BUILT_IN
 from fessim.exercises.subjects import SubjectError
 from fessim.reporting.compare import CompareError, compare_runs
+from fessim.reporting.pareto_report import front_table, is_pareto_tuning, write_pareto_report
 from fessim.reporting.report import ReportError, read_summary, write_report
 from fessim.sim.loop import simulate
 from fessim.stimulation import MODELS
@@ -475,8 +476,28 @@ def reproduce(
 
 
 @app.command()
-def report(study_dir: Path = typer.Argument(..., help="A study folder written by `fessim study`.")) -> None:
-    """Draw a study's bar charts and collect every run's figure into report.html."""
+def report(study_dir: Path = typer.Argument(
+        ..., help="A study folder written by `fessim study`, or a tuning folder of `fessim tune --objectives`.")) -> None:
+    """Draw a study's bar charts and collect every run's figure into report.html; for a multi-objective
+    tuning, print its front and write its page."""
+    if is_pareto_tuning(study_dir):
+        try:
+            summary, front, markers = front_table(study_dir)
+            page = write_pareto_report(study_dir)
+        except ReportError as error:
+            raise _bad_input(str(error)) from None
+        shown = [c for c in front.columns if c not in summary["parameters"]]
+        table = Table(title=f"front of {study_dir}: {len(front)} individuals ({', '.join(summary['objectives'])})")
+        for column in shown:
+            table.add_column(column, justify="right")
+        for row in markers.itertuples(index=False):
+            table.add_row(*[str(row.label) if c == "generation" else ("" if c == "individual" else
+                            f"{getattr(row, c, float('nan')):.4g}") for c in shown], style="bold")
+        for _, row in front.iterrows():
+            table.add_row(*[f"{row[c]:.4g}" if c not in ("generation", "individual") else str(int(row[c])) for c in shown])
+        console.print(table)
+        console.print(f"wrote {page}")
+        return
     try:
         table = read_summary(study_dir)
     except ReportError as error:

@@ -136,7 +136,7 @@ def final_status(folder: Path) -> str | None:
 
 def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, token: str,
                 shared_disk: str | bool, expected: dict[str, str],
-                inline_limit_bytes: int = INLINE_LIMIT_BYTES) -> dict[str, Any]:
+                inline_limit_bytes: int = INLINE_LIMIT_BYTES, figure: bool = True) -> dict[str, Any]:
     """Worker task: simulate one scenario; return {"status", "files", "stop", ...}.
 
     Nothing runs when this worker's environment differs from the client's (`expected`) or it
@@ -144,6 +144,7 @@ def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, 
     when the worker sees the client's folder (the token; shared_disk "auto" or True, "files" None),
     else in a temporary folder whose files come back (fessim.execution.results_home.simulate_away). Anything
     that goes wrong in the run itself becomes a failed run with its reason, so the study goes on.
+    figure: whether the run draws its figure.png.
     """
     stop = check_here(expected)
     if stop:
@@ -157,16 +158,16 @@ def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, 
         return {"status": None, "files": None, "stop": f"worker {this_worker()} cannot see {Path(folder).parent} "
                 "(cluster.shared_disk = true); use \"auto\" to bring the results home"}
     if in_place:
-        return {"status": _simulate_into(scenario, Path(folder)), "files": None, "stop": None}
-    outcome = simulate_away(lambda local: _simulate_into(scenario, local), Path(folder).name, inline_limit_bytes)
+        return {"status": _simulate_into(scenario, Path(folder), figure), "files": None, "stop": None}
+    outcome = simulate_away(lambda local: _simulate_into(scenario, local, figure), Path(folder).name, inline_limit_bytes)
     return {**outcome, "stop": None}
 
 
-def _simulate_into(scenario: Scenario, folder: Path) -> str:
+def _simulate_into(scenario: Scenario, folder: Path, figure: bool = True) -> str:
     """Simulate into folder (the worker builds its own OpenSim model); the final status."""
     from fessim.sim.loop import simulate  # imported in the worker process
     try:
-        return simulate(scenario, out_dir=folder).status
+        return simulate(scenario, out_dir=folder, figure=figure).status
     except Exception as error:  # noqa: BLE001 - a run's failure must not stop the study
         ResultsFolder(folder).mark_failed(scenario, f"{type(error).__name__}: {error}")
         return "failed"
@@ -226,8 +227,9 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, cluste
 def compute_runs(client, scenarios_and_folders: list[tuple[Scenario, Path]],
                  on_done: Callable[[Path], None] = lambda folder: None,
                  shared_disk: str | bool = "auto", inline_limit_bytes: int = INLINE_LIMIT_BYTES,
-                 chunk_bytes: int = CHUNK_BYTES) -> int:
+                 chunk_bytes: int = CHUNK_BYTES, figure: bool = True) -> int:
     """Simulate every scenario whose folder holds no final status; return how many were computed.
+    figure: whether each run draws its figure.png.
 
     Every connected worker's environment is checked first (WorkerMismatch, nothing submitted);
     a worker that joins later checks itself before its first run. Files that come home are written
@@ -250,7 +252,7 @@ def compute_runs(client, scenarios_and_folders: list[tuple[Scenario, Path]],
 
     def submit(scenario: Scenario, folder: Path, attempt: int):
         future = client.submit(execute_run, scenario.model_dump(mode="json"), str(folder), scenario.digest(),
-                               tokens[folder.parent], shared_disk, expected, inline_limit_bytes,
+                               tokens[folder.parent], shared_disk, expected, inline_limit_bytes, figure,
                                key=f"fessim-run-{folder.name}-{scenario.digest()[:8]}-{attempt}", pure=False,
                                retries=2)
         futures[future] = (scenario, folder, attempt)

@@ -98,18 +98,20 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
 
 
 def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = False,
-             on_step: Callable[[float], None] = lambda t_s: None) -> Run:
+             on_step: Callable[[float], None] = lambda t_s: None, figure: bool = True) -> Run:
     """Simulate one scenario; with out_dir, write its results folder (kept on failure or Ctrl-C),
-    OpenSim's own log included (opensim.log)."""
+    OpenSim's own log included (opensim.log), and its figure.png unless `figure` is False (about
+    1 s of CPU a run: a tuning's individuals skip it)."""
     if out_dir is None:
         return _simulate(scenario, None, csv, on_step)
     folder = ResultsFolder(Path(out_dir))
     folder.path.mkdir(parents=True, exist_ok=True)
     with opensim_log_to(folder.log_path):
-        return _simulate(scenario, folder, csv, on_step)
+        return _simulate(scenario, folder, csv, on_step, figure)
 
 
-def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_step: Callable[[float], None]) -> Run:
+def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_step: Callable[[float], None],
+              figure: bool = True) -> Run:
     started = time.perf_counter()
     exercise = exercise_for(scenario.exercise)
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
@@ -146,7 +148,7 @@ def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_st
               wall_time_s=time.perf_counter() - started, folder=folder.path if folder else None, masses=masses,
               _trace=None if folder else summary)
     if folder:
-        folder.finish(run, exercise.plot, csv=csv)
+        folder.finish(run, exercise.plot if figure else None, csv=csv)
     if misfit:
         raise misfit  # bad input: the folder says why, the caller reports it
     return run

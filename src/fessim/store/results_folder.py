@@ -175,13 +175,13 @@ class ResultsFolder:
         model.printToXML(str(self.path / "model.osim"))
         self._write_json({"status": "running", "scenario_hash": scenario.digest()})
 
-    def finish(self, run: "Run", plot: Callable, csv: bool = False) -> None:
-        """Write the figure (drawn by `plot`), the CSV trace on request and, last, metrics.json.
+    def finish(self, run: "Run", plot: Callable | None, csv: bool = False) -> None:
+        """Write the figure (drawn by `plot`, none when None), the CSV trace on request and, last, metrics.json.
 
         The trace and the states are already there: the loop streams them."""
         if csv:
             run.trace.to_csv(self.path / "trace.csv", index=False)
-        if len(run.summary):
+        if len(run.summary) and plot is not None:
             plot(run.summary, self.path / "figure.png", title=f"{run.scenario.controller.name} ({run.status})")
         self._write_json({
             "status": run.status,

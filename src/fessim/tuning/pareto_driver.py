@@ -54,22 +54,15 @@ def _told(rows: list[dict[str, Any]], objectives: Sequence[Objective], constrain
           earlier: list[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
     """Minimised objectives and constraint values of the rows, failed ones at the worst of their
     generation (or of the earlier rows)."""
-    def matrix(source):
-        return (np.array([[o.minimised(r[o.name]) for o in objectives] for r in source], dtype=float).reshape(-1, len(objectives)),
-                np.array([[c.violation(r[c.name]) for c in constraints] for r in source], dtype=float).reshape(-1, len(constraints)))
     ok = [r for r in rows if r["status"] == "ok"] or [r for r in earlier if r["status"] == "ok"]
     if not ok:
         reasons = "; ".join(sorted({r["reason"] or "no reason given" for r in rows}))
         raise RuntimeError(f"every individual of the first generation failed: {reasons}")
-    worst_f, worst_g = (m.max(axis=0) for m in matrix(ok))
-    told_f, told_g = [], []
-    for row in rows:
-        if row["status"] == "ok":
-            f, g = matrix([row])
-            told_f.append(f[0]), told_g.append(g[0])
-        else:
-            told_f.append(worst_f), told_g.append(worst_g)
-    return np.array(told_f).reshape(len(rows), -1), np.array(told_g).reshape(len(rows), -1)
+    worst_f, worst_g = (m.max(axis=0) for m in _matrices(ok, objectives, constraints))
+    f, g = _matrices([r if r["status"] == "ok" else ok[0] for r in rows], objectives, constraints)
+    failed = np.array([r["status"] != "ok" for r in rows])
+    f[failed], g[failed] = worst_f, worst_g
+    return f, g
 
 
 def row_of(generation: int, individual: int, params: Mapping[str, float], names: Sequence[str],
@@ -87,12 +80,18 @@ def row_of(generation: int, individual: int, params: Mapping[str, float], names:
     return row
 
 
+def _matrices(rows: list[dict[str, Any]], objectives: Sequence[Objective],
+              constraints: Sequence[Constraint]) -> tuple[np.ndarray, np.ndarray]:
+    """(minimised objectives, constraint values) of the rows, one row each."""
+    f = np.array([[o.minimised(r[o.name]) for o in objectives] for r in rows], dtype=float)
+    g = np.array([[c.violation(r[c.name]) for c in constraints] for r in rows], dtype=float)
+    return f.reshape(len(rows), len(objectives)), g.reshape(len(rows), len(constraints))
+
+
 def measured(rows: list[dict[str, Any]], objectives: Sequence[Objective],
              constraints: Sequence[Constraint]) -> tuple[np.ndarray, np.ndarray]:
     """Minimised objectives and constraint values of the successful rows."""
-    ok = [r for r in rows if r["status"] == "ok"]
-    return (np.array([[o.minimised(r[o.name]) for o in objectives] for r in ok], dtype=float).reshape(-1, len(objectives)),
-            np.array([[c.violation(r[c.name]) for c in constraints] for r in ok], dtype=float).reshape(-1, len(constraints)))
+    return _matrices([r for r in rows if r["status"] == "ok"], objectives, constraints)
 
 
 def history_of(rows: list[dict[str, Any]], objectives: Sequence[Objective], constraints: Sequence[Constraint]) -> pd.DataFrame:
