@@ -3,7 +3,7 @@
 A point is feasible when every constraint value is <= 0. The front is the feasible points no other
 feasible point dominates (as good in every objective and better in one). The hypervolume is taken in
 a fixed frame, so generations compare: each objective shifted by `ideal` and divided by `scale`
-(from the first generation's feasible points: their minimum and range), the reference point at
+(from the first generation with feasible points: their minimum and range), the reference point at
 1.1 in every normalised objective; points beyond it add nothing.
 """
 

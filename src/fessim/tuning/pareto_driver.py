@@ -95,8 +95,9 @@ def measured(rows: list[dict[str, Any]], objectives: Sequence[Objective],
 
 
 def history_of(rows: list[dict[str, Any]], objectives: Sequence[Objective], constraints: Sequence[Constraint]) -> pd.DataFrame:
-    """Per generation: the hypervolume of the feasible front of every row so far, in the frame of
-    generation 0's feasible rows (fessim.tuning.nondominated), and that front's size."""
+    """Per generation: the hypervolume of the feasible front of every row so far, in the frame of the
+    first generation with feasible rows (fessim.tuning.nondominated; 0 until then), that front's size
+    and the feasible rows so far."""
     generations = sorted({r["generation"] for r in rows})
     frame = None
     history = []
