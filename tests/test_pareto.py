@@ -94,6 +94,13 @@ def test_an_analytic_front_is_feasible_non_dominated_and_dominates_the_rest(tmp_
     assert result.history.hypervolume.is_monotonic_increasing and len(result.history) == 15
 
 
+def test_the_first_generation_starts_with_the_initial_individuals_clipped():
+    optimizer = NSGA(SPACE, "nsga2", 2, 1, 6, seed=2, initial_params=[{"x": 0.5, "y": 2.0}, {"x": 0.1, "y": 0.2}])
+    assert optimizer.ask()[:2] == [{"x": 0.5, "y": 1.0}, {"x": 0.1, "y": 0.2}]
+    with pytest.raises(ValueError, match="5 initial individuals for a population of 4"):
+        NSGA(SPACE, "nsga2", 2, 0, 4, initial_params=[{"x": 0.0, "y": 0.0}] * 5)
+
+
 def test_nsga3_resumes_to_the_same_result(tmp_path):
     whole = run_pareto(NSGA(SPACE, "nsga3", 2, 1, 8, seed=4), OBJECTIVES, CONSTRAINTS, analytic, 4, None)
     path = tmp_path / "checkpoint.json"
@@ -168,6 +175,11 @@ def test_a_4_by_2_run_resumes_and_writes_its_front(tiny_front):
     assert len(front) >= 1 and (front.saturated_fraction <= 0.95).all()
     assert not any(dominates(a, b) for a in values for b in values)
     assert len(pd.read_csv(folder / "hypervolume.csv")) == 2
+    from fessim.execution.tuning_run import initial_parameters, tuning_space
+
+    scenario = build_scenario({"controller": {"name": "qhg-pi@thesis"}})
+    space = tuning_space(scenario, build_scenario({"tuning": {"objectives": ["rmse", "charge"], "parameters": ["kp", "ki"]}}).tuning)
+    assert table.loc[0, ["kp", "ki"]].tolist() == list(initial_parameters(scenario, space).values())  # seeded
     markers = pd.read_csv(folder / "markers.csv")
     assert markers.label.tolist() == ["thesis preset (qhg-pi@thesis)", "GA retune (qhg-pi)"]
     assert (folder / "pareto.png").read_bytes()[:4] == b"\x89PNG"

@@ -4,7 +4,8 @@ each generation simulated in parallel on Dask, as the GA's (fessim.execution.tun
 Before the first generation the reference points are simulated: the thesis preset (NAME@thesis),
 the preset as shipped when it is this model's GA retune, and the scenario itself when its controller
 values are neither. Their measures check every objective and constraint name up front (an unknown
-one is bad input) and they are marked on the figure.
+one is bad input), their values are the first generation's first individuals (so the front holds
+them or points that dominate them), and they are marked on the figure.
 
 The tuning folder holds evaluations.parquet/csv (every individual: parameters, each measure, on_front,
 status, reason, metrics, run folder), pareto.parquet/csv (the front's rows), markers.csv,
@@ -30,7 +31,7 @@ from fessim.controllers.factory import is_custom, preset_for
 from fessim.core.atomic import write_text_atomically
 from fessim.execution.cluster import ClusterSpec
 from fessim.execution.study import compute_runs, dask_client, final_status
-from fessim.execution.tuning_run import tuning_space, with_parameters, without_energetics
+from fessim.execution.tuning_run import initial_parameters, tuning_space, with_parameters, without_energetics
 from fessim.store.results_folder import ResultsFolder
 from fessim.store.study_folder import StudyFolder
 from fessim.tuning.nsga import NSGA
@@ -126,7 +127,6 @@ def tune_pareto(scenario: Scenario, tuning_dir: Path, scheduler: str | None = No
     objectives, constraints = objectives_of(scenario)
     names = measure_names(objectives, constraints)
     space = tuning_space(scenario, tuning)
-    optimizer = NSGA(space, tuning.optimizer, len(objectives), len(constraints), tuning.population, tuning.seed)
     tuning_dir = Path(tuning_dir)
     study = StudyFolder(tuning_dir)
     study.create()
@@ -160,6 +160,9 @@ def tune_pareto(scenario: Scenario, tuning_dir: Path, scheduler: str | None = No
         completed = [f for f in point_folders if final_status(f) == "completed"]
         if completed:
             check_names(completed[0], names)
+        seeds = [initial_parameters(s, space) for s in points.values()][:tuning.population]
+        optimizer = NSGA(space, tuning.optimizer, len(objectives), len(constraints), tuning.population, tuning.seed,
+                         initial_params=seeds)
         result = run_pareto(optimizer, objectives, constraints, evaluate, tuning.generations,
                             tuning_dir / "checkpoint.json", on_generation)
     markers = pd.DataFrame([{"label": label, **(e.values or {name: math.nan for name in names}),

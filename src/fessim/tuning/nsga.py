@@ -13,7 +13,7 @@ Das and Dennis's, with the most partitions whose count does not exceed the popul
 from __future__ import annotations
 
 from math import comb
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 from pymoo.algorithms.moo.nsga2 import NSGA2
@@ -41,13 +41,16 @@ class NSGA:
     """NSGA-II or NSGA-III over the space, in the space's own units.
 
     algorithm: 'nsga2' or 'nsga3'; objectives: how many (>= 2); constraints: how many (>= 0);
-    population_size: individuals per generation (>= 4); seed: of pymoo's Generator.
+    population_size: individuals per generation (>= 4); seed: of pymoo's Generator and of the first
+    generation's uniform draws; initial_params: the first generation's first individuals (clipped to
+    the bounds; e.g. the presets', so the front holds them or points that dominate them).
     """
 
     kind = "nsga"
 
     def __init__(self, space: ParameterSpace, algorithm: str = "nsga2", objectives: int = 2,
-                 constraints: int = 0, population_size: int = 40, seed: int = 0):
+                 constraints: int = 0, population_size: int = 40, seed: int = 0,
+                 initial_params: Sequence[Mapping[str, float]] = ()):
         if algorithm not in ALGORITHMS:
             raise ValueError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
         if objectives < 2:
@@ -60,14 +63,20 @@ class NSGA:
         self.constraints = int(constraints)
         self.population_size = int(population_size)
         self.seed = int(seed)
+        if len(initial_params) > self.population_size:
+            raise ValueError(f"{len(initial_params)} initial individuals for a population of {self.population_size}")
+        self.initial_params = [space.to_dict(space.clip(space.to_vector(p))) for p in initial_params]
+        first = np.random.default_rng(self.seed).uniform(space.lows, space.highs, (self.population_size, space.dimension))
+        for row, params in enumerate(self.initial_params):
+            first[row] = space.to_vector(params)
         self.problem = Problem(n_var=space.dimension, n_obj=self.objectives, n_ieq_constr=self.constraints,
                                xl=space.lows, xu=space.highs)
         if algorithm == "nsga2":
-            self.algorithm = NSGA2(pop_size=self.population_size)
+            self.algorithm = NSGA2(pop_size=self.population_size, sampling=first)
         else:
             directions = get_reference_directions(
                 "das-dennis", self.objectives, n_partitions=reference_partitions(self.objectives, self.population_size))
-            self.algorithm = NSGA3(ref_dirs=directions, pop_size=self.population_size)
+            self.algorithm = NSGA3(ref_dirs=directions, pop_size=self.population_size, sampling=first)
         self.algorithm.setup(self.problem, termination=NoTermination(), seed=self.seed)
         self._told: list[dict[str, list]] = []
         self._pending = None
@@ -75,7 +84,8 @@ class NSGA:
     def config(self) -> dict[str, Any]:
         """JSON-serialisable constructor arguments."""
         return {"space": self.space.to_json(), "algorithm": self.algorithm_name, "objectives": self.objectives,
-                "constraints": self.constraints, "population_size": self.population_size, "seed": self.seed}
+                "constraints": self.constraints, "population_size": self.population_size, "seed": self.seed,
+                "initial_params": self.initial_params}
 
     @property
     def generation(self) -> int:
