@@ -144,7 +144,6 @@ def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, 
     when the worker sees the client's folder (the token; shared_disk "auto" or True, "files" None),
     else in a temporary folder whose files come back (fessim.execution.results_home.simulate_away). Anything
     that goes wrong in the run itself becomes a failed run with its reason, so the study goes on.
-    figure: whether the run draws its figure.png.
     """
     stop = check_here(expected)
     if stop:
@@ -159,7 +158,8 @@ def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, 
                 "(cluster.shared_disk = true); use \"auto\" to bring the results home"}
     if in_place:
         return {"status": _simulate_into(scenario, Path(folder), figure), "files": None, "stop": None}
-    outcome = simulate_away(lambda local: _simulate_into(scenario, local, figure), Path(folder).name, inline_limit_bytes)
+    outcome = simulate_away(lambda local: _simulate_into(scenario, local, figure), Path(folder).name,
+                            inline_limit_bytes)
     return {**outcome, "stop": None}
 
 
@@ -227,10 +227,11 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, cluste
 def compute_runs(client, scenarios_and_folders: list[tuple[Scenario, Path]],
                  on_done: Callable[[Path], None] = lambda folder: None,
                  shared_disk: str | bool = "auto", inline_limit_bytes: int = INLINE_LIMIT_BYTES,
-                 chunk_bytes: int = CHUNK_BYTES, figure: bool = True) -> int:
+                 chunk_bytes: int = CHUNK_BYTES, figures: bool = True) -> int:
     """Simulate every scenario whose folder holds no final status; return how many were computed.
-    figure: whether each run draws its figure.png.
 
+    figures: False leaves each run's figure.png out (a tuning's individuals: a third of a short
+    reduced run's CPU).
     Every connected worker's environment is checked first (WorkerMismatch, nothing submitted);
     a worker that joins later checks itself before its first run. Files that come home are written
     by fessim.execution.results_home (inline_limit_bytes, chunk_bytes: as there). on_done is called with each
@@ -252,7 +253,7 @@ def compute_runs(client, scenarios_and_folders: list[tuple[Scenario, Path]],
 
     def submit(scenario: Scenario, folder: Path, attempt: int):
         future = client.submit(execute_run, scenario.model_dump(mode="json"), str(folder), scenario.digest(),
-                               tokens[folder.parent], shared_disk, expected, inline_limit_bytes, figure,
+                               tokens[folder.parent], shared_disk, expected, inline_limit_bytes, figures,
                                key=f"fessim-run-{folder.name}-{scenario.digest()[:8]}-{attempt}", pure=False,
                                retries=2)
         futures[future] = (scenario, folder, attempt)

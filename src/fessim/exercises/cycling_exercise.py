@@ -53,6 +53,7 @@ class Cycling(Exercise):
     degrees_of_freedom = 1  # hips, knees and crank, less the two pedal constraints' four equations
     reduced_coordinate = "crankSetToGround"  # fessim.exercises.cycling.CRANK_COORDINATE
     phase_field = "crank_angle_rad"
+    velocity_field = "crank_velocity_rad_s"
     observation_type = Observation
     presets = PRESETS
     compare_colour = "tab:blue"
@@ -78,7 +79,9 @@ class Cycling(Exercise):
             drivetrain_inertia_kg_m2=scenario.equipment.drivetrain_inertia_kg_m2,
             tricycle=scenario.equipment.tricycle,
             height_m=scenario.subject.height_m, mass_kg=scenario.subject.mass_kg,
-            bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad),
+            bushing_damping_n_m_s_rad=scenario.environment.load.bushing_damping_n_m_s_rad,
+            flywheel_inertia_kg_m2=scenario.equipment.flywheel_inertia_kg_m2,
+            rider=scenario.subject.preset),
             _fitted(scenario.subject.model))
 
     def group_muscles(self, group: str) -> tuple[str, ...]:
@@ -95,12 +98,16 @@ class Cycling(Exercise):
 
     def actuator_controls(self, truth, fsc, environment, scenario) -> dict[str, float]:
         """The crank actuator's torque (forward-positive N m): the environment's load and the
-        machine's own resistance (equipment.resistance)."""
+        machine's own resistance (equipment.resistance: the trike's, or the ergometer's brake)."""
         from fessim.exercises.subjects import default_mass_kg
 
         cycling = _model()
         torque_n_m = environment.load.actuator_torque_n_m(truth.crank_velocity_rad_s)
-        if scenario.equipment.resistance:
+        equipment = scenario.equipment
+        if equipment.resistance == "ergometer":
+            brake = cycling.ErgometerResistance(equipment.resistance_n_m, equipment.resistance_w)
+            torque_n_m += brake.torque_at_n_m(truth.crank_velocity_rad_s)
+        elif equipment.resistance:
             if scenario.subject.model:
                 from fessim.exercises.subject_fit import subject_mass_kg
 
@@ -127,7 +134,8 @@ class Cycling(Exercise):
         plot_cycling_run(trace, path, title)
 
     def summary(self, metrics) -> list[SummaryTable]:
-        """Section 5.3's measures (in deg/s, rad/s and rpm), then stimulation per muscle group."""
+        """Section 5.3's measures (in deg/s, rad/s and rpm), stimulation per muscle group, then the session's
+        cadence, crank power, work, power decline and charge."""
         rows = [("rise time (s)", cell(metrics, "rise_time_s"), "", "")]
         measures = [("overshoot", "overshoot")]
         for window, span_s in self.metric_windows_s.items():
@@ -141,10 +149,14 @@ class Cycling(Exercise):
         stimulation = SummaryTable("stimulation (0-1)", ("group", "average", "nonzero average"), tuple(
             (group if MuscleGroup.parse(group).side else f"{group} (both legs)",
              cell(metrics, f"stim_mean_{group}"), cell(metrics, f"stim_nonzero_mean_{group}")) for group in groups))
-        return [tracking, stimulation]
+        session = SummaryTable("session", ("measure", "value"), tuple((label, cell(metrics, key)) for key, label in (
+            ("mean_cadence_rpm", "mean cadence (rpm)"), ("mean_power_w", "mean crank power (W)"),
+            ("work_kj", "work (kJ)"), ("power_70_percent_time_s", "power below 70 % of minute 1 after (s)"),
+            ("charge_mc", "charge, all channels (mC)")) if key in metrics), right_aligned=("value",))
+        return [tracking, stimulation, session]
 
     def report_sections(self) -> dict[str, tuple[tuple[str, str], ...]]:
-        """Figure 5.8's tracking measures, stimulation and energetics over the energetics window."""
+        """Figure 5.8's tracking measures, stimulation and energetics over the energetics window; the session's."""
         window = self.energetics_window
         return {
             "performance": (("t1_max_error_deg_s", "maximum error t1 (deg/s)"),
@@ -155,6 +167,9 @@ class Cycling(Exercise):
             "energetics": ((f"{window}_metabolic_rate_w_kg", f"metabolic rate {window} (W/kg muscle)"),
                            (f"{window}_work_rate_w_kg", f"work rate {window} (W/kg muscle)"),
                            (f"{window}_efficiency_percent", f"efficiency {window} (%)")),
+            "session": (("mean_cadence_rpm", "mean cadence (rpm)"), ("mean_power_w", "mean crank power (W)"),
+                        ("work_kj", "work (kJ)"), ("power_70_percent_time_s", "power below 70 % of minute 1 (s)"),
+                        ("charge_mc", "charge, all channels (mC)")),
         }
 
     def step_reward(self, transition, velocity_weight: float, stimulation_weight: float) -> float:

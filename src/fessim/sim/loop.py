@@ -26,7 +26,7 @@ from fessim.inputs.modifications import Environment
 from fessim.sim.opensim_log import opensim_log_to, quiet_opensim
 from fessim.sim.plant import Plant, PlantFailure
 from fessim.sim.states_file import StatesFile
-from fessim.sim.stepping import ControlPeriod, build_plant, prepare_model
+from fessim.sim.stepping import ControlPeriod, build_plant, fes_layer_for, prepare_model
 from fessim.stimulation.layer import StimulationLayer
 from fessim.store.results_folder import ResultsFolder, Run
 from fessim.store.trace import TraceRecorder
@@ -100,10 +100,9 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
 def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = False,
              on_step: Callable[[float], None] = lambda t_s: None, figure: bool = True) -> Run:
     """Simulate one scenario; with out_dir, write its results folder (kept on failure or Ctrl-C),
-    OpenSim's own log included (opensim.log), and its figure.png unless `figure` is False (about
-    1 s of CPU a run: a tuning's individuals skip it)."""
+    OpenSim's own log included (opensim.log), and its figure.png unless figure is False."""
     if out_dir is None:
-        return _simulate(scenario, None, csv, on_step)
+        return _simulate(scenario, None, csv, on_step, figure)
     folder = ResultsFolder(Path(out_dir))
     folder.path.mkdir(parents=True, exist_ok=True)
     with opensim_log_to(folder.log_path):
@@ -111,11 +110,11 @@ def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = 
 
 
 def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_step: Callable[[float], None],
-              figure: bool = True) -> Run:
+              figure: bool) -> Run:
     started = time.perf_counter()
     exercise = exercise_for(scenario.exercise)
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
-    fes_layer = build.stimulation_layer(scenario.stimulation, fsc.groups, scenario.simulation.control_period_s)
+    fes_layer = fes_layer_for(scenario, fsc.groups, scenario.simulation.control_period_s)
     # before model.osim is written, so the file is the model that ran
     model, driven_muscles = prepare_model(scenario, exercise, fsc.groups, fes_layer, scenario.simulation.energetics)
     if folder:
