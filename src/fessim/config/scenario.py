@@ -470,12 +470,9 @@ class TuningSpec(BaseModel):
         if self.multi_objective:
             if self.population < 4:
                 raise ValueError(f"population: nsga2 and nsga3 need at least 4 individuals, got {self.population}")
-            for parse, texts in ((parse_objectives, [list(self.objectives)]), (parse_constraint, self.constraints)):
-                for text in texts:
-                    try:
-                        parse(text)
-                    except ValueError as error:
-                        raise ValueError(str(error)) from None
+            parse_objectives(list(self.objectives))
+            for text in self.constraints:
+                parse_constraint(text)
         return self
 
     @model_validator(mode="after")
@@ -679,8 +676,8 @@ def build_scenario(data: dict[str, Any], overrides: dict[str, Any] | None = None
 
 
 def with_user_code_near(data: Any, folder: Path) -> Any:
-    """Scenario data whose 'file.py:name' exercise, controller.name, tuning.fitness and tuning.objectives, when not
-    found from the working directory, are looked for beside `folder` (the scenario or study file's)."""
+    """Scenario data whose 'file.py:name' exercise, controller.name, tuning.fitness and tuning.objectives,
+    when not found from the working directory, are looked for beside `folder` (the scenario or study file's)."""
     if not isinstance(data, dict):
         return data
     data = dict(data)
@@ -690,8 +687,8 @@ def with_user_code_near(data: Any, folder: Path) -> Any:
         if isinstance(data.get(table), dict) and isinstance(data[table].get(key), str):
             data[table] = {**data[table], key: near(data[table][key], folder)}
     if isinstance(data.get("tuning"), dict) and isinstance(data["tuning"].get("objectives"), list):
-        data["tuning"] = {**data["tuning"], "objectives": [near(o, folder) if isinstance(o, str) and ".py:" in o else o
-                                                         for o in data["tuning"]["objectives"]]}
+        objectives = [near(o, folder) if isinstance(o, str) and ".py:" in o else o for o in data["tuning"]["objectives"]]
+        data["tuning"] = {**data["tuning"], "objectives": objectives}
     return data
 
 

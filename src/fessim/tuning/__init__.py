@@ -4,8 +4,8 @@ checkpointing drivers. No simulation happens here."""
 
 from fessim.tuning.cmaes import CMAES
 from fessim.tuning.driver import Evaluation, TuningResult, run_tuning
-from fessim.tuning.nsga import NSGA
 from fessim.tuning.ga import GeneticAlgorithm, roulette_wheel, selection_probabilities
+from fessim.tuning.nsga import NSGA
 from fessim.tuning.optimizer import AskTellOptimizer
 from fessim.tuning.space import ParameterSpace, parse_window_bound, window_bound_name, window_bounds
 
