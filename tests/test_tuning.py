@@ -8,18 +8,10 @@ import pandas as pd
 import pytest
 
 from fessim.analysis.fitness import balanced, fitness_function, rowing_speed, stimulation_total, velocity_error
-from fessim.tuning import (
-    CMAES,
-    Evaluation,
-    GeneticAlgorithm,
-    ParameterSpace,
-    parse_window_bound,
-    roulette_wheel,
-    run_tuning,
-    selection_probabilities,
-    window_bound_name,
-    window_bounds,
-)
+from fessim.tuning.cmaes import CMAES
+from fessim.tuning.driver import Evaluation, run_tuning
+from fessim.tuning.ga import GeneticAlgorithm, roulette_wheel, selection_probabilities
+from fessim.tuning.space import ParameterSpace, parse_window_bound, window_bound_name, window_bounds
 
 SPACE = ParameterSpace({"kp": (0.0, 10.0), "ki": (0.0, 5.0), **window_bounds(["RQ"])})
 TARGET = {"kp": 4.0, "ki": 1.0, "windows_deg.RQ.0": 300.0, "windows_deg.RQ.1": 40.0}

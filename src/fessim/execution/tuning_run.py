@@ -34,8 +34,13 @@ from fessim.execution.cluster import ClusterSpec
 from fessim.execution.study import compute_runs, dask_client, final_status
 from fessim.store.results_folder import ResultsFolder
 from fessim.store.study_folder import StudyFolder
-from fessim.tuning import OPTIMIZERS, Evaluation, ParameterSpace, run_tuning
-from fessim.tuning.space import parse_window_bound
+from fessim.tuning.cmaes import CMAES
+from fessim.tuning.driver import Evaluation, run_tuning
+from fessim.tuning.ga import GeneticAlgorithm
+from fessim.tuning.space import ParameterSpace, parse_window_bound
+
+
+OPTIMIZERS = {"ga": GeneticAlgorithm, "cmaes": CMAES}  # [tuning] optimizer: its single-objective class
 
 
 def declared_space(scenario: Scenario) -> ParameterSpace:
