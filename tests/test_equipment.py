@@ -13,6 +13,8 @@ def bodies_of(model):
     bodies = model.getBodySet()
     out = {}
     for name in cycling.EQUIPMENT_BODIES:
+        if not bodies.contains(name):  # the flywheel: the ergometer's only
+            continue
         body = bodies.get(name)
         inertia = body.getInertia().getMoments()
         out[name] = (body.getMass(), tuple(inertia.get(i) for i in range(3)))

@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 
 import fessim
 from fessim.cli.main import app
-from fessim.controllers.presets import PRESETS
+from fessim.controllers.presets import LEARNED_PRESETS, PRESETS
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "hysteresis_controller.py"
 runner = CliRunner()
@@ -24,7 +24,7 @@ def test_every_preset_runs_the_step_scenario_and_pedals_forward(name):
     velocity_deg_s = np.degrees(run.trace.crank_velocity_rad_s.to_numpy())
     assert velocity_deg_s[-25:].mean() == pytest.approx(200.0, rel=0.35)
     groups = {c for c in run.trace.columns if c.startswith("stim_")}
-    assert len(groups) == (6 if name.startswith("qhg") else 4)
+    assert len(groups) == (6 if name.startswith("qhg") or name in LEARNED_PRESETS else 4)  # learned: QHG's windows
 
 
 @pytest.mark.opensim
@@ -34,7 +34,7 @@ def test_oscillator_preset_records_its_oscillator():
 
 
 def test_thesis_aliases_exist_for_every_preset():
-    for name in [n for n in PRESETS if "@" not in n]:
+    for name in [n for n in PRESETS if "@" not in n and n not in LEARNED_PRESETS]:  # learned: no thesis values
         assert f"{name}@thesis" in PRESETS
 
 

@@ -109,8 +109,16 @@ def keys(node) -> set[str]:
 @EXAMPLES
 @given(document_of(Scenario))
 def test_scenario_documents_are_accepted_or_rejected_naming_the_field(document):
-    assert_accepted_or_named(lambda: build_scenario(document), document,
-                             lambda document, scenario: assert_holds(document, scenario.model_dump()))
+    assert_accepted_or_named(lambda: build_scenario(document), document, scenario_holds)
+
+
+def scenario_holds(document: dict, scenario) -> None:
+    """The scenario holds every value of the document; a [stimulation] table that restates the defaults
+    is held as none at all (the same run, the same hash)."""
+    if "stimulation" in document and scenario.stimulation is None:
+        document = {key: value for key, value in document.items() if key != "stimulation"}
+        assert build_scenario(document).digest() == scenario.digest()
+    assert_holds(document, scenario.model_dump())
 
 
 def in_range(field) -> st.SearchStrategy:
@@ -150,7 +158,12 @@ valid_scenarios = st.fixed_dictionaries({}, optional={
 @EXAMPLES
 @given(valid_scenarios)
 def test_valid_scenario_documents_are_accepted_holding_their_values(document):
-    assert_holds(document, build_scenario(document).model_dump())
+    try:
+        scenario = build_scenario(document)
+    except ScenarioError as error:  # values in range, but an entry its table's switch leaves without effect
+        assert "has no effect here" in str(error), error
+        return
+    assert_holds(document, scenario.model_dump())
 
 
 grid = st.fixed_dictionaries({}, optional={

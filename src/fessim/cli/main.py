@@ -845,19 +845,16 @@ def _print_stimulator_metrics(metrics: dict) -> None:
     groups = [k.removeprefix("force_capacity_end_") for k in metrics if k.startswith("force_capacity_end_")]
     if not groups:
         return
-    table = Table(title=f"stimulator (means while firing; {100 * metrics['saturated_fraction']:.1f} % "
-                        "of firing steps at saturation)")
     peaks = f"pulse_width_peak_{groups[0]}_us" in metrics  # the session measures (cycling's)
-    for column in ("channel", "pulse width (us)", "current (mA)", "frequency (Hz)", "force capacity at end",
-                   *(("peak pulse width (us)", "peak current (mA)", "charge (mC)") if peaks else ())):
-        table.add_column(column, justify="left" if column == "channel" else "right")
-    for group in groups:
-        table.add_row(group, f"{metrics[f'pulse_width_mean_{group}_us']:.0f}",
-                      f"{metrics[f'current_mean_{group}_ma']:.1f}", f"{metrics[f'frequency_mean_{group}_hz']:.1f}",
-                      f"{metrics[f'force_capacity_end_{group}']:.3f}",
-                      *((f"{metrics[f'pulse_width_peak_{group}_us']:.0f}", f"{metrics[f'current_peak_{group}_ma']:.1f}",
-                         f"{metrics[f'charge_{group}_mc']:.1f}") if peaks else ()))
-    console.print(table)
+    columns = ("channel", "pulse width (us)", "current (mA)", "frequency (Hz)", "force capacity at end",
+               *(("peak pulse width (us)", "peak current (mA)", "charge (mC)") if peaks else ()))
+    rows = [(group, f"{metrics[f'pulse_width_mean_{group}_us']:.0f}", f"{metrics[f'current_mean_{group}_ma']:.1f}",
+             f"{metrics[f'frequency_mean_{group}_hz']:.1f}", f"{metrics[f'force_capacity_end_{group}']:.3f}",
+             *((f"{metrics[f'pulse_width_peak_{group}_us']:.0f}", f"{metrics[f'current_peak_{group}_ma']:.1f}",
+                f"{metrics[f'charge_{group}_mc']:.1f}") if peaks else ()))
+            for group in groups]
+    print_records(console, f"stimulator (means while firing; {100 * metrics['saturated_fraction']:.1f} % of firing "
+                           "steps at saturation)", columns, rows)
 
 
 def _is_usage_error(error: Exception) -> bool:

@@ -77,9 +77,10 @@ def preset_for(name: str) -> Preset | LawAndFSC:
         return _OWNED[name][1]
     if name not in PRESETS:
         plugins = set(_OWNED) - set(PRESETS) - set(ROWING_PRESETS)
-        known = sorted(PRESETS) + sorted(ROWING_PRESETS) + sorted(plugins)
+        known = [n for n in sorted(PRESETS) + sorted(ROWING_PRESETS) + sorted(plugins) if not n.endswith("@thesis")]
         shown = name if len(name) <= 80 else name[:80] + "..."
-        raise ValueError(f"unknown controller {shown!r}; known: {', '.join(known)} or module:Class")
+        raise ValueError(f"unknown controller {shown!r}; known: {', '.join(known)} (the thesis's also as "
+                         "NAME@thesis; `fessim controllers` lists them) or module:Class")
     return PRESETS[name]
 
 
