@@ -9,7 +9,6 @@ from typer.testing import CliRunner
 
 import fessim.reporting.benchmark as bench
 from fessim.cli.main import app
-from fessim.store.results_folder import ResultsFolder
 
 pytestmark = pytest.mark.opensim  # the reduced engine reduces the built model (cached)
 

@@ -28,12 +28,11 @@ import math
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from fessim.config.scenario import Scenario, ScenarioError, build_scenario, load_scenario
+from fessim.config.scenario import Scenario, ScenarioError, load_scenario
 from fessim.controllers.contract import Observation
 from fessim.envs.env import FESCyclingEnv
 from fessim.exercises.cycling import CRANK_COORDINATE, LOAD_ACTUATOR, crank_angle_rad

@@ -23,7 +23,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from fessim.config.scenario import Scenario, TuningSpec, build_scenario
+from fessim.config.scenario import Scenario, build_scenario
 from fessim.core.documents import read_toml
 from fessim.sim.loop import simulate
 from fessim.store.results_folder import ResultsFolder
