@@ -13,7 +13,8 @@ from typer.testing import CliRunner
 from fessim.analysis.objectives import charge_mc, force_capacity_loss, velocity_rmse_deg_s
 from fessim.cli.main import app
 from fessim.config.scenario import ScenarioError, build_scenario
-from fessim.tuning import NSGA, ParameterSpace
+from fessim.tuning.nsga import NSGA
+from fessim.tuning.space import ParameterSpace
 from fessim.tuning.nondominated import dominates, front_mask, hypervolume
 from fessim.tuning.objectives import parse_constraint, parse_objective, parse_objectives
 from fessim.tuning.pareto_driver import ParetoEvaluation, run_pareto
