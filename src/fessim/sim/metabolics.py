@@ -33,7 +33,6 @@ state must be read with the excitation that drove it: read before applying the n
 
 from __future__ import annotations
 
-
 from typing import Mapping
 
 import numpy as np
@@ -55,6 +54,8 @@ PROBES: dict[str, tuple[str, tuple[bool, bool, bool]]] = {
     "heat_sl": ("umberger2010_heat_sl", (False, True, False)),
     "work_rate": ("umberger2010_work_rate", (False, False, True)),
 }
+
+KINDS = tuple(PROBES)  # the probe kinds in the order of EnergeticsRow's rows
 
 
 def _base_name(muscle: str) -> str:
@@ -131,9 +132,8 @@ class EnergeticsRow:
         power_w = per_muscle_w.sum(axis=1)
         per_kg = np.concatenate([per_muscle_w / self._masses_kg, (power_w / self._total_mass_kg)[:, None]], axis=1)
         row = dict(zip(self._names, per_kg.ravel().tolist()))
-        kinds = list(PROBES)
-        row["metabolic_total_w"] = float(power_w[kinds.index("metabolic")])
-        row["work_rate_positive_w"] = float(power_w[kinds.index("work_rate")])
+        row["metabolic_total_w"] = float(power_w[KINDS.index("metabolic")])
+        row["work_rate_positive_w"] = float(power_w[KINDS.index("work_rate")])
         row["work_rate_negative_w"] = float(sum(np.minimum(fibre_power_w, 0.0).tolist()))  # in order, as before
         return row
 

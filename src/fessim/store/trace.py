@@ -1,8 +1,9 @@
 """The trace of one run, recorded column by column in chunks so memory stays flat however long the run.
 
 Each control step appends one row (a mapping of column name to a number or a string), kept as a
-list of its numbers (one C-level pass over the columns) until a chunk is full; a full chunk becomes one Parquet row group, appended to the trace file
-when there is one, or kept as an Arrow table in memory otherwise. `close()` returns the trace:
+list of its numbers (one C-level pass over the columns) until a chunk is full; a full chunk becomes
+one Parquet row group, appended to the trace file when there is one, or kept as an Arrow table in
+memory otherwise. `close()` returns the trace:
 all of it in memory, or from a file its measures' columns only (`summary_columns`): an hour's
 per-muscle columns would more than double the memory a run needs at its end.
 """
