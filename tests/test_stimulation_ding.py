@@ -177,3 +177,37 @@ def test_normalised_force_is_one_at_the_saturation_steady_state():
     plateau = quad(lambda t: sol(t)[1], last_s, last_s + 1 / 33.0, epsrel=1e-12)[0] * 33.0
     model = make_model("ding2007")
     assert model.reference_force_n == pytest.approx(plateau, rel=1e-4)
+
+
+@pytest.mark.parametrize("model", list(VARIANTS))
+def test_a_layer_advances_its_groups_in_one_call_as_each_model_alone(model):
+    """Three groups, each command changing the width (hmed2018: the current), a pulse-width and a frequency
+    channel: the layer's one-call drive equals each group's model advanced update by update through the
+    stimulator's pulses, bit for bit."""
+    from fessim.stimulation.device import Channel
+    from fessim.stimulation.layer import StimulationLayer
+    from fessim.stimulation.stimulator import Stimulator
+
+    channels = {"RQ": Channel(), "LQ": Channel(frequency_hz=40.0),
+                "RH": Channel(modulated="frequency", frequency_hz=50.0, threshold=20.0, saturation=50.0)}
+    if model == "hmed2018":
+        channels["RQ"] = Channel(modulated="current", current_range_ma=(10.0, 120.0), pulse_width_range_us=(300, 300),
+                                 threshold=20.0, saturation=100.0)
+    layer = StimulationLayer(model, channels, control_period_s=0.02, update_period_s=0.004)
+    alone = {group: make_model(model, channel) for group, channel in channels.items()}
+    stimulator = Stimulator(channels)
+    commands = [{"RQ": 0.3 + 0.1 * (k % 5), "LQ": 1.0 if k < 30 else 0.0, "RH": 0.1 * (k % 11)} for k in range(60)]
+    for k, command in enumerate(commands):
+        layer.command(k * 0.02, command)
+        stimulator.command(k * 0.02, command)
+        times_s, drive = layer.drive_profile((k + 1) * 0.02)
+        for j, t_s in enumerate(times_s):
+            if j:
+                for group, pulses in stimulator.pulses(times_s[j - 1], t_s).items():
+                    alone[group].advance(t_s, pulses, command[group])
+            for group, fes in alone.items():
+                assert drive[group][j] == min(max(fes.normalised_force, 0.0), 1.0)
+    for group, fes in alone.items():
+        assert layer.models[group].states == fes.states
+        assert layer.models[group].force_capacity == fes.force_capacity
+    assert max(drive["LQ"]) < 0.5 < max(max(d) for d in drive.values())  # LQ off for the last 0.6 s

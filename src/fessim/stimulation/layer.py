@@ -6,7 +6,8 @@ The loop commands it at each control instant, then asks for the drive over the c
 period: the layer advances in update periods and returns each group's normalised force at the start
 and after each update. The FES models are isometric (their force does not depend on the plant's
 state), so the whole period's force is known before OpenSim integrates it; the plant follows it
-linearly between the samples, as the activation of the group's OpenSim muscles.
+linearly between the samples, as the activation of the group's OpenSim muscles. Ding models (ding2003,
+ding2007, hmed2018) advance all together, a period in one compiled call (fessim.stimulation.ding_bank).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from collections.abc import Mapping
 
 from fessim.stimulation.device import Channel
 from fessim.stimulation.ding import DingModel, fatigue_rate_overrides
+from fessim.stimulation.ding_bank import DingBank
 from fessim.stimulation.registry import MODELS, make_model
 from fessim.stimulation.stimulator import Stimulator
 
@@ -44,6 +46,7 @@ class StimulationLayer:
         self.models = {group: make_model(model_name, channel, **overrides) for group, channel in channels.items()}
         for model in self.models.values():
             model.reset()
+        self._bank = DingBank(self.models) if issubclass(model_class, DingModel) else None
         self.updates_per_control_period = round(control_period_s / update_period_s)
         self.t_s = 0.0
         self._command = {group: 0.0 for group in channels}
@@ -60,15 +63,18 @@ class StimulationLayer:
     def drive_profile(self, t_end_s: float) -> tuple[list[float], dict[str, list[float]]]:
         """Advance to t_end_s in update periods; the times (s) and each group's drive there, from now."""
         t_start_s = self.t_s
-        times_s = [t_start_s]
-        levels = {group: [level] for group, level in self.drive().items()}
-        for j in range(1, self.updates_per_control_period + 1):
-            t_s = t_start_s + (t_end_s - t_start_s) * j / self.updates_per_control_period
+        times_s = [t_start_s] + [t_start_s + (t_end_s - t_start_s) * j / self.updates_per_control_period
+                                 for j in range(1, self.updates_per_control_period + 1)]
+        if self._bank:
+            levels = self._bank.advance(times_s, self.stimulator.pulses(t_start_s, t_end_s))
+            self.t_s = t_end_s
+            return times_s, dict(zip(self.models, levels))
+        profile = {group: [level] for group, level in self.drive().items()}
+        for t_s in times_s[1:]:
             self.advance(t_s)
-            times_s.append(t_s)
             for group, level in self.drive().items():
-                levels[group].append(level)
-        return times_s, levels
+                profile[group].append(level)
+        return times_s, profile
 
     @property
     def drive_points(self) -> int:
@@ -85,12 +91,17 @@ class StimulationLayer:
     def signals(self) -> dict[str, float]:
         """What each channel sends (pulse width in us, current in mA, frequency in Hz), each group's
         normalised force and force capacity (1 rested), for the trace."""
+        if self._bank:
+            forces, capacities = self._bank.normalised_forces().tolist(), self._bank.force_capacities().tolist()
+        else:
+            forces = [model.normalised_force for model in self.models.values()]
+            capacities = [model.force_capacity for model in self.models.values()]
         row = {}
-        for group, model in self.models.items():
+        for group, force, capacity in zip(self.models, forces, capacities):
             pulse_width_us, current_ma, frequency_hz = self.stimulator.sent(group)
             row[f"pulse_width_us_{group}"] = pulse_width_us
             row[f"current_ma_{group}"] = current_ma
             row[f"frequency_hz_{group}"] = frequency_hz
-            row[f"fes_force_{group}"] = model.normalised_force
-            row[f"force_capacity_{group}"] = model.force_capacity
+            row[f"fes_force_{group}"] = force
+            row[f"force_capacity_{group}"] = capacity
         return row

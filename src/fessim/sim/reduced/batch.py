@@ -127,12 +127,9 @@ class ReducedBatch:
         """Integrate every live plant to t_end_s in steps of at most step_s that land on t_end_s and
         on each breakpoint of the drive in between (the plants share one clock: the first plant's
         profile times are taken for all), where an input's slope changes."""
-        start_s = self.time_s
-        for mark_s in [*(t for t in self.times_s[0].tolist() if start_s < t < t_end_s), t_end_s]:
-            steps = max(1, math.ceil((mark_s - start_s) / self.step_s - 1e-9))
-            advance_batch(self.states, start_s, mark_s, steps, METHODS[self.method], self.tables, self.times_s,
-                          self.levels, self.actuator_n_m, self.guesses, self.alive)
-            start_s = mark_s
+        marks_s = [*(t for t in self.times_s[0].tolist() if self.time_s < t < t_end_s), t_end_s]
+        advance_batch(self.states, self.time_s, np.array(marks_s), self.step_s, METHODS[self.method], self.tables,
+                      self.times_s, self.levels, self.actuator_n_m, self.guesses, self.alive)
         self.time_s = t_end_s
 
     def inputs_now(self) -> np.ndarray:

@@ -115,11 +115,11 @@ def rk4_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, time
 
 
 @numba.njit(cache=True)
-def advance_batch(states: np.ndarray, t0_s: float, t1_s: float, steps: int, method: int, tables,
+def advance_batch(states: np.ndarray, t0_s: float, marks_s: np.ndarray, step_s: float, method: int, tables,
                   times_s: np.ndarray, levels: np.ndarray, actuator_n_m: np.ndarray, guesses: np.ndarray,
                   alive: np.ndarray) -> None:
-    """Integrate every live plant i (states[i], shape (N, 2 + 2M)) from t0_s to t1_s by `method`
-    (RK4 or ARK4).
+    """Integrate every live plant i (states[i], shape (N, 2 + 2M)) from t0_s through each of marks_s (s,
+    increasing) by `method` (RK4 or ARK4), in equal steps of at most step_s between marks.
 
     times_s (N, K), levels (N, M, K): each plant's drive profile; actuator_n_m (N,): generalised
     force of the actuators on the crank coordinate; guesses (N, M): Newton starts, updated;
@@ -129,10 +129,19 @@ def advance_batch(states: np.ndarray, t0_s: float, t1_s: float, steps: int, meth
         if not alive[i]:
             continue
         y = states[i].copy()
-        if method == ARK4:
-            finite = ark4_period(y, t0_s, t1_s, steps, tables, times_s[i], levels[i], actuator_n_m[i], guesses[i])
-        else:
-            finite = rk4_period(y, t0_s, t1_s, steps, tables, times_s[i], levels[i], actuator_n_m[i], guesses[i])
+        start_s = t0_s
+        finite = True
+        for mark_s in marks_s:
+            steps = max(1, math.ceil((mark_s - start_s) / step_s - 1e-9))
+            if method == ARK4:
+                finite = ark4_period(y, start_s, mark_s, steps, tables, times_s[i], levels[i], actuator_n_m[i],
+                                     guesses[i])
+            else:
+                finite = rk4_period(y, start_s, mark_s, steps, tables, times_s[i], levels[i], actuator_n_m[i],
+                                    guesses[i])
+            if not finite:
+                break
+            start_s = mark_s
         if finite:
             states[i] = y
         else:

@@ -1,0 +1,50 @@
+"""Every group's Ding model of a stimulation layer, advanced through a control period in one compiled call."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from fessim.stimulation.ding import A, A_REST, F, REFERENCE, DingModel, _kernel
+from fessim.stimulation.stimulator import Pulse
+
+
+class DingBank:
+    """The models' states as the rows of one array (each model keeps a view of its row, so its properties
+    and the trace read the bank's states) and their parameters, normalising force included."""
+
+    def __init__(self, models: Mapping[str, DingModel]):
+        self.models = dict(models)
+        self.states = np.stack([model.state for model in self.models.values()])
+        for row, model in zip(self.states, self.models.values()):
+            model.state = row
+        self.parameters = np.stack([model.kernel_parameters(model.reference_force_n)
+                                    for model in self.models.values()])
+
+    def advance(self, update_times_s: Sequence[float], pulses: Mapping[str, list[Pulse]]) -> np.ndarray:
+        """Fire each group's pulses and integrate through update_times_s (s, from the models' time on);
+        each group's drive, F over its reference force clipped to [0, 1], at each instant (groups, times)."""
+        times_s, calcium_gains, force_gains, first_pulse = [], [], [], [0]
+        for group, model in self.models.items():
+            sent = None
+            for time_s, pulse_width_us, current_ma in pulses[group]:
+                if sent != (pulse_width_us, current_ma):  # a period's pulses share the latched parameters
+                    sent, gains = (pulse_width_us, current_ma), model.pulse_gains(pulse_width_us, current_ma)
+                times_s.append(time_s)
+                calcium_gains.append(gains[0])
+                force_gains.append(gains[1])
+            first_pulse.append(len(times_s))
+        levels = np.empty((len(self.models), len(update_times_s)))
+        _kernel().advance(self.states, self.parameters, np.array(times_s, dtype=float),
+                          np.array(calcium_gains, dtype=float), np.array(force_gains, dtype=float),
+                          np.array(first_pulse), np.array(update_times_s, dtype=float), levels)
+        return levels
+
+    def normalised_forces(self) -> np.ndarray:
+        """Each group's F over its reference force, unclipped."""
+        return self.states[:, F] / self.parameters[:, REFERENCE]
+
+    def force_capacities(self) -> np.ndarray:
+        """Each group's A over A at rest."""
+        return self.states[:, A] / self.parameters[:, A_REST]
