@@ -64,7 +64,9 @@ class StatesFile:
 
     def _flush(self) -> None:
         if self._filled:
-            np.savetxt(self._body, self._chunk[:self._filled], fmt="%.17g", delimiter="\t")
+            # np.savetxt's text (%.17g, tab-separated), formatted from Python floats: half its time
+            line = "\t".join(["%.17g"] * self._chunk.shape[1]) + "\n"
+            self._body.write("".join(line % tuple(row) for row in self._chunk[:self._filled].tolist()))
             self._filled = 0
 
 

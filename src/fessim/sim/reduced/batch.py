@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 import fessim.sim.reduced.millard as millard
-from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, inputs_at
-from fessim.sim.reduced.energetics import probe_inputs, probe_tables
+from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE
+from fessim.sim.reduced.energetics import ProbeTables, probe_inputs, probe_tables, probe_values
 from fessim.sim.reduced.equilibrium import static_fibre_lengths
 from fessim.sim.reduced.hermite import periodic
 from fessim.sim.reduced import integration
@@ -74,6 +74,7 @@ class ReducedBatch:
         self.guesses = np.zeros((plants, muscles))
         self.alive = np.ones(plants, dtype=bool)
         self.actuator_n_m = np.zeros(plants)
+        self._probe_tables: ProbeTables | None = None
         self.hold(np.zeros((plants, muscles)))
 
     @property
@@ -132,10 +133,6 @@ class ReducedBatch:
                       self.times_s, self.levels, self.actuator_n_m, self.guesses, self.alive)
         self.time_s = t_end_s
 
-    def inputs_now(self) -> np.ndarray:
-        """Each muscle's input at the current time (N, M)."""
-        return inputs_at(self.times_s, self.levels, self.time_s)
-
     def activations(self) -> np.ndarray:
         """Activation of every muscle as it acts (N, M): the input or the state, clamped to [a_min, 1]."""
         return activations_now(self.states, self.time_s, self.times_s, self.levels, self.reduction.parameters)
@@ -144,14 +141,22 @@ class ReducedBatch:
         """Each muscle's quantities now (N, M, sim.reduced.outputs.OUTPUTS), as OpenSim reports them."""
         return muscle_outputs(self.states, self.time_s, self.tables, self.times_s, self.levels, self.guesses)
 
+    @property
+    def probe_tables(self) -> ProbeTables:
+        """The reduction's probes, packed at the first read (sim.reduced.energetics)."""
+        if self._probe_tables is None:
+            r = self.reduction
+            self._probe_tables = probe_tables(r.probes, r.muscle_names, r.parameters)
+        return self._probe_tables
+
     def probe_inputs(self, outputs: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Each Umberger 2010 probe's computeProbeInputs now (W), per plant (N, ...), by probe name;
         outputs: muscle_outputs() when the caller already has them."""
-        tables = getattr(self, "_probe_tables", None)  # the reduction's probes, packed at the first call
-        if tables is None:
-            r = self.reduction
-            tables = self._probe_tables = probe_tables(r.probes, r.muscle_names, r.parameters)
-        return probe_inputs(tables, self.muscle_outputs() if outputs is None else outputs)
+        return probe_inputs(self.probe_tables, self.muscle_outputs() if outputs is None else outputs)
+
+    def probe_values(self, outputs: np.ndarray) -> np.ndarray:
+        """probe_inputs' values side by side (N, columns; sim.reduced.energetics.probe_values)."""
+        return probe_values(self.probe_tables, outputs)
 
     def state_values(self, i: int = 0) -> np.ndarray:
         """Plant i's full OpenSim state vector (reduction.state_labels order): coordinates and

@@ -12,7 +12,7 @@ As OpenSim 4.6 computes it, per muscle (W/kg, then times the probe's muscle mass
   is at least 1 W/kg when enforce_minimum_heat_rate_per_muscle and both heats are on;
 - the probe's vector: [total, basal, muscles...] (basal = coefficient x system mass^exponent).
 
-`probe_tables` packs the probes' settings into arrays once (per reduction); `probe_inputs` then
+`probe_tables` packs the probes' settings into arrays once (per reduction); `probe_values` then
 computes every probe for N plants in one compiled call: the three terms of a muscle once for all
 probes that share its settings (muscles, fibre fractions, masses, factors, negative work and
 recruitment model: fessim's four probes differ in their term switches only), in the same
@@ -189,12 +189,17 @@ def _probes(outputs, column, switches, basal_w, first, probe_first, probe, group
     return out
 
 
+def probe_values(tables: ProbeTables, outputs: np.ndarray) -> np.ndarray:
+    """Every probe's computeProbeInputs for each plant side by side (N, columns), in W, from muscle_outputs
+    (N, M, OUTPUTS) of sim.reduced.outputs; probe k's are columns tables.column[k] on, tables.width[k] wide."""
+    t = tables
+    return _probes(outputs, t.column, t.switches, t.basal_w, t.first, t.probe_first, t.probe, t.group_switches,
+                   t.group_factors, t.muscle, t.slow_fraction, t.mass_kg, t.optimal_m, t.alpha_slow, t.alpha_fast,
+                   t.columns)
+
+
 def probe_inputs(tables: ProbeTables, outputs: np.ndarray) -> dict[str, np.ndarray]:
     """Each probe's computeProbeInputs for each plant (N, 2 + its muscles, or N, 1 when it reports
-    the total only), in W, by probe name, from muscle_outputs (N, M, OUTPUTS) of sim.reduced.outputs
-    (views of one array)."""
-    t = tables
-    out = _probes(outputs, t.column, t.switches, t.basal_w, t.first, t.probe_first, t.probe, t.group_switches,
-                  t.group_factors, t.muscle, t.slow_fraction, t.mass_kg, t.optimal_m, t.alpha_slow, t.alpha_fast,
-                  t.columns)
-    return {name: out[:, c:c + w] for name, c, w in zip(t.names, t.column.tolist(), t.width)}
+    the total only), in W, by probe name (views of probe_values)."""
+    out = probe_values(tables, outputs)
+    return {name: out[:, c:c + w] for name, c, w in zip(tables.names, tables.column.tolist(), tables.width)}

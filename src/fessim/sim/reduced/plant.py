@@ -72,13 +72,15 @@ class ReducedPlant:
         self._batch = ReducedBatch(self.reduction, 1, step_s, method)
         if initial_crank_angle_rad is not None:
             self._batch.reset([0], initial_crank_angle_rad)
-        self._levels = np.zeros(len(names))
+        self._levels = np.zeros(len(names))  # each muscle's latest input level
+        self._profile_groups: tuple[str, ...] = ()
         self._controls = {name: 0.0 for name in self.reduction.actuators}
         self.state_labels = list(self.reduction.state_labels)
         self.model_name = model.getName()
         self._joint_moments = JointMomentColumns(self.reduction, joint_moments) if joint_moments else None
         self._outputs: np.ndarray | None = None  # the muscles' outputs of this state and inputs, once read
-        self._metabolics = _ProbeColumns(self.reduction, metabolics_muscles) if metabolics_muscles else None
+        self._metabolics = (_ProbeColumns(self.reduction, self._batch.probe_tables, metabolics_muscles)
+                            if metabolics_muscles else None)
         self.masses = ({"muscle_masses_kg": self._metabolics.masses_kg,
                         "body_mass_kg": body_mass_kg(model, equipment_bodies)} if self._metabolics else {})
 
@@ -106,9 +108,13 @@ class ReducedPlant:
         """Drive each group's muscles through levels at times_s (s), linearly in between
         (OpenSim's PiecewiseLinearFunction); muscles of groups not given hold their last level."""
         times = np.asarray(times_s, dtype=float)
-        levels = np.repeat(self._batch.inputs_now()[0][:, None], times.size, axis=1)
-        for group, values in levels_by_group.items():
-            levels[self._group_index[group]] = np.asarray(values, dtype=float)
+        levels = np.repeat(self._levels[:, None], times.size, axis=1)
+        groups = tuple(levels_by_group)
+        if groups != self._profile_groups:  # each driven muscle's row in the groups' levels, made once
+            self._profile_groups = groups
+            self._profile_rows = np.concatenate([np.full(self._group_index[g].size, i) for i, g in enumerate(groups)])
+            self._profile_muscles = np.concatenate([self._group_index[g] for g in groups])
+        levels[self._profile_muscles] = np.asarray(list(levels_by_group.values()), dtype=float)[self._profile_rows]
         self._levels = levels[:, -1].copy()
         self._batch.follow(times[None, :], levels[None, :, :])
         self._set_controls(actuator_controls)
@@ -156,8 +162,7 @@ class ReducedPlant:
         if self._metabolics is None:
             return {}
         outputs = self._muscle_outputs()  # once, for the probes, the fibre power and the joint moments
-        probes = {name: values[0] for name, values in self._batch.probe_inputs(outputs).items()}
-        return self._metabolics.row(probes, outputs[0])
+        return self._metabolics.row(self._batch.probe_values(outputs)[0], outputs[0])
 
     def _muscle_outputs(self) -> np.ndarray:
         """The batch's muscle_outputs (1, M, OUTPUTS) in the current state and inputs, computed once."""
@@ -181,21 +186,22 @@ class ReducedPlant:
 
 
 class _ProbeColumns:
-    """Where each metabolics muscle sits in the reduction's probe vectors ([total, basal, muscles...])
-    and in its muscle table, and the muscles' masses as the probes hold them."""
+    """Where each metabolics muscle sits in the probes' values side by side (sim.reduced.energetics.probe_values;
+    a probe's are [total, basal, muscles...]) and in the muscle table, and the muscles' masses as the probes
+    hold them."""
 
-    def __init__(self, reduction, muscle_names):
+    def __init__(self, reduction, tables, muscle_names):
         self.muscle_names = tuple(muscle_names)
         probes = {probe["name"]: probe for probe in reduction.probes}
-        self._index = [(name, np.array([2 + probes[name]["muscles"].index(m) for m in self.muscle_names]))
-                       for name, _ in PROBES.values()]
+        columns = dict(zip(tables.names, tables.column.tolist()))
+        self._columns = np.array([[columns[name] + 2 + probes[name]["muscles"].index(m) for m in self.muscle_names]
+                                  for name, _ in PROBES.values()])
         reported = probes[PROBES["metabolic"][0]]
         self.masses_kg = {m: reported["mass_kg"][reported["muscles"].index(m)] for m in self.muscle_names}
         self._row = EnergeticsRow(self.muscle_names, np.array([self.masses_kg[m] for m in self.muscle_names]))
         self._muscle = np.array([reduction.muscle_names.index(m) for m in self.muscle_names])
 
-    def row(self, probe_inputs: dict[str, np.ndarray], outputs: np.ndarray) -> dict[str, float]:
-        per_muscle_w = np.array([probe_inputs[name][index] for name, index in self._index])
+    def row(self, probe_values: np.ndarray, outputs: np.ndarray) -> dict[str, float]:
         muscles = outputs[self._muscle]
         fibre_power_w = -np.maximum(muscles[:, ACTIVE_FORCE_N], 0.0) * muscles[:, FIBER_VELOCITY_M_S]
-        return self._row(per_muscle_w, fibre_power_w)
+        return self._row(probe_values[self._columns], fibre_power_w)
