@@ -10,10 +10,9 @@ import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE
 from fessim.sim.reduced.energetics import ProbeTables, probe_inputs, probe_tables, probe_values
 from fessim.sim.reduced.equilibrium import static_fibre_lengths
-from fessim.sim.reduced.hermite import periodic
 from fessim.sim.reduced import integration
 from fessim.sim.reduced.integration import DEFAULT_STEP_S, METHODS, advance_batch
-from fessim.sim.reduced.outputs import activations_now, muscle_outputs
+from fessim.sim.reduced.outputs import activations_now, full_state, muscle_outputs
 from fessim.sim.reduced.reduction import Reduction
 
 
@@ -56,10 +55,13 @@ class ReducedBatch:
         labels = reduction.state_labels
         self._crank_value = _label_index(labels, f"/{reduction.crank_name}/value")
         self._crank_speed = _label_index(labels, f"/{reduction.crank_name}/speed")
-        self._fibre = [_label_index(labels, f"/{name}/fiber_length") for name in reduction.muscle_names]
-        self._activation = [_label_index(labels, f"/{name}/activation") for name in reduction.muscle_names]
-        self._coordinate_labels = [(_label_index(labels, f"/{name}/value"), _label_index(labels, f"/{name}/speed"))
-                                   for name in reduction.coordinate_names]
+        def indices(suffix: str, names: list[str]) -> np.ndarray:
+            return np.array([_label_index(labels, f"/{name}/{suffix}") for name in names], dtype=np.int64)
+
+        self._fibre = indices("fiber_length", reduction.muscle_names)
+        self._activation = indices("activation", reduction.muscle_names)
+        self._coordinate_value = indices("value", reduction.coordinate_names)
+        self._coordinate_speed = indices("speed", reduction.coordinate_names)
         initial = np.zeros(2 + 2 * muscles)
         initial[CRANK_Q] = reduction.initial_state[self._crank_value]
         initial[CRANK_U] = reduction.initial_state[self._crank_speed]
@@ -161,19 +163,6 @@ class ReducedBatch:
     def state_values(self, i: int = 0) -> np.ndarray:
         """Plant i's full OpenSim state vector (reduction.state_labels order): coordinates and
         speeds rebuilt from the crank by the sampled tables, muscle states from the kernel."""
-        reduction = self.reduction
-        values = reduction.initial_state.copy()
-        q, u = self.states[i, CRANK_Q], self.states[i, CRANK_U]
-        for j, (value_index, speed_index) in enumerate(self._coordinate_labels):
-            value, rate = periodic(reduction.coordinates[j], reduction.step_rad, q)
-            if j == reduction.crank_index:
-                value, rate = q, 1.0
-            values[value_index] = value
-            values[speed_index] = rate * u
-        muscles = len(reduction.muscle_names)
-        for m in range(muscles):
-            if self._fibre[m] >= 0:
-                values[self._fibre[m]] = self.states[i, FIRST_FIBRE + m]
-            if self._activation[m] >= 0:
-                values[self._activation[m]] = self.states[i, FIRST_FIBRE + muscles + m]
-        return values
+        r = self.reduction
+        return full_state(self.states[i], r.initial_state, r.coordinates, r.step_rad, r.crank_index,
+                          self._coordinate_value, self._coordinate_speed, self._fibre, self._activation)

@@ -1,5 +1,5 @@
 """Each muscle's quantities at the current states, as OpenSim's muscle reports them (for the
-energetics and the muscle records), compiled for N plants."""
+energetics and the muscle records), compiled for N plants; and a plant's full OpenSim state vector."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 
 import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE, drive
-from fessim.sim.reduced.hermite import curve
+from fessim.sim.reduced.hermite import curve, periodic
 
 # columns of muscle_outputs
 ACTIVATION, EXCITATION, NORM_FIBER_LENGTH, FIBER_VELOCITY_M_S, ACTIVE_FL, ACTIVE_FORCE_N, TENDON_FORCE_N = range(7)
@@ -63,3 +63,28 @@ def muscle_outputs(states, t_s, tables, times_s, levels, guesses) -> np.ndarray:
             out[i, m, ACTIVE_FORCE_N] = 0.0 if clamped else parameters[m, millard.FISO_N] * activation * active * fv
             out[i, m, TENDON_FORCE_N] = tendon_n
     return out
+
+
+@numba.njit(cache=True)
+def full_state(y: np.ndarray, template: np.ndarray, coordinates: np.ndarray, step_rad: float, crank_index: int,
+               value_index: np.ndarray, speed_index: np.ndarray, fibre_index: np.ndarray,
+               activation_index: np.ndarray) -> np.ndarray:
+    """One plant's OpenSim state vector: template (the initial state) with each coordinate j's value and speed
+    (at value_index[j], speed_index[j]) rebuilt from the crank by its periodic table coordinates[j], and each
+    muscle's fibre length and activation state from y where the model has them (index >= 0)."""
+    values = template.copy()
+    q, u = y[CRANK_Q], y[CRANK_U]
+    for j in range(value_index.size):
+        if j == crank_index:
+            value, rate = q, 1.0
+        else:
+            value, rate = periodic(coordinates[j], step_rad, q)
+        values[value_index[j]] = value
+        values[speed_index[j]] = rate * u
+    muscles = fibre_index.size
+    for m in range(muscles):
+        if fibre_index[m] >= 0:
+            values[fibre_index[m]] = y[FIRST_FIBRE + m]
+        if activation_index[m] >= 0:
+            values[activation_index[m]] = y[FIRST_FIBRE + muscles + m]
+    return values
