@@ -19,9 +19,9 @@ KNEE = f"{EXAMPLE}:KneeExtension"
 
 def test_a_plugin_summary_is_its_metric_labels_or_every_metric():
     knee = exercise_for(KNEE)
-    [table] = knee.summary({"repetitions": 4.0, "range_of_motion_deg": 84.71234})
+    [table] = knee.summary({"repetitions": 4, "range_of_motion_deg": 84.71234})
     assert (table.title, table.columns, table.right_aligned) == ("knee-extension", ("measure", "value"), ("value",))
-    assert table.rows[:3] == (("repetitions", "4.000"), ("repetitions per minute", "-"),
+    assert table.rows[:3] == (("repetitions", "4"), ("repetitions per minute", "-"),
                               ("range of motion (deg)", "84.712"))
     assert len(table.rows) == len(knee.metric_labels)
     unlabelled = type("Unlabelled", (type(knee),), {"metric_labels": {}})()

@@ -293,7 +293,7 @@ class KneeExtension(Exercise):
         duration_s = time_s[-1] + (time_s[1] - time_s[0] if len(time_s) > 1 else 0.0)
         flexion_deg = np.degrees(trace["knee_flexion_rad"].to_numpy())
         repetitions = repetition_count(trace)
-        metrics = {"repetitions": float(repetitions),
+        metrics = {"repetitions": int(repetitions),
                    "repetitions_per_minute": 60.0 * repetitions / duration_s if duration_s > 0 else math.nan,
                    "range_of_motion_deg": float(flexion_deg.max() - flexion_deg.min()),
                    "peak_knee_torque_n_m": float(trace["knee_muscle_moment_n_m"].max()),

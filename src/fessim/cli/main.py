@@ -441,7 +441,7 @@ def _tune_pareto(scenario: Scenario, folder: Path, names, scheduler, workers, cl
                   f"{folder / 'pareto.png'}; choose one with `fessim tune pick {folder} --knee`")
 
 
-@app.command("tune-pick")
+@app.command("tune-pick", hidden=True)  # called as `fessim tune pick` (main() rewrites it); tune's help names it
 def tune_pick(
     tuning_dir: Path = typer.Argument(..., help="A folder written by `fessim tune --objectives`."),
     knee: bool = typer.Option(False, "--knee", help="The front's knee (farthest from the extremes' plane)."),

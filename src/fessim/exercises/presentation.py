@@ -23,8 +23,10 @@ class SummaryTable:
 
 
 def cell(metrics: Mapping[str, float], key: str, decimals: int = 3) -> str:
-    """A metric with three decimals (a count: none); '-' when absent or NaN."""
+    """A metric with three decimals, a count (an int) as it is; '-' when absent or NaN."""
     value = metrics.get(key)
+    if isinstance(value, int) and not isinstance(value, bool):
+        return str(value)
     return "-" if value is None or value != value else f"{value:.{decimals}f}"
 
 
