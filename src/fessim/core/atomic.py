@@ -12,9 +12,10 @@ from typing import Iterator
 @contextmanager
 def atomic_path(path: Path) -> Iterator[Path]:
     """A temporary path beside `path` to write to; renamed onto `path` when the block ends, removed
-    if it raises."""
+    if it raises. The name holds the process id: two processes writing one file (two studies in one
+    folder) each rename their own, whole, and the last one wins."""
     path = Path(path)
-    temporary = path.with_name(f".{path.name}.tmp")
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         yield temporary
         os.replace(temporary, path)
