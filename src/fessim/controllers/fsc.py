@@ -73,6 +73,9 @@ class CrankAngleFSC:
         self.opposing_groups = tuple(opposing_groups)
         kinds = [group_kind(g) for g in self.windows_deg]
         self.groups = tuple(str(MuscleGroup(side, kind)) for kind in kinds for side in SIDES)
+        # per window: the right leg's group, the left's (LEFT_LEG_DELAY_DEG behind) and the window (deg)
+        self._legs = [(group, str(MuscleGroup.parse(group).other_side()), window)
+                      for group, window in self.windows_deg.items()]
         self.state = ""
 
     def reset(self, observation: Observation) -> None:
@@ -81,12 +84,11 @@ class CrankAngleFSC:
     def active_groups(self, crank_angle_deg: float) -> set[str]:
         """Groups whose window holds the crank angle (deg, thesis convention)."""
         active = set()
-        for group, (start, end) in self.windows_deg.items():
-            right = MuscleGroup.parse(group)
+        for right, left, (start, end) in self._legs:
             if in_window(crank_angle_deg, start, end):
-                active.add(str(right))
+                active.add(right)
             if in_window(crank_angle_deg - LEFT_LEG_DELAY_DEG, start, end):
-                active.add(str(right.other_side()))
+                active.add(left)
         return active
 
     def step(self, observation: Observation, command: float) -> dict[str, float]:
