@@ -133,6 +133,9 @@ def speed() -> None:
     for engine, episodes in (("opensim", 1), ("reduced", 4)):
         env = gym.make("fessim/FESCycling-v0", scenario={"duration_s": 5.0, "simulation": {"engine": engine}})
         env.reset(seed=0)
+        # random actions drawn ahead: gymnasium's Box.sample costs more than a reduced step (about 0.3 ms)
+        actions = np.random.default_rng(0).uniform(env.action_space.low, env.action_space.high,
+                                                   (episodes * 1000, *env.action_space.shape))
         steps, step_cpu_s, reset_cpu_s = 0, 0.0, 0.0
         for _ in range(episodes):
             started = time.process_time()
@@ -141,7 +144,7 @@ def speed() -> None:
             done = False
             started = time.process_time()
             while not done:
-                _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+                _, _, terminated, truncated, _ = env.step(actions[steps].astype(env.action_space.dtype))
                 steps += 1
                 done = terminated or truncated
             step_cpu_s += time.process_time() - started
