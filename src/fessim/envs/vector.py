@@ -40,6 +40,7 @@ from fessim.sim.plant import PlantFailure
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.batch import ReducedBatch
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, inputs_at
+from fessim.sim.reduced.group_drive import GroupDrive
 from fessim.sim.reduced.reduction import DEFAULT_CACHE_DIR, reduce_model
 from fessim.sim.stepping import prepare_model
 
@@ -99,14 +100,11 @@ class BatchRowPlant:
         reduction = shared.reduction
         names = reduction.muscle_names
         self.shared, self.row, self.reduction = shared, row, reduction
-        self._group_index = {group: np.array([names.index(m) for m in muscles], dtype=int)
-                             for group, muscles in group_muscles.items()}
-        self._driven = [m for indices in self._group_index.values() for m in indices]
+        self._drive = GroupDrive(names, group_muscles)
         shared.batch.reset([row], initial_crank_angle_rad)
         self.time_s = reduction.initial_time_s
-        self._levels = np.zeros(len(names))
         self.times_s = np.zeros(1)
-        self.profile = self._levels[:, None].copy()
+        self.profile = self._drive.levels[:, None].copy()
         self._controls = {name: 0.0 for name in reduction.actuators}
         self.actuator_n_m = 0.0
         self.state_labels = list(reduction.state_labels)
@@ -116,20 +114,12 @@ class BatchRowPlant:
         self.actuator_n_m = sum(self.reduction.actuators[name] * control for name, control in self._controls.items())
 
     def apply(self, stimulation, actuator_controls=None) -> None:
-        for group, level in stimulation.items():
-            self._levels[self._group_index[group]] = level
         self.times_s = np.zeros(1)
-        self.profile = self._levels[:, None].copy()
+        self.profile = self._drive.hold(stimulation)[:, None]
         self._set_controls(actuator_controls)
 
     def apply_profile(self, times_s, levels_by_group, actuator_controls=None) -> None:
-        times = np.asarray(times_s, dtype=float)
-        now = inputs_at(self.times_s[None, :], self.profile[None, :, :], self.time_s)[0]
-        levels = np.repeat(now[:, None], times.size, axis=1)
-        for group, values in levels_by_group.items():
-            levels[self._group_index[group]] = np.asarray(values, dtype=float)
-        self._levels = levels[:, -1].copy()
-        self.times_s, self.profile = np.ascontiguousarray(times), np.ascontiguousarray(levels)
+        self.times_s, self.profile = self._drive.profile(times_s, levels_by_group)
         self._set_controls(actuator_controls)
 
     def advance(self, t_end_s: float) -> None:
@@ -152,7 +142,7 @@ class BatchRowPlant:
         states = self.shared.batch.states[self.row, 2 + muscles:]
         raw = np.where(parameters[:, millard.BYPASS] > 0.5, inputs, states)
         values = np.clip(raw, parameters[:, millard.MIN_ACTIVATION], 1.0)
-        return {self.reduction.muscle_names[m]: float(values[m]) for m in self._driven}
+        return {self.reduction.muscle_names[m]: float(values[m]) for m in self._drive.driven}
 
     def energetics(self) -> dict[str, float]:
         return {}

@@ -16,6 +16,7 @@ from fessim.sim.plant import PlantFailure
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.batch import ReducedBatch
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
+from fessim.sim.reduced.group_drive import GroupDrive
 from fessim.sim.reduced.joint_moments import JointMomentColumns
 from fessim.sim.reduced.hermite import periodic
 from fessim.sim.reduced.outputs import ACTIVE_FORCE_N, FIBER_VELOCITY_M_S, TENDON_FORCE_N
@@ -61,19 +62,15 @@ class ReducedPlant:
         for muscle, factor in (force_scale or {}).items():
             self.reduction.parameters[names.index(muscle), millard.FISO_N] *= factor
         self.group_muscles = {group: tuple(muscles) for group, muscles in group_muscles.items()}
-        self._group_index = {group: np.array([names.index(m) for m in muscles], dtype=int)
-                             for group, muscles in self.group_muscles.items()}
-        self._driven = [m for indices in self._group_index.values() for m in indices]
-        self._driven_names = [names[m] for m in self._driven]
-        for m in self._driven:
+        self._drive = GroupDrive(names, self.group_muscles)
+        self._driven_names = [names[m] for m in self._drive.driven]
+        for m in self._drive.driven:
             if bool(self.reduction.parameters[m, millard.BYPASS]) != ignore_activation_dynamics:
                 raise ValueError(f"{names[m]}: ignore_activation_dynamics is "
                                  f"{not ignore_activation_dynamics} in the model")
         self._batch = ReducedBatch(self.reduction, 1, step_s, method)
         if initial_crank_angle_rad is not None:
             self._batch.reset([0], initial_crank_angle_rad)
-        self._levels = np.zeros(len(names))  # each muscle's latest input level
-        self._profile_groups: tuple[str, ...] = ()
         self._controls = {name: 0.0 for name in self.reduction.actuators}
         self.state_labels = list(self.reduction.state_labels)
         self.model_name = model.getName()
@@ -97,9 +94,7 @@ class ReducedPlant:
         """Hold each group's level on its muscles (excitation, or activation when bypassed) and each
         actuator's control (N m, crank_load forward-positive) until the next advance; groups not
         given keep their level."""
-        for group, level in stimulation.items():
-            self._levels[self._group_index[group]] = level
-        self._batch.hold(self._levels[None, :])
+        self._batch.hold(self._drive.hold(stimulation)[None, :])
         self._set_controls(actuator_controls)
         self._outputs = None
 
@@ -107,15 +102,7 @@ class ReducedPlant:
                       actuator_controls: Mapping[str, float] | None = None) -> None:
         """Drive each group's muscles through levels at times_s (s), linearly in between
         (OpenSim's PiecewiseLinearFunction); muscles of groups not given hold their last level."""
-        times = np.asarray(times_s, dtype=float)
-        levels = np.repeat(self._levels[:, None], times.size, axis=1)
-        groups = tuple(levels_by_group)
-        if groups != self._profile_groups:  # each driven muscle's row in the groups' levels, made once
-            self._profile_groups = groups
-            self._profile_rows = np.concatenate([np.full(self._group_index[g].size, i) for i, g in enumerate(groups)])
-            self._profile_muscles = np.concatenate([self._group_index[g] for g in groups])
-        levels[self._profile_muscles] = np.asarray(list(levels_by_group.values()), dtype=float)[self._profile_rows]
-        self._levels = levels[:, -1].copy()
+        times, levels = self._drive.profile(times_s, levels_by_group)
         self._batch.follow(times[None, :], levels[None, :, :])
         self._set_controls(actuator_controls)
         self._outputs = None
@@ -172,7 +159,7 @@ class ReducedPlant:
 
     def activations(self) -> dict[str, float]:
         """Activation of every driven muscle."""
-        return dict(zip(self._driven_names, self._batch.activations()[0, self._driven].tolist()))
+        return dict(zip(self._driven_names, self._batch.activations()[0, self._drive.driven].tolist()))
 
     def probe_inputs(self) -> dict[str, np.ndarray]:
         """Each Umberger 2010 metabolic probe of the model, as its computeProbeInputs returns it (W):

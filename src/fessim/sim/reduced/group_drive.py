@@ -1,0 +1,43 @@
+"""The stimulation groups' levels as each muscle's input to a reduced plant: held over a control period, or
+piecewise linear through an FES layer's drive profile (sim.reduced.plant and fessim.envs.vector share it)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+
+class GroupDrive:
+    """muscle_names: the reduction's muscles; group_muscles: muscle names per stimulated group.
+
+    levels (M,): each muscle's latest input level; a muscle of a group not given keeps its level.
+    driven: the indices of the groups' muscles, in group order.
+    """
+
+    def __init__(self, muscle_names: list[str], group_muscles: Mapping[str, tuple[str, ...]]):
+        self.group_index = {group: np.array([muscle_names.index(m) for m in muscles], dtype=int)
+                            for group, muscles in group_muscles.items()}
+        self.driven = [int(m) for indices in self.group_index.values() for m in indices]
+        self.levels = np.zeros(len(muscle_names))
+        self._groups: tuple[str, ...] = ()  # the groups of the last profile, in its order
+
+    def hold(self, stimulation: Mapping[str, float]) -> np.ndarray:
+        """Each muscle's level (M,) with each given group's level on its muscles."""
+        for group, level in stimulation.items():
+            self.levels[self.group_index[group]] = level
+        return self.levels.copy()
+
+    def profile(self, times_s, levels_by_group: Mapping[str, list[float]]) -> tuple[np.ndarray, np.ndarray]:
+        """The times (K,) and each muscle's levels (M, K) of a drive profile: each given group's levels
+        on its muscles, the others held."""
+        times = np.ascontiguousarray(times_s, dtype=float)
+        levels = np.repeat(self.levels[:, None], times.size, axis=1)
+        groups = tuple(levels_by_group)
+        if groups != self._groups:  # each driven muscle's row in the groups' levels, made once
+            self._groups = groups
+            self._rows = np.concatenate([np.full(self.group_index[g].size, i) for i, g in enumerate(groups)])
+            self._muscles = np.concatenate([self.group_index[g] for g in groups])
+        levels[self._muscles] = np.asarray(list(levels_by_group.values()), dtype=float)[self._rows]
+        self.levels = levels[:, -1].copy()
+        return times, levels
