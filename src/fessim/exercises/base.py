@@ -29,6 +29,7 @@ fessim.exercises.check_exercise(cls) checks a class against all of this.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import typing
 from importlib import resources
@@ -235,14 +236,15 @@ class Exercise:
         return -(velocity_weight * error_rad_s + stimulation)
 
 
-def _float_fields(observation_class: type | None, exercise: str) -> tuple[list[str], list[str]]:
+@functools.cache  # read at every environment step
+def _float_fields(observation_class: type | None, exercise: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """(angle fields, other fields) of an observation dataclass's floats, time_s aside."""
     if observation_class is None:
         raise TypeError(f"the {exercise} exercise names no observation dataclass: set observation_type "
                         "or annotate observe()'s return")
     floats = [f.name for f in dataclasses.fields(observation_class)
               if f.type in (float, "float") and f.name != "time_s"]
-    return [n for n in floats if n.endswith("_rad")], [n for n in floats if not n.endswith("_rad")]
+    return tuple(n for n in floats if n.endswith("_rad")), tuple(n for n in floats if not n.endswith("_rad"))
 
 
 def bundled_model_path(file_name: str = "gait10dof18musc.osim") -> str:
