@@ -12,7 +12,8 @@ from fessim.stimulation.stimulator import Pulse
 
 class DingBank:
     """The models' states as the rows of one array (each model keeps a view of its row, so its properties
-    and the trace read the bank's states) and their parameters, normalising force included."""
+    and the trace read the bank's states) and their parameters, normalising force included, read once when
+    the bank is made."""
 
     def __init__(self, models: Mapping[str, DingModel]):
         self.models = dict(models)
