@@ -215,6 +215,9 @@ def test_cache_is_reused_and_rebuilt_when_the_model_changes(cache_dir, monkeypat
     heavier = reduce_model(tricycle(drivetrain_inertia_kg_m2=DEFAULT_DRIVETRAIN_INERTIA_KG_M2 + added_kg_m2),
                            cache_dir=cache_dir)
     assert builds == [1]
+    # freshly built, its tables are C-ordered as a loaded one's (numba compiles once per layout)
+    assert [name for name, value in vars(heavier).items() if isinstance(value, np.ndarray)
+            and not value.flags.c_contiguous] == []
     base = reduce_model(tricycle(), cache_dir=cache_dir)
     assert heavier.inertia[:, 0] - base.inertia[:, 0] == pytest.approx(np.full(base.inertia.shape[0], added_kg_m2))
 

@@ -73,6 +73,14 @@ class Reduction:
     coordinate_forces: list[str] = field(default_factory=list)
     coordinate_force: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))
 
+    def __post_init__(self) -> None:
+        # C-ordered, as a reduction loaded from its file is: numba compiles its kernels once per array layout, so a
+        # freshly sampled table in another layout would cost every kernel a second compilation (about 24 s)
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray) and not value.flags.c_contiguous:
+                setattr(self, f.name, np.ascontiguousarray(value))
+
     def save(self, path: Path) -> None:
         arrays = {f.name: getattr(self, f.name) for f in fields(self) if isinstance(getattr(self, f.name), np.ndarray)}
         facts = {k: v for k, v in asdict(self).items() if k not in arrays}
