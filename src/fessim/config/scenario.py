@@ -252,7 +252,7 @@ class EquipmentSpec(BaseModel):
     def _preset_defaults(cls, data: Any) -> Any:
         if isinstance(data, str):
             data = {"preset": data}
-        if isinstance(data, dict) and data.get("preset") in machines.TRICYCLES:
+        if isinstance(data, dict) and isinstance(data.get("preset"), str) and data["preset"] in machines.TRICYCLES:
             bodies = machines.TRICYCLES[data["preset"]]
             data = {"drivetrain_inertia_kg_m2": bodies.default_drivetrain_inertia_kg_m2, **data}
             if data["preset"] == "ergometer":
