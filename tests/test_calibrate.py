@@ -26,6 +26,9 @@ SCENARIO = {"subject": {"rider": "sci"},
             "simulation": {"engine": "reduced", "energetics": False}}
 HIDDEN = {"Q": 0.30, "H": 0.40, "G": 0.28}
 HIDDEN_FATIGUE = 2.2
+# the recorded ride (s): the fit's horizons 2, 4 and 8 s and then all of it, as on a longer ride; 9 s give the
+# hidden values back within 0.4 % (12 s within 0.25 %), in half the time
+RIDE_S = 9.0
 
 
 def _ride_table(rows: int = 4) -> pd.DataFrame:
@@ -74,7 +77,7 @@ def test_calibrate_refuses_a_motor_in_one_line():
 
 @pytest.mark.opensim
 def test_calibrate_recovers_hidden_strengths_and_fatigue_within_5_percent(tmp_path):
-    hidden = {**SCENARIO, "duration_s": 12.0,
+    hidden = {**SCENARIO, "duration_s": RIDE_S,
               "subject": {"rider": "sci", "strength": HIDDEN, "ding_fatigue_rate_factor": HIDDEN_FATIGUE}}
     trace = fessim.simulate(fessim.build_scenario(hidden)).trace
     noise = np.random.default_rng(3).uniform(-0.5, 0.5, len(trace))  # a cadence sensor's +-0.5 rpm
@@ -83,7 +86,7 @@ def test_calibrate_recovers_hidden_strengths_and_fatigue_within_5_percent(tmp_pa
         for column in ("pulse_width_us", "current_ma", "frequency_hz"):
             ride[f"{column}_{group}"] = trace[f"{column}_{group}"]
     pd.DataFrame(ride).to_csv(tmp_path / "ride.csv", index=False)
-    (tmp_path / "s.toml").write_bytes(tomli_w.dumps({**SCENARIO, "duration_s": 12.0}).encode())
+    (tmp_path / "s.toml").write_bytes(tomli_w.dumps({**SCENARIO, "duration_s": RIDE_S}).encode())
     result = CliRunner().invoke(app, ["calibrate", str(tmp_path / "ride.csv"), "--scenario", str(tmp_path / "s.toml"),
                                       "--out", str(tmp_path / "out")])
     assert result.exit_code == 0, result.output
