@@ -128,8 +128,10 @@ def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
 
     # a shell's background job ignores SIGINT, and Python then never turns it into Ctrl-C:
     # give the child the default handler, as a terminal would
-    process = subprocess.Popen([sys.executable, "-m", "fessim", "run", "cycling", "--out",
-                                str(tmp_path), "--no-progress", "--rigid-tendons"],  # the first chunk 2.5x sooner
+    # the reduced engine writes the first chunk in about a second (OpenSim: 10 s); an hour is never done before
+    # the signal (the loop and its stop are the same on both engines, test_loop stops an OpenSim run)
+    process = subprocess.Popen([sys.executable, "-m", "fessim", "run", "cycling", "--engine", "reduced",
+                                "--duration", "3600", "--out", str(tmp_path), "--no-progress"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
@@ -142,7 +144,7 @@ def test_ctrl_c_on_the_command_exits_130_and_keeps_the_trace(tmp_path):
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["status"] == "interrupted"
     trace = pd.read_parquet(tmp_path / "trace.parquet")
-    assert 1000 <= len(trace) < 1500  # stopped after the first chunk, before the 30 s end
+    assert 1000 <= len(trace) < 3600 * 50  # stopped after the first chunk, before the 3600 s end
 
 
 @pytest.mark.parametrize("command, shown", [

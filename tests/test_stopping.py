@@ -92,8 +92,10 @@ def test_stop_signals_ask_for_the_shell_exit_codes():
 def test_sigterm_stops_fessim_run_like_ctrl_c(tmp_path):
     folder = tmp_path / "run"
     fessim_command = Path(sys.executable).with_name("fessim")
-    process = subprocess.Popen([str(fessim_command), "run", "cycling", "--duration", "60", "--out", str(folder),
-                                "--no-progress", "--rigid-tendons"],  # the first chunk 2.5x sooner
+    # the reduced engine writes the first chunk in about a second (OpenSim: 10 s); an hour is never done before
+    # the signal (the loop and its stop are the same on both engines, test_loop stops an OpenSim run)
+    process = subprocess.Popen([str(fessim_command), "run", "cycling", "--engine", "reduced", "--duration", "3600",
+                                "--out", str(folder), "--no-progress"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not (folder / ".trace.parquet.partial").exists() and time.monotonic() < deadline:
