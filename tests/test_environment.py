@@ -87,12 +87,18 @@ def test_load_torque_kinds():
     assert CrankLoad(kind="bushing", damping_n_m_s_rad=3.0).actuator_torque_n_m(3.0) == 0.0
 
 
+@pytest.fixture(scope="module")
+def free_trace():
+    """1.5 s without a load: what both kinds of load are compared with (one run)."""
+    return fessim.simulate(fessim.build_scenario({"duration_s": 1.5})).trace
+
+
 @pytest.mark.opensim
 @pytest.mark.parametrize("kind", ["viscous", "bushing"])
-def test_load_opposes_the_crank_in_proportion_to_its_velocity(kind):
+def test_load_opposes_the_crank_in_proportion_to_its_velocity(kind, free_trace):
     loaded = fessim.simulate(fessim.build_scenario({"duration_s": 1.5, "environment": {
         "load": {"kind": kind, "damping_n_m_s_rad": 3.0}}})).trace
-    free = fessim.simulate(fessim.build_scenario({"duration_s": 1.5})).trace
+    free = free_trace
     moving = loaded.crank_velocity_rad_s > 0.5
     ratio = loaded.load_torque_n_m[moving] / loaded.crank_velocity_rad_s[moving]
     assert ratio.to_numpy() == pytest.approx(-3.0, rel=1e-6)
