@@ -118,7 +118,7 @@ class DingModel(ResponseModel):
                          float(self.fatigue), self.max_step_s, reference_force_n])
 
     def advance(self, t_end_s: float, pulses: Sequence[Pulse], command: float = 0.0) -> None:
-        kernel = _kernel()
+        kernel = compiled_kernel()
         gains = np.array([self.pulse_gains(pulse_width_us, current_ma) for _, pulse_width_us, current_ma in pulses],
                          dtype=float).reshape(-1, 2)
         kernel.advance(self.state[None, :], self.kernel_parameters()[None, :],
@@ -163,7 +163,7 @@ def _reference_force_n(cls: type[DingModel], parameters: DingParameters, channel
 
 
 @functools.cache
-def _kernel():
+def compiled_kernel():
     """fessim.stimulation.ding_kernel, imported (and so numba) at the first pulse, not by every command that
     reads a scenario."""
     from fessim.stimulation import ding_kernel

@@ -6,7 +6,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from fessim.stimulation.ding import A, A_REST, F, REFERENCE, DingModel, _kernel
+from fessim.stimulation.ding import A, A_REST, F, REFERENCE, DingModel, compiled_kernel
 from fessim.stimulation.stimulator import Pulse
 
 
@@ -37,7 +37,7 @@ class DingBank:
                 force_gains.append(gains[1])
             first_pulse.append(len(times_s))
         levels = np.empty((len(self.models), len(update_times_s)))
-        _kernel().advance(self.states, self.parameters, np.array(times_s, dtype=float),
+        compiled_kernel().advance(self.states, self.parameters, np.array(times_s, dtype=float),
                           np.array(calcium_gains, dtype=float), np.array(force_gains, dtype=float),
                           np.array(first_pulse), np.array(update_times_s, dtype=float), levels)
         return levels
