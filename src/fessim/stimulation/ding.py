@@ -26,21 +26,13 @@ from typing import ClassVar
 import numpy as np
 
 from fessim.stimulation.device import Channel, StimulationError
+from fessim.stimulation.ding_layout import A, CN, F, KM, STATE_FIELDS, T, TAU1
 from fessim.stimulation.model import ResponseModel, steady_force_n, with_overrides
 from fessim.stimulation.stimulator import Pulse
 
 # Advanced in 5 ms spans, as in the loop, 1 ms RK4 steps keep the force within 1.5e-5 of its peak of a tight
 # solve_ivp at 20-50 Hz (ding2007, the fastest, worst); 2.5 ms steps leave 3e-4.
 MAX_STEP_S = 1e-3
-
-# A model's states and parameters as rows of numbers, for the compiled kernel (fessim.stimulation.ding_kernel).
-STATE_FIELDS = ("t_s", "cn", "calcium_sum", "f_n", "a_n_per_s", "tau1_s", "km", "force_gain", "last_pulse_s")
-T, CN, S, F, A, TAU1, KM, GAIN, LAST = range(len(STATE_FIELDS))  # last_pulse_s is NaN before the first pulse
-PARAMETER_FIELDS = ("tau_c_s", "a_rest_n_per_s", "tau1_rest_s", "tau2_s", "km_rest", "r0_km_offset",
-                    "alpha_a_per_s2", "alpha_tau1_per_n", "alpha_km_per_s_n", "tau_fat_s",
-                    "fatigue", "max_step_s", "reference_force_n")
-(TAU_C, A_REST, TAU1_REST, TAU2, KM_REST, R0_OFFSET, ALPHA_A, ALPHA_TAU1, ALPHA_KM, TAU_FAT,
- FATIGUE, MAX_STEP, REFERENCE) = range(len(PARAMETER_FIELDS))
 
 
 @dataclass(frozen=True)
@@ -90,7 +82,8 @@ class DingModel(ResponseModel):
         self.fatigue = fatigue
         self.max_step_s = max_step_s
         self._reference: tuple[DingParameters, float] | None = None
-        self.state = np.empty(len(STATE_FIELDS))  # STATE_FIELDS; a view into a DingBank's rows once it holds the model
+        # ding_layout's STATE_FIELDS; a view of a DingBank's row once a bank holds the model
+        self.state = np.empty(len(STATE_FIELDS))
         super().__init__(channel)
         self.reset()
 
@@ -111,7 +104,7 @@ class DingModel(ResponseModel):
         return 1.0, 1.0
 
     def kernel_parameters(self, reference_force_n: float = 1.0) -> np.ndarray:
-        """This model's row of the kernel's parameters (PARAMETER_FIELDS)."""
+        """This model's row of the kernel's parameters (ding_layout's PARAMETER_FIELDS)."""
         p = self.parameters
         return np.array([p.tau_c_s, p.a_rest_n_per_s, p.tau1_rest_s, p.tau2_s, p.km_rest, p.r0_km_offset,
                          p.alpha_a_per_s2, p.alpha_tau1_per_n, p.alpha_km_per_s_n, p.tau_fat_s,

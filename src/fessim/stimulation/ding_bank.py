@@ -6,7 +6,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from fessim.stimulation.ding import A, A_REST, F, REFERENCE, DingModel, compiled_kernel
+from fessim.stimulation.ding import DingModel, compiled_kernel
+from fessim.stimulation.ding_layout import A, A_REST, F, REFERENCE
 from fessim.stimulation.stimulator import Pulse
 
 

@@ -1,8 +1,7 @@
 """The Ding force-fatigue model's compiled kernel: any number of muscles advanced through their pulses and a
 series of update instants in one call (fessim.stimulation.ding gives the equations).
 
-A muscle is one row of `states` and one of `parameters` (fessim.stimulation.ding's STATE_FIELDS and
-PARAMETER_FIELDS). Compiled by numba
+A muscle is one row of `states` and one of `parameters` (fessim.stimulation.ding_layout). Compiled by numba
 without fast-math; imported at the first pulse, not by every command that reads a scenario.
 """
 
@@ -13,9 +12,9 @@ import math
 import numba
 import numpy as np
 
-from fessim.stimulation.ding import (A, A_REST, ALPHA_A, ALPHA_KM, ALPHA_TAU1, CN, F, FATIGUE, GAIN, KM, KM_REST,
-                                    LAST, MAX_STEP, R0_OFFSET, REFERENCE, S, T, TAU1, TAU1_REST, TAU2, TAU_C,
-                                    TAU_FAT)
+from fessim.stimulation.ding_layout import (A, A_REST, ALPHA_A, ALPHA_KM, ALPHA_TAU1, CN, F, FATIGUE, GAIN, KM,
+                                           KM_REST, LAST, MAX_STEP, R0_OFFSET, REFERENCE, S, T, TAU1, TAU1_REST, TAU2,
+                                           TAU_C, TAU_FAT)
 
 # Below these the muscle is at rest: CN, S and F are set to zero and only the fatigue states recover.
 REST_CN = 1e-10
