@@ -67,7 +67,7 @@ class StimulationLayer:
                                  for j in range(1, self.updates_per_control_period + 1)]
         if self._bank:
             levels = self._bank.advance(times_s, self.stimulator.pulses(t_start_s, t_end_s))
-            self.t_s = t_end_s
+            self.t_s = times_s[-1]  # where the models are, as advance() leaves it
             return times_s, dict(zip(self.models, levels))
         profile = {group: [level] for group, level in self.drive().items()}
         for t_s in times_s[1:]:
