@@ -8,16 +8,15 @@ does for the PI, the fuzzy law's target is the controller oscillator's frequency
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
-from fessim.controllers.contract import CONTROL_PERIOD_S, Observation
+from fessim.controllers.contract import CONTROL_PERIOD_S
 from fessim.controllers.fuzzy import LAB_SIGMA, FuzzyController
-from fessim.controllers.oscillators import CoupledOscillators
+from fessim.controllers.oscillators import CoupledOscillators, TracksOscillator
 
 
 @dataclass
-class OscillatorFuzzyController:
+class OscillatorFuzzyController(TracksOscillator):
     """FuzzyController on e = dtheta_c1/dt - measured velocity (rad/s).
 
     g_e, g_de, rule_table, sigma, out_of_range as FuzzyController; a_c1: coupling of c1 to the
@@ -33,27 +32,12 @@ class OscillatorFuzzyController:
     sigma: float = LAB_SIGMA
     out_of_range: str = "saturate"
     control_period_s: float = CONTROL_PERIOD_S
-    fuzzy: FuzzyController = field(init=False)
+    law: FuzzyController = field(init=False)
     oscillators: CoupledOscillators = field(init=False)
 
     def __post_init__(self) -> None:
         if not self.a_c1 >= 0:
             raise ValueError(f"a_c1 must be >= 0, got {self.a_c1}")
-        self.fuzzy = FuzzyController(g_e=self.g_e, g_de=self.g_de, rule_table=self.rule_table, sigma=self.sigma,
-                                     out_of_range=self.out_of_range, control_period_s=self.control_period_s)
+        self.law = FuzzyController(g_e=self.g_e, g_de=self.g_de, rule_table=self.rule_table, sigma=self.sigma,
+                                   out_of_range=self.out_of_range, control_period_s=self.control_period_s)
         self.oscillators = CoupledOscillators(self.a_c1)
-
-    def reset(self, observation: Observation) -> None:
-        self.fuzzy.reset(observation)
-        self.oscillators.reset(observation.crank_angle_rad)
-
-    def step(self, t_s: float, observation: Observation, reference_rad_s: float) -> float:
-        target_rad_s = self.oscillators.step(observation.crank_angle_rad, reference_rad_s, self.control_period_s)
-        return self.fuzzy.step(t_s, observation, target_rad_s)
-
-    def signals(self) -> dict[str, float]:
-        """Oscillator c1 for the trace, as OscillatorPIController records it."""
-        return {
-            "oscillator_angle_rad": self.oscillators.theta_c1_rad % (2 * math.pi),
-            "oscillator_velocity_rad_s": self.oscillators.omega_c1_rad_s,
-        }

@@ -60,8 +60,34 @@ class CoupledOscillators:
         return self.omega_c1_rad_s
 
 
+class TracksOscillator:
+    """A law (self.law) whose target is the controller oscillator c1's frequency dtheta_c1/dt instead of
+    the reference (eq 5.8-5.9): the +OSC controllers. A subclass builds self.law and self.oscillators."""
+
+    law: object
+    oscillators: CoupledOscillators
+    control_period_s: float
+
+    def reset(self, observation: Observation) -> None:
+        self.law.reset(observation)
+        self.oscillators.reset(observation.crank_angle_rad)
+
+    def step(self, t_s: float, observation: Observation, reference_rad_s: float) -> float:
+        # The crank angle is wrapped to [0, 2 pi); sin() makes the wrap harmless.
+        target_rad_s = self.oscillators.step(observation.crank_angle_rad, reference_rad_s,
+                                             self.control_period_s)
+        return self.law.step(t_s, observation, target_rad_s)
+
+    def signals(self) -> dict[str, float]:
+        """Oscillator c1 for the trace: angle (wrapped) and frequency. c2 is the trace's ideal angle."""
+        return {
+            "oscillator_angle_rad": self.oscillators.theta_c1_rad % (2 * math.pi),
+            "oscillator_velocity_rad_s": self.oscillators.omega_c1_rad_s,
+        }
+
+
 @dataclass
-class OscillatorPIController:
+class OscillatorPIController(TracksOscillator):
     """PI (QHG-PI+OSC) whose target is the controller oscillator's frequency (section 5.3.4).
 
     kp, ki, u_min, u_max as PIDController; a_c1: coupling of c1 to the crank (rad/s).
@@ -75,29 +101,12 @@ class OscillatorPIController:
     u_min: float = -1.0
     u_max: float = 1.0
     control_period_s: float = CONTROL_PERIOD_S
-    pid: PIDController = field(init=False)
+    law: PIDController = field(init=False)
     oscillators: CoupledOscillators = field(init=False)
 
     def __post_init__(self) -> None:
         if self.a_c1 < 0:
             raise ValueError(f"a_c1 must be >= 0, got {self.a_c1}")
-        self.pid = PIDController(kp=self.kp, ki=self.ki, u_min=self.u_min, u_max=self.u_max,
+        self.law = PIDController(kp=self.kp, ki=self.ki, u_min=self.u_min, u_max=self.u_max,
                                  control_period_s=self.control_period_s)
         self.oscillators = CoupledOscillators(self.a_c1)
-
-    def reset(self, observation: Observation) -> None:
-        self.pid.reset(observation)
-        self.oscillators.reset(observation.crank_angle_rad)
-
-    def step(self, t_s: float, observation: Observation, reference_rad_s: float) -> float:
-        # The crank angle is wrapped to [0, 2 pi); sin() makes the wrap harmless.
-        target_rad_s = self.oscillators.step(observation.crank_angle_rad, reference_rad_s,
-                                             self.control_period_s)
-        return self.pid.step(t_s, observation, target_rad_s)
-
-    def signals(self) -> dict[str, float]:
-        """Oscillator c1 for the trace: angle (wrapped) and frequency. c2 is the trace's ideal angle."""
-        return {
-            "oscillator_angle_rad": self.oscillators.theta_c1_rad % (2 * math.pi),
-            "oscillator_velocity_rad_s": self.oscillators.omega_c1_rad_s,
-        }
