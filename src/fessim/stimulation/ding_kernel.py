@@ -33,20 +33,20 @@ def advance(states: np.ndarray, parameters: np.ndarray, pulse_times_s: np.ndarra
         k = first_pulse[g]
         for j in range(update_times_s.size):
             while k < first_pulse[g + 1] and pulse_times_s[k] < update_times_s[j]:
-                _integrate(state, p, pulse_times_s[k])
                 _pulse(state, p, pulse_times_s[k], calcium_gains[k], force_gains[k])
                 k += 1
             _integrate(state, p, update_times_s[j])
             levels[g, j] = min(max(state[F] / p[REFERENCE], 0.0), 1.0)
         while k < first_pulse[g + 1]:  # pulses at or after the last instant: due once time gets there
-            _integrate(state, p, pulse_times_s[k])
             _pulse(state, p, pulse_times_s[k], calcium_gains[k], force_gains[k])
             k += 1
 
 
 @numba.njit(cache=True)
 def _pulse(state: np.ndarray, p: np.ndarray, time_s: float, calcium_gain: float, force_gain: float) -> None:
-    """A pulse at time_s adds lambda R to the calcium sum, R from the interval since the previous pulse."""
+    """Integrate to time_s, where a pulse adds lambda R to the calcium sum, R from the interval since the
+    previous pulse."""
+    _integrate(state, p, time_s)
     state[GAIN] = force_gain
     if math.isnan(state[LAST]):
         r = 1.0
