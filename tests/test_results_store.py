@@ -65,3 +65,15 @@ def test_fessim_run_says_why_it_computes_a_damaged_run_again(finished, tmp_path)
     assert result.exit_code == 0, result.output
     assert "computing again: trace.parquet is not the file the run wrote" in result.output
     assert ResultsFolder(copy).finished(finished[1].digest())[1] is None  # whole again
+
+
+@pytest.mark.opensim
+def test_a_run_without_replay_files_is_finished_and_traces_the_same(finished, tmp_path):
+    # a tuning's individual: read for its cost, so neither figure.png nor states.sto is written
+    folder, scenario = finished
+    fessim.simulate(scenario, out_dir=tmp_path / "lean", figure=False, states=False)
+    content, why_not = ResultsFolder(tmp_path / "lean").finished(scenario.digest())
+    assert why_not is None
+    assert set(content["files"]) == {"scenario.toml", "model.osim", "trace.parquet"}
+    assert not (tmp_path / "lean" / "states.sto").exists() and not list((tmp_path / "lean").glob(".*body"))
+    assert ResultsFolder(tmp_path / "lean").trace().equals(ResultsFolder(folder).trace())

@@ -78,8 +78,10 @@ def test_a_tiny_tuning_writes_its_folder(tiny_tuning):
     trace = pd.read_parquet(evaluations.run_folder.iloc[0] + "/trace.parquet")
     assert "crank_velocity_rad_s" in trace and not any(c.startswith("metabolic") for c in trace)
     assert best_scenario.simulation.energetics
-    # an individual's folder is read for its cost: no figure drawn
+    # an individual's folder is read for its cost: no figure drawn, no states file for the GUI's replay
     assert not any((Path(f) / "figure.png").exists() for f in evaluations.run_folder)
+    assert not any((Path(f) / "states.sto").exists() for f in evaluations.run_folder)
+    assert all((Path(f) / "trace.parquet").exists() for f in evaluations.run_folder)
 
 
 def test_a_user_fitness_may_read_energetics_so_its_runs_keep_them():

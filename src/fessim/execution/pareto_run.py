@@ -148,7 +148,7 @@ def tune_pareto(scenario: Scenario, tuning_dir: Path, scheduler: str | None = No
             done += 1
             on_evaluation(done, total)
 
-        compute_runs(client, [(s, f) for f, s in unique.items()], finished, shared_disk, figures=False)
+        compute_runs(client, [(s, f) for f, s in unique.items()], finished, shared_disk, replay=False)
         on_evaluation(done, total)
         return [measured_run(folder, names) for folder in folders]
 

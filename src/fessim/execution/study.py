@@ -187,7 +187,7 @@ def final_status(folder: Path) -> str | None:
 
 def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, token: str,
                 shared_disk: str | bool, expected: dict[str, str],
-                inline_limit_bytes: int = INLINE_LIMIT_BYTES, figure: bool = True) -> dict[str, Any]:
+                inline_limit_bytes: int = INLINE_LIMIT_BYTES, replay: bool = True) -> dict[str, Any]:
     """Worker task: simulate one scenario; return {"status", "files", "stop", ...}.
 
     Nothing runs when this worker's environment differs from the client's (`expected`) or it
@@ -208,17 +208,18 @@ def execute_run(scenario_data: dict[str, Any], folder: str, scenario_hash: str, 
         return {"status": None, "files": None, "stop": f"worker {this_worker()} cannot see {Path(folder).parent} "
                 "(cluster.shared_disk = true); use \"auto\" to bring the results home"}
     if in_place:
-        return {"status": _simulate_into(scenario, Path(folder), figure), "files": None, "stop": None}
-    outcome = simulate_away(lambda local: _simulate_into(scenario, local, figure), Path(folder).name,
+        return {"status": _simulate_into(scenario, Path(folder), replay), "files": None, "stop": None}
+    outcome = simulate_away(lambda local: _simulate_into(scenario, local, replay), Path(folder).name,
                             inline_limit_bytes)
     return {**outcome, "stop": None}
 
 
-def _simulate_into(scenario: Scenario, folder: Path, figure: bool = True) -> str:
-    """Simulate into folder (the worker builds its own OpenSim model); the final status."""
+def _simulate_into(scenario: Scenario, folder: Path, replay: bool = True) -> str:
+    """Simulate into folder (the worker builds its own OpenSim model); the final status. replay: False
+    leaves figure.png and states.sto out."""
     from fessim.sim.loop import simulate  # imported in the worker process
     try:
-        return simulate(scenario, out_dir=folder, figure=figure).status
+        return simulate(scenario, out_dir=folder, figure=replay, states=replay).status
     except Exception as error:  # noqa: BLE001 - a run's failure must not stop the study
         ResultsFolder(folder).mark_failed(scenario, f"{type(error).__name__}: {error}")
         return "failed"
@@ -280,11 +281,11 @@ def dask_client(scheduler: str | Scheduler | None = None, workers: int | None = 
 def compute_runs(client, scenarios_and_folders: list[tuple[Scenario, Path]],
                  on_done: Callable[[Path], None] = lambda folder: None,
                  shared_disk: str | bool = "auto", inline_limit_bytes: int = INLINE_LIMIT_BYTES,
-                 chunk_bytes: int = CHUNK_BYTES, figures: bool = True) -> int:
+                 chunk_bytes: int = CHUNK_BYTES, replay: bool = True) -> int:
     """Simulate every scenario whose folder holds no final status; return how many were computed.
 
-    figures: False leaves each run's figure.png out (a tuning's individuals: a third of a short
-    reduced run's CPU).
+    replay: False leaves each run's figure.png and states.sto out (a tuning's individuals, read for their cost
+    only: the figure is a third of a short reduced run's CPU, the states file another 8 %).
     Every connected worker's environment is checked first (WorkerMismatch, nothing submitted);
     a worker that joins later checks itself before its first run. Files that come home are written
     by fessim.execution.results_home (inline_limit_bytes, chunk_bytes: as there). on_done is called with each
@@ -306,7 +307,7 @@ def compute_runs(client, scenarios_and_folders: list[tuple[Scenario, Path]],
 
     def submit(scenario: Scenario, folder: Path, attempt: int):
         future = client.submit(execute_run, scenario.model_dump(mode="json"), str(folder), scenario.digest(),
-                               tokens[folder.parent], shared_disk, expected, inline_limit_bytes, figures,
+                               tokens[folder.parent], shared_disk, expected, inline_limit_bytes, replay,
                                key=f"fessim-run-{folder.name}-{scenario.digest()[:8]}-{attempt}", pure=False,
                                retries=2)
         futures[future] = (scenario, folder, attempt)

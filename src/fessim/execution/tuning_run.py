@@ -150,7 +150,7 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
         unique = dict(zip(folders, scenarios))  # identical individuals are simulated once
         done += len(population) - len(unique) + sum(final_status(f) is not None for f in unique)
         compute_runs(client, [(s, f) for f, s in unique.items()], finished, (spec or ClusterSpec()).shared_disk,
-                     figures=False)  # an individual is read for its cost; its run folder needs no figure
+                     replay=False)  # an individual is read for its cost: no figure, no states.sto
         on_evaluation(done, total)
         return [_evaluation(folder, cost_of) for folder in folders]
 

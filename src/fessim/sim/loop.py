@@ -98,19 +98,20 @@ def closed_loop(plant: Plant, exercise: Exercise, law, fsc, reference, environme
 
 
 def simulate(scenario: Scenario, out_dir: Path | str | None = None, csv: bool = False,
-             on_step: Callable[[float], None] = lambda t_s: None, figure: bool = True) -> Run:
+             on_step: Callable[[float], None] = lambda t_s: None, figure: bool = True, states: bool = True) -> Run:
     """Simulate one scenario; with out_dir, write its results folder (kept on failure or Ctrl-C),
-    OpenSim's own log included (opensim.log), and its figure.png unless figure is False."""
+    OpenSim's own log included (opensim.log), its figure.png unless figure is False and its states.sto
+    (the GUI's replay) unless states is False."""
     if out_dir is None:
-        return _simulate(scenario, None, csv, on_step, figure)
+        return _simulate(scenario, None, csv, on_step, figure, states)
     folder = ResultsFolder(Path(out_dir))
     folder.path.mkdir(parents=True, exist_ok=True)
     with opensim_log_to(folder.log_path):
-        return _simulate(scenario, folder, csv, on_step, figure)
+        return _simulate(scenario, folder, csv, on_step, figure, states)
 
 
 def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_step: Callable[[float], None],
-              figure: bool) -> Run:
+              figure: bool, write_states: bool) -> Run:
     started = time.perf_counter()
     exercise = exercise_for(scenario.exercise)
     law, fsc = scenario.controller.build(scenario.simulation.control_period_s)
@@ -129,7 +130,7 @@ def _simulate(scenario: Scenario, folder: ResultsFolder | None, csv: bool, on_st
         with stop_signals_deferred():  # as the model above
             plant = build_plant(scenario, exercise, model, fsc.groups, fes_layer,
                                 metabolics_muscles=tuple(driven_muscles) if scenario.simulation.energetics else ())
-        if folder:
+        if folder and write_states:
             states = StatesFile(folder.states_path, plant.model_name, plant.state_labels)
         masses = plant.masses
         environment = build.environment(scenario.environment, scenario.seed, build.crank_motor(scenario))

@@ -3,10 +3,12 @@
     scenario.toml   the scenario as run, defaults included
     model.osim      the built OpenSim model
     trace.parquet   every signal at every control step (trace.csv on request)
-    states.sto      the OpenSim states at every control instant, for replay in the OpenSim GUI
+    states.sto      the OpenSim states at every control instant, for replay in the OpenSim GUI (not in a
+                    tuning's individuals, read for their cost only)
     metrics.json    status, failure reason, wall time, every metric, and the size and SHA-256 of
                     each file above with the trace's row count, so a reuse can check them
-    figure.png      the run laid out like the thesis's Figure 5.7 (cycling) or 6.3 (rowing)
+    figure.png      the run laid out like the thesis's Figure 5.7 (cycling) or 6.3 (rowing) (not in a
+                    tuning's individuals either)
     opensim.log     OpenSim's own log of the run (not checked on reuse: it is no result)
     animation.gif   on request (`fessim animate`, `fessim run --animate`): drawn from the files
                     above, not recorded in metrics.json
