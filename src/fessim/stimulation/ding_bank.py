@@ -23,6 +23,7 @@ class DingBank:
             model.state = row
         self.parameters = np.stack([model.kernel_parameters(model.reference_force_n)
                                     for model in self.models.values()])
+        self._divisors = self.parameters[:, (REFERENCE, A_REST)]
 
     def advance(self, update_times_s: Sequence[float], pulses: Mapping[str, list[Pulse]]) -> np.ndarray:
         """Fire each group's pulses and integrate through update_times_s (s, from the models' time on);
@@ -43,10 +44,7 @@ class DingBank:
                           np.array(first_pulse), np.array(update_times_s, dtype=float), levels)
         return levels
 
-    def normalised_forces(self) -> np.ndarray:
-        """Each group's F over its reference force, unclipped."""
-        return self.states[:, F] / self.parameters[:, REFERENCE]
-
-    def force_capacities(self) -> np.ndarray:
-        """Each group's A over A at rest."""
-        return self.states[:, A] / self.parameters[:, A_REST]
+    def forces_and_capacities(self) -> tuple[list[float], list[float]]:
+        """Each group's F over its reference force (unclipped), and its A over A at rest."""
+        forces, capacities = (self.states[:, (F, A)] / self._divisors).T.tolist()
+        return forces, capacities

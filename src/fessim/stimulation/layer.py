@@ -92,7 +92,7 @@ class StimulationLayer:
         """What each channel sends (pulse width in us, current in mA, frequency in Hz), each group's
         normalised force and force capacity (1 rested), for the trace."""
         if self._bank:
-            forces, capacities = self._bank.normalised_forces().tolist(), self._bank.force_capacities().tolist()
+            forces, capacities = self._bank.forces_and_capacities()
         else:
             forces = [model.normalised_force for model in self.models.values()]
             capacities = [model.force_capacity for model in self.models.values()]

@@ -19,7 +19,7 @@ from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
 from fessim.sim.reduced.group_drive import GroupDrive
 from fessim.sim.reduced.joint_moments import JointMomentColumns
 from fessim.sim.reduced.hermite import periodic
-from fessim.sim.reduced.outputs import ACTIVE_FORCE_N, FIBER_VELOCITY_M_S, TENDON_FORCE_N
+from fessim.sim.reduced.outputs import ACTIVATION, ACTIVE_FORCE_N, FIBER_VELOCITY_M_S, TENDON_FORCE_N
 from fessim.sim.reduced.reduction import DEFAULT_CACHE_DIR, reduce_model
 
 
@@ -158,8 +158,9 @@ class ReducedPlant:
         return self._outputs
 
     def activations(self) -> dict[str, float]:
-        """Activation of every driven muscle."""
-        return dict(zip(self._driven_names, self._batch.activations()[0, self._drive.driven].tolist()))
+        """Activation of every driven muscle (from the muscle outputs when the record or the energetics read them)."""
+        values = self._batch.activations()[0] if self._outputs is None else self._outputs[0, :, ACTIVATION]
+        return dict(zip(self._driven_names, values[self._drive.driven].tolist()))
 
     def probe_inputs(self) -> dict[str, np.ndarray]:
         """Each Umberger 2010 metabolic probe of the model, as its computeProbeInputs returns it (W):
