@@ -167,7 +167,8 @@ def markdown(table: pd.DataFrame) -> str:
 
 
 def figure(table: pd.DataFrame, path: Path) -> None:
-    """t1 and t2 RMSE per controller, grouped by variation."""
+    """One heatmap per column (controllers down, variations across), each cell its value; the colour runs
+    from the column's best (light) to its worst (dark) over the table, lower being better everywhere."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -176,17 +177,26 @@ def figure(table: pd.DataFrame, path: Path) -> None:
     done = table[table.status == "completed"]
     variations = list(dict.fromkeys(table.variation))
     controllers = list(dict.fromkeys(table.controller))
-    fig, axes = plt.subplots(1, 2, figsize=(max(7, 2.2 * len(variations) + 3), 3.8), sharey=True)
-    width = 0.8 / max(1, len(controllers))
-    for axis, metric in zip(axes, ("t1_rmse_deg_s", "t2_rmse_deg_s")):
-        for i, controller in enumerate(controllers):
-            values = [done[(done.controller == controller) & (done.variation == v)][metric].mean()
-                      if metric in done else np.nan for v in variations]
-            axis.bar(np.arange(len(variations)) + i * width, values, width, label=controller)
-        axis.set_xticks(np.arange(len(variations)) + 0.4 - width / 2, variations, rotation=20)
-        axis.set_title(COLUMNS[metric])
-    axes[0].set_ylabel("deg/s")
-    axes[1].legend(fontsize=8)
+    columns = [key for key in COLUMNS if key in done and done[key].notna().any()] or ["t1_rmse_deg_s"]
+    across = min(3, len(columns))
+    down = math.ceil(len(columns) / across)
+    width = 2.0 + 0.62 * len(variations)
+    height = 1.3 + 0.24 * len(controllers)
+    fig, axes = plt.subplots(down, across, figsize=(width * across, height * down), squeeze=False)
+    for axis in axes.flat[len(columns):]:
+        axis.set_axis_off()
+    for axis, key in zip(axes.flat, columns):
+        grid = done.pivot_table(index="controller", columns="variation", values=key, aggfunc="mean")
+        grid = grid.reindex(index=controllers, columns=variations)
+        values = grid.to_numpy(dtype=float) * (100.0 if key == "saturated_fraction" else 1.0)
+        axis.imshow(values, cmap="Blues", aspect="auto")
+        for (row, column), value in np.ndenumerate(values):
+            if np.isfinite(value):
+                axis.text(column, row, f"{value:.3g}" if abs(value) < 100 else f"{value:.0f}", ha="center",
+                          va="center", fontsize=6.5, color="black" if value <= np.nanmean(values) else "white")
+        axis.set_xticks(range(len(variations)), variations, rotation=60, ha="right", fontsize=7)
+        axis.set_yticks(range(len(controllers)), controllers, fontsize=7)
+        axis.set_title(COLUMNS[key].replace("saturated fraction", "saturated (%)"), fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
