@@ -44,3 +44,19 @@ def test_charge_per_turn_by_hand():
 def test_cli_refuses_an_unknown_variation(tmp_path):
     result = CliRunner().invoke(app, ["benchmark", "controllers", "--variation", "moon", "--out", str(tmp_path)])
     assert result.exit_code == 2 and "moon" in result.output
+
+
+def test_a_variation_that_does_not_apply_to_the_drive_is_refused_before_any_run(tmp_path):
+    # the thesis's fatigue scales the excitation: under ding2007 its own fatigue is the variation instead
+    assert "fatigue-tr30" not in bench.applicable_variations({"stimulation": {"model": "ding2007"}})
+    assert "ding-fatigue-x2" in bench.applicable_variations({"stimulation": {"model": "ding2007"}})
+    assert "fatigue-tr30" in bench.applicable_variations({})
+    assert "ding-fatigue-x2" not in bench.applicable_variations({}) + bench.applicable_variations(
+        {"stimulation": {"model": "hmed2018"}})
+    out = tmp_path / "bench"
+    result = CliRunner().invoke(app, ["benchmark", "controllers", "--stimulation", "ding2007", "--controller",
+                                      "qh-manual", "--retune", "qh-manual", "--variation", "fatigue-tr30",
+                                      "--out", str(out)])
+    assert result.exit_code == 2
+    assert "qh-manual on variation 'fatigue-tr30'" in result.output and "environment.fatigue" in result.output
+    assert not (out / "retune").exists() and not (out / "runs").exists()

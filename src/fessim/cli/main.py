@@ -647,7 +647,8 @@ app.add_typer(benchmark_app, name="benchmark")
 def benchmark_controllers(
     controller: Optional[list[str]] = typer.Option(
         None, help="A controller preset to judge (repeat) \\[default: the learned presets and every thesis cycling preset]."),
-    variation: Optional[list[str]] = typer.Option(None, help="A variation (repeat) \\[default: all of them]."),
+    variation: Optional[list[str]] = typer.Option(
+        None, help="A variation (repeat) \\[default: all that apply to the base drive]."),
     retune: Optional[list[str]] = typer.Option(
         None, help="A thesis preset to re-tune by the GA on the reduced plant first, judged as NAME+ga (repeat)."),
     retune_budget: Optional[float] = typer.Option(
@@ -666,7 +667,8 @@ def benchmark_controllers(
     of simulated time."""
     from fessim.controllers.aliases import distinct_presets
     from fessim.controllers.presets import LEARNED_PRESETS, PRESETS
-    from fessim.reporting.benchmark import VARIATIONS, benchmark, markdown, retune_on_reduced
+    from fessim.reporting.benchmark import (VARIATIONS, applicable_variations, benchmark, markdown,
+                                            retune_on_reduced, variation_scenarios)
 
     _writable(out)
     chosen = list(controller or [*LEARNED_PRESETS, *[n for n in distinct_presets(PRESETS)
@@ -675,6 +677,12 @@ def benchmark_controllers(
     unknown = [v for v in (variation or []) if v not in VARIATIONS]
     if unknown:
         raise _bad_input(f"--variation: unknown {unknown[0]!r}; known: {', '.join(VARIATIONS)}")
+    base = {"stimulation": {"model": stimulation}} if stimulation else {}
+    variations = list(variation or applicable_variations(base))
+    try:  # before any re-tune: a variation that does not apply to the drive is bad input at once
+        variation_scenarios(controllers, variations, engine, base)
+    except (ScenarioError, ValueError) as error:
+        raise _bad_input(str(error)) from None
     learned = next(iter(LEARNED_PRESETS.values()), None)
     for name in retune or []:
         if name not in PRESETS:
@@ -688,12 +696,11 @@ def benchmark_controllers(
         console.print(f"{name}+ga: {summary['population']} x {summary['generations']} on the reduced plant "
                       f"({summary['simulated_s']:.0f} s simulated), best cost {summary['best_cost']:.1f}")
         controllers[f"{name}+ga"] = table
-    base = {"stimulation": {"model": stimulation}} if stimulation else {}
     with Progress(TextColumn("[bold]benchmark"), TextColumn("{task.description}"), TimeElapsedColumn(),
                   console=console) as bar:
         task = bar.add_task("", total=None)
         try:
-            table = benchmark(controllers, list(variation or VARIATIONS), out, engine, base,
+            table = benchmark(controllers, variations, out, engine, base,
                               on_run=lambda c, v: bar.update(task, description=f"{c} on {v}"))
         except (ScenarioError, ValueError) as error:
             raise _bad_input(str(error)) from None

@@ -24,17 +24,20 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from fessim.config.scenario import Scenario, build_scenario
+from fessim.config.scenario import Scenario, ScenarioError, build_scenario
 from fessim.core.documents import read_toml
 from fessim.sim.loop import simulate
 from fessim.store.results_folder import ResultsFolder
 
-# The held-out variations of the issue (each on the base scenario) and the drives.
+# The held-out variations of the issue (each on the base scenario) and the drives. The thesis's fatigue (eq 4.2,
+# fatigue-tr30) scales the excitation, so it applies without an FES model; under a Ding model its own fatigue is
+# the variation instead, its three rates doubled (ding-fatigue-x2; a paralysed rider's are 1.66 times).
 VARIATIONS: dict[str, dict] = {
     "default": {},
     "noise": {"environment.noise.enabled": True},
     "bushing-3": {"environment.load.kind": "bushing", "environment.load.damping_n_m_s_rad": 3.0},
     "fatigue-tr30": {"environment.fatigue.enabled": True, "environment.fatigue.rest_time_constant_s": 30.0},
+    "ding-fatigue-x2": {"subject.ding_fatigue_rate_factor": 2.0},
     "height-1.70": {"subject.height_m": 1.70},
     "height-1.90": {"subject.height_m": 1.90},
     "trike": {"equipment.resistance": "trike"},
@@ -124,27 +127,59 @@ def benchmark(controllers: dict[str, str | dict], variations: list[str], out: Pa
               base: dict | None = None, on_run: Callable[[str, str], None] = lambda c, v: None) -> pd.DataFrame:
     """Every controller on every variation on `engine`; the table (also out/benchmark.csv and .md, and
     out/benchmark.png)."""
-    unknown = [v for v in variations if v not in VARIATIONS]
-    if unknown:
-        raise ValueError(f"unknown variation {unknown[0]!r}; known: {', '.join(VARIATIONS)}")
+    scenarios = variation_scenarios(controllers, variations, engine, base)  # all first: bad input before any run
     out.mkdir(parents=True, exist_ok=True)
     rows = []
-    for label, controller in controllers.items():
-        for variation in variations:
-            on_run(label, variation)
-            overrides = {**VARIATIONS[variation], "simulation.engine": engine}
-            scenario = build_scenario({**(base or {}), "controller": controller_table(controller)}, overrides)
-            folder = out / "runs" / label / variation
-            status, metrics = run_once(scenario, folder)
-            row = {"controller": label, "variation": variation, "status": status}
-            if status == "completed":
-                row.update(row_metrics(folder, metrics, scenario.simulation.control_period_s))
-            rows.append(row)
+    for (label, variation), scenario in scenarios.items():
+        on_run(label, variation)
+        folder = out / "runs" / label / variation
+        status, metrics = run_once(scenario, folder)
+        row = {"controller": label, "variation": variation, "status": status}
+        if status == "completed":
+            row.update(row_metrics(folder, metrics, scenario.simulation.control_period_s))
+        rows.append(row)
     table = pd.DataFrame(rows)
     table.to_csv(out / "benchmark.csv", index=False)
     (out / "benchmark.md").write_text(markdown(table))
     figure(table, out / "benchmark.png")
     return table
+
+
+def variation_scenarios(controllers: dict[str, str | dict], variations: list[str], engine: str,
+                        base: dict | None = None) -> dict[tuple[str, str], Scenario]:
+    """Every (controller label, variation)'s scenario; ValueError for an unknown variation, ScenarioError (one
+    line naming both) for one that does not apply, e.g. the thesis's fatigue under an FES model."""
+    unknown = [v for v in variations if v not in VARIATIONS]
+    if unknown:
+        raise ValueError(f"unknown variation {unknown[0]!r}; known: {', '.join(VARIATIONS)}")
+    scenarios = {}
+    for label, controller in controllers.items():
+        for variation in variations:
+            try:
+                scenarios[label, variation] = variation_scenario(controller, variation, engine, base)
+            except ScenarioError as error:
+                raise ScenarioError(f"{label} on variation {variation!r}: {error}") from None
+    return scenarios
+
+
+def variation_scenario(controller: str | dict, variation: str, engine: str, base: dict | None = None) -> Scenario:
+    """The base scenario with the controller, the variation's overrides and the judging engine."""
+    overrides = {**VARIATIONS[variation], "simulation.engine": engine}
+    return build_scenario({**(base or {}), "controller": controller_table(controller)}, overrides)
+
+
+def applicable_variations(base: dict | None = None) -> list[str]:
+    """The variations that apply to the base scenario's drive (fatigue-tr30 without an FES model,
+    ding-fatigue-x2 under a Ding model)."""
+    usable = []
+    for variation in VARIATIONS:
+        try:
+            scenario = variation_scenario("qhg-pi", variation, "opensim", base)
+        except ScenarioError:
+            continue
+        if variation != "ding-fatigue-x2" or scenario.stimulation_model.startswith("ding"):
+            usable.append(variation)
+    return usable
 
 
 def markdown(table: pd.DataFrame) -> str:
