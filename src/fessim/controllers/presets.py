@@ -142,8 +142,8 @@ LEARNED_PRESETS: dict[str, LearnedPreset] = {
         "rl-ppo-ding2007.npz", "ef9ff7b0980b078093a99922a0ff2eb003b47b51e9c16e255675d71599be31d4", "ding2007",
         Training("rl-ppo-ding2007.toml", "ppo", 176128, 8, 0)),
     "rl-ppo": LearnedPreset(
-        "rl-ppo.npz", "9b100e37e4cb2c3239bba5723adf0ee7c8094f45a43a33a39740004894233fe6", "excitation",
-        Training("rl-ppo.toml", "ppo", 255216, 8, 0)),
+        "rl-ppo.npz", "dcc338ed70da77a582acefe2610a5c775c042750ff29d9548d6a0047144c9a4f", "excitation",
+        Training("rl-ppo.toml", "ppo", 4000000, 8, 0)),
 }
 _QHG_PI = PRESETS["qhg-pi"]
 for _name, _learned in LEARNED_PRESETS.items():
