@@ -201,9 +201,13 @@ def markdown(table: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
+# The figure's panels: tracking, charge and the two safety columns (overshoot and rise time are in the table).
+FIGURE_COLUMNS = ("t1_rmse_deg_s", "t2_rmse_deg_s", "charge_per_turn_uc", "saturated_fraction", "peak_knee_moment_n_m")
+
+
 def figure(table: pd.DataFrame, path: Path) -> None:
-    """One heatmap per column (controllers down, variations across), each cell its value; the colour runs
-    from the column's best (light) to its worst (dark) over the table, lower being better everywhere."""
+    """One heatmap per FIGURE_COLUMNS column (controllers down, variations across), each cell its value; the
+    colour runs from the column's best (light) to its worst (dark) over the table, lower being better everywhere."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -212,8 +216,8 @@ def figure(table: pd.DataFrame, path: Path) -> None:
     done = table[table.status == "completed"]
     variations = list(dict.fromkeys(table.variation))
     controllers = list(dict.fromkeys(table.controller))
-    columns = [key for key in COLUMNS if key in done and done[key].notna().any()] or ["t1_rmse_deg_s"]
-    across = min(3, len(columns))
+    columns = [key for key in FIGURE_COLUMNS if key in done and done[key].notna().any()] or ["t1_rmse_deg_s"]
+    across = min(3 if len(variations) <= 8 else 2, len(columns))
     down = math.ceil(len(columns) / across)
     width = 2.0 + 0.62 * len(variations)
     height = 1.3 + 0.24 * len(controllers)
