@@ -228,11 +228,13 @@ def figure(table: pd.DataFrame, path: Path) -> None:
         grid = done.pivot_table(index="controller", columns="variation", values=key, aggfunc="mean")
         grid = grid.reindex(index=controllers, columns=variations)
         values = grid.to_numpy(dtype=float) * (100.0 if key == "saturated_fraction" else 1.0)
-        axis.imshow(values, cmap="Blues", aspect="auto")
+        low, high = np.nanmin(values), np.nanmax(values)
+        axis.imshow(values, cmap="Blues", aspect="auto", vmin=low, vmax=high)
         for (row, column), value in np.ndenumerate(values):
-            if np.isfinite(value):
+            if np.isfinite(value):  # white on the darker 40 % of the colour scale
+                dark = high > low and (value - low) / (high - low) > 0.6
                 axis.text(column, row, f"{value:.3g}" if abs(value) < 100 else f"{value:.0f}", ha="center",
-                          va="center", fontsize=6.5, color="black" if value <= np.nanmean(values) else "white")
+                          va="center", fontsize=6.5, color="white" if dark else "black")
         axis.set_xticks(range(len(variations)), variations, rotation=60, ha="right", fontsize=7)
         axis.set_yticks(range(len(controllers)), controllers, fontsize=7)
         axis.set_title(COLUMNS[key].replace("saturated fraction", "saturated (%)"), fontsize=8)
