@@ -51,8 +51,9 @@ def test_a_variation_that_does_not_apply_to_the_drive_is_refused_before_any_run(
     assert "fatigue-tr30" not in bench.applicable_variations({"stimulation": {"model": "ding2007"}})
     assert "ding-fatigue-x2" in bench.applicable_variations({"stimulation": {"model": "ding2007"}})
     assert "fatigue-tr30" in bench.applicable_variations({})
+    assert "ding-fatigue-x2" in bench.applicable_variations({"stimulation": {"model": "hmed2018"}})  # a Ding model
     assert "ding-fatigue-x2" not in bench.applicable_variations({}) + bench.applicable_variations(
-        {"stimulation": {"model": "hmed2018"}})
+        {"stimulation": {"model": "veltink-riener"}})
     out = tmp_path / "bench"
     result = CliRunner().invoke(app, ["benchmark", "controllers", "--stimulation", "ding2007", "--controller",
                                       "qh-manual", "--retune", "qh-manual", "--variation", "fatigue-tr30",

@@ -27,6 +27,8 @@ import pandas as pd
 from fessim.config.scenario import Scenario, ScenarioError, build_scenario
 from fessim.core.documents import read_toml
 from fessim.sim.loop import simulate
+from fessim.stimulation.ding import DingModel
+from fessim.stimulation.registry import MODELS
 from fessim.store.results_folder import ResultsFolder
 
 # The held-out variations of the issue (each on the base scenario) and the drives. The thesis's fatigue (eq 4.2,
@@ -170,14 +172,14 @@ def variation_scenario(controller: str | dict, variation: str, engine: str, base
 
 def applicable_variations(base: dict | None = None) -> list[str]:
     """The variations that apply to the base scenario's drive (fatigue-tr30 without an FES model,
-    ding-fatigue-x2 under a Ding model)."""
+    ding-fatigue-x2 under a Ding model: ding2003, ding2007, hmed2018)."""
     usable = []
     for variation in VARIATIONS:
         try:
             scenario = variation_scenario("qhg-pi", variation, "opensim", base)
         except ScenarioError:
             continue
-        if variation != "ding-fatigue-x2" or scenario.stimulation_model.startswith("ding"):
+        if variation != "ding-fatigue-x2" or issubclass(MODELS[scenario.stimulation_model], DingModel):
             usable.append(variation)
     return usable
 
