@@ -30,6 +30,10 @@ DEFAULT_METHOD = "ark4"  # read when a batch is made (bench/bench_engines.py --m
 # and keeps 5 of the 7 presets' section 5.3 metrics within 2 % (or 0.5 deg/s), the other two just beyond; 5 ms keeps
 # 6, at twice the kernel's cost (bench/bench_reduced.py --steps, bench/bench_engines.py presets)
 DEFAULT_STEP_S = {"rk4": 0.001, "ark4": 0.01}
+# A period whose integration turns NaN (a muscle's Newton solve with no root at that step, e.g. a hamstring at full
+# drive at 280 deg/s under ARK4's 10 ms) is integrated again from its start in twice as many steps, up to this many
+# times (tests/test_reduced_retry.py); only a period that still fails then is the plant's failure.
+RETRY_HALVINGS = 3
 
 # ARK4(3)6L[2]SA's tableau: explicit A, implicit A (diagonal 1/4 after its explicit first stage),
 # shared weights (the implicit part's last row: stiffly accurate) and nodes.
@@ -123,7 +127,8 @@ def advance_batch(states: np.ndarray, t0_s: float, marks_s: np.ndarray, step_s: 
 
     times_s (N, K), levels (N, M, K): each plant's drive profile; actuator_n_m (N,): generalised
     force of the actuators on the crank coordinate; guesses (N, M): Newton starts, updated;
-    alive (N,) bool: a plant whose state turns NaN is marked dead and left as it was.
+    alive (N,) bool: a plant whose state turns NaN even in RETRY_HALVINGS halvings of its steps is marked dead
+    and left as it was.
     """
     for i in range(states.shape[0]):
         if not alive[i]:
@@ -133,14 +138,21 @@ def advance_batch(states: np.ndarray, t0_s: float, marks_s: np.ndarray, step_s: 
         finite = True
         for mark_s in marks_s:
             steps = max(1, math.ceil((mark_s - start_s) / step_s - 1e-9))
-            if method == ARK4:
-                finite = ark4_period(y, start_s, mark_s, steps, tables, times_s[i], levels[i], actuator_n_m[i],
-                                     guesses[i])
-            else:
-                finite = rk4_period(y, start_s, mark_s, steps, tables, times_s[i], levels[i], actuator_n_m[i],
-                                    guesses[i])
+            guesses_before = guesses[i].copy()
+            for halvings in range(RETRY_HALVINGS + 1):  # a step whose solve fails is taken again in halves
+                trial = y.copy()
+                guesses[i] = guesses_before
+                if method == ARK4:
+                    finite = ark4_period(trial, start_s, mark_s, steps << halvings, tables, times_s[i], levels[i],
+                                         actuator_n_m[i], guesses[i])
+                else:
+                    finite = rk4_period(trial, start_s, mark_s, steps << halvings, tables, times_s[i], levels[i],
+                                        actuator_n_m[i], guesses[i])
+                if finite:
+                    break
             if not finite:
                 break
+            y = trial
             start_s = mark_s
         if finite:
             states[i] = y
