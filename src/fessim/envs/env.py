@@ -208,9 +208,9 @@ class FESEnv(gym.Env):
         if self._period is None or self._done:
             raise RuntimeError("call reset() first: the episode has not started or has ended")
         action = np.asarray(action, dtype=np.float64).reshape(self.action_space.shape)
-        if not np.all(np.isfinite(action)):
+        if not np.isfinite(action).all():
             raise ValueError(f"action {action.tolist()} is not finite")
-        action = np.clip(action, self.action_space.low, self.action_space.high)
+        action = np.minimum(np.maximum(action, self.action_space.low), self.action_space.high)  # np.clip, for less
         period, k = self._period, self._k
         t_s = k * self.control_period_s
         if self.gym_spec.action == "through_fsc":

@@ -23,7 +23,8 @@ class DingBank:
             model.state = row
         self.parameters = np.stack([model.kernel_parameters(model.reference_force_n)
                                     for model in self.models.values()])
-        self._divisors = self.parameters[:, (REFERENCE, A_REST)]
+        self._reference_force_n = self.parameters[:, REFERENCE].copy()
+        self._a_rest = self.parameters[:, A_REST].copy()
 
     def advance(self, update_times_s: Sequence[float], pulses: Mapping[str, list[Pulse]]) -> np.ndarray:
         """Fire each group's pulses and integrate through update_times_s (s, from the models' time on);
@@ -46,5 +47,4 @@ class DingBank:
 
     def forces_and_capacities(self) -> tuple[list[float], list[float]]:
         """Each group's F over its reference force (unclipped), and its A over A at rest."""
-        forces, capacities = (self.states[:, (F, A)] / self._divisors).T.tolist()
-        return forces, capacities
+        return (self.states[:, F] / self._reference_force_n).tolist(), (self.states[:, A] / self._a_rest).tolist()
