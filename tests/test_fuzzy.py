@@ -17,7 +17,9 @@ from fessim.controllers.fuzzy import (
     SIGMA_CROSSING_HALF,
     FuzzyController,
     infer,
+    memberships,
 )
+from fessim.controllers.defuzzify import centroid
 
 RESOLUTION = OUTPUT_UNIVERSE[1] - OUTPUT_UNIVERSE[0]  # 0.01, the output universe's step
 
@@ -74,6 +76,24 @@ def test_clip_semantics_equal_skfuzzy_control_with_clipped_inputs():
     for e, de in PAIRS[:150]:
         expected = skfuzzy_u(simulation, e, de)
         assert infer(e, de, ANTISYMMETRIC_RULES, SIGMA_CROSSING_HALF, "clip") == pytest.approx(expected, abs=RESOLUTION)
+
+
+def test_compiled_centroid_and_memberships_equal_scikit_fuzzys_to_the_last_bit():
+    # the controller's own path is fessim.controllers.defuzzify's centroid and a vectorised gaussmf: the
+    # same floats as scikit-fuzzy's defuzz and gaussmf, so every run's trace is as it was with them
+    rng = np.random.default_rng(7)
+    for value in rng.uniform(-1.0, 1.0, 2000):
+        expected = np.array([skfuzzy.gaussmf(np.array([value]), c, LAB_SIGMA)[0] for c in CENTRES])
+        assert np.array_equal(memberships(value), expected)
+    outputs = np.array([skfuzzy.gaussmf(OUTPUT_UNIVERSE, c, LAB_SIGMA) for c in CENTRES])
+    strengths = [np.where(rng.uniform(size=5) < 0.6, rng.uniform(size=5), 0.0) for _ in range(300)]  # some rules off
+    sets = [np.max(np.minimum(strength[:, None], outputs), axis=0) for strength in strengths if strength.any()]
+    sets += [np.r_[np.zeros(100), np.ones(101)], np.r_[np.zeros(200), 0.5]]  # rectangles, a lone triangle
+    for aggregated in sets:
+        assert centroid(OUTPUT_UNIVERSE, aggregated) == skfuzzy.defuzz(OUTPUT_UNIVERSE, aggregated, "centroid")
+    empty = np.zeros(OUTPUT_UNIVERSE.size)  # defuzz refuses it; its centroid, which this mirrors, gives 0
+    assert centroid(OUTPUT_UNIVERSE, empty) == skfuzzy.defuzzify.centroid(OUTPUT_UNIVERSE, empty) == 0.0
+    assert centroid(np.array([0.3]), np.array([0.7])) == skfuzzy.defuzz(np.array([0.3]), np.array([0.7]), "centroid")
 
 
 def test_saturation_follows_the_lab_order():

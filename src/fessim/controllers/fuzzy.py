@@ -3,7 +3,7 @@
 Mamdani inference: inputs e (velocity error, rad/s) and de (its rate of change, rad/s^2) are
 scaled by G_e and G_de; five equally spaced Gaussian membership functions NB NS Z PS PB on each
 input and on the output; AND = min, implication = min, aggregation = max; centroid
-defuzzification (scikit-fuzzy) over a 201-point output universe. The defuzzified value is the
+defuzzification (scikit-fuzzy's, compiled: fessim.controllers.defuzzify) over a 201-point output universe. The defuzzified value is the
 stimulation level; a negative value stimulates nothing.
 
 The thesis gives neither the Gaussians' width nor what happens to a scaled input outside
@@ -24,6 +24,7 @@ import numpy as np
 import skfuzzy
 
 from fessim.controllers.contract import CONTROL_PERIOD_S, Observation
+from fessim.controllers.defuzzify import centroid
 
 LABELS = ("NB", "NS", "Z", "PS", "PB")
 CENTRES = np.linspace(-1.0, 1.0, len(LABELS))
@@ -50,8 +51,8 @@ RULE_TABLES = {"antisymmetric": ANTISYMMETRIC_RULES, "printed": PRINTED_RULES}
 
 
 def memberships(value: float, sigma: float = LAB_SIGMA) -> np.ndarray:
-    """Degree of each of the five labels for a normalised input."""
-    return np.array([skfuzzy.gaussmf(np.array([value]), c, sigma)[0] for c in CENTRES])
+    """Degree of each of the five labels for a normalised input: skfuzzy.gaussmf's formula, the five at once."""
+    return np.exp(-((value - CENTRES) ** 2.) / (2 * sigma ** 2.))
 
 
 @functools.lru_cache(maxsize=8)
@@ -82,10 +83,16 @@ def infer(e_normalised: float, de_normalised: float, rules=ANTISYMMETRIC_RULES, 
     mu_e = memberships(min(max(e_normalised, -1.0), 1.0), sigma)
     mu_de = memberships(min(max(de_normalised, -1.0), 1.0), sigma)
     firing = np.minimum.outer(mu_e, mu_de)
-    rule_output = np.asarray(rules)
-    strength = np.array([firing[rule_output == k].max(initial=0.0) for k in range(len(LABELS))])
+    strength = np.array([firing[label].max(initial=0.0) for label in rule_masks(rules)])
     aggregated = np.max(np.minimum(strength[:, None], output_memberships(sigma)), axis=0)
-    return float(skfuzzy.defuzz(OUTPUT_UNIVERSE, aggregated, "centroid"))
+    return centroid(OUTPUT_UNIVERSE, aggregated)
+
+
+@functools.lru_cache(maxsize=8)
+def rule_masks(rules) -> tuple[np.ndarray, ...]:
+    """Per output label NB..PB, which (e, de) rules conclude it (5 x 5 booleans)."""
+    rule_output = np.asarray(rules)
+    return tuple(rule_output == k for k in range(len(LABELS)))
 
 
 @dataclass
