@@ -177,7 +177,7 @@ def plot_energetics(traces: dict[str, pd.DataFrame], path: Path, window_s: float
     axes[2].set_ylabel(f"efficiency (%)\n{window_s:g} s window")
     axes[2].set_xlabel("time (s)")
     axes[0].legend(fontsize="small", ncols=min(len(traces), 4))
-    figure.tight_layout()
+    _stacked_layout(figure, top_in=0.15)  # no title
     figure.savefig(path, dpi=110)
     return True
 

@@ -46,10 +46,10 @@ def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, pa
     axes = figure.subplots(rows, columns, squeeze=False)
     width = 0.8 / len(environments)
     colours = environment_colours(len(environments))
+    means = table.groupby(["controller", "environment"], sort=False)[[column for column, _ in panels]].mean()
     for axis, (column, label) in zip(axes.flat, panels):
         for e, environment in enumerate(environments):
-            values = [table[(table.controller == c) & (table.environment == environment)][column].mean()
-                      for c in controllers]
+            values = [means[column].get((c, environment), np.nan) for c in controllers]  # a missing pair: no bar
             axis.bar(np.arange(len(controllers)) + (e - (len(environments) - 1) / 2) * width, values,
                      width, label=environment, color=colours(e))
         axis.set_xticks(np.arange(len(controllers)), controllers, fontsize="small",
