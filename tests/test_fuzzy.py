@@ -1,6 +1,8 @@
 """QHG-Fuzzy: equal to an independent Mamdani evaluation (scikit-fuzzy's control API), the lab's
 saturation outside [-1, 1], antisymmetric rules."""
 
+import math
+
 import numpy as np
 import pytest
 import skfuzzy
@@ -19,7 +21,7 @@ from fessim.controllers.fuzzy import (
     infer,
     memberships,
 )
-from fessim.controllers.defuzzify import centroid
+from fessim.controllers.mamdani import centroid
 
 RESOLUTION = OUTPUT_UNIVERSE[1] - OUTPUT_UNIVERSE[0]  # 0.01, the output universe's step
 
@@ -79,7 +81,7 @@ def test_clip_semantics_equal_skfuzzy_control_with_clipped_inputs():
 
 
 def test_compiled_centroid_and_memberships_equal_scikit_fuzzys_to_the_last_bit():
-    # the controller's own path is fessim.controllers.defuzzify's centroid and a vectorised gaussmf: the
+    # the controller's own path is fessim.controllers.mamdani's centroid and a vectorised gaussmf: the
     # same floats as scikit-fuzzy's defuzz and gaussmf, so every run's trace is as it was with them
     rng = np.random.default_rng(7)
     for value in rng.uniform(-1.0, 1.0, 2000):
@@ -94,6 +96,23 @@ def test_compiled_centroid_and_memberships_equal_scikit_fuzzys_to_the_last_bit()
     empty = np.zeros(OUTPUT_UNIVERSE.size)  # defuzz refuses it; its centroid, which this mirrors, gives 0
     assert centroid(OUTPUT_UNIVERSE, empty) == skfuzzy.defuzzify.centroid(OUTPUT_UNIVERSE, empty) == 0.0
     assert centroid(np.array([0.3]), np.array([0.7])) == skfuzzy.defuzz(np.array([0.3]), np.array([0.7]), "centroid")
+
+
+def numpy_mamdani(e, de, rules, sigma):
+    """The inference in numpy and scikit-fuzzy, as fessim ran it before it was compiled."""
+    mu_e, mu_de = (np.array([skfuzzy.gaussmf(np.array([min(max(v, -1.0), 1.0)]), c, sigma)[0] for c in CENTRES])
+                   for v in (e, de))
+    firing = np.minimum.outer(mu_e, mu_de)
+    strength = np.array([firing[np.asarray(rules) == k].max(initial=0.0) for k in range(len(LABELS))])
+    outputs = np.array([skfuzzy.gaussmf(OUTPUT_UNIVERSE, c, sigma) for c in CENTRES])
+    return skfuzzy.defuzz(OUTPUT_UNIVERSE, np.max(np.minimum(strength[:, None], outputs), axis=0), "centroid")
+
+
+@pytest.mark.parametrize("rules, sigma", [(ANTISYMMETRIC_RULES, LAB_SIGMA), (PRINTED_RULES, SIGMA_CROSSING_HALF)])
+def test_compiled_inference_equals_the_numpy_one_to_the_last_bit(rules, sigma):
+    for e, de in np.random.default_rng(11).uniform(-1.2, 1.2, size=(1000, 2)):
+        assert infer(e, de, rules, sigma, "clip") == numpy_mamdani(e, de, rules, sigma)
+    assert math.isnan(infer(math.nan, 0.2)) and infer(math.nan, 1.5) == 1.0  # NaN: no command, unless saturated
 
 
 def test_saturation_follows_the_lab_order():

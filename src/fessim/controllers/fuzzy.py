@@ -3,7 +3,7 @@
 Mamdani inference: inputs e (velocity error, rad/s) and de (its rate of change, rad/s^2) are
 scaled by G_e and G_de; five equally spaced Gaussian membership functions NB NS Z PS PB on each
 input and on the output; AND = min, implication = min, aggregation = max; centroid
-defuzzification (scikit-fuzzy's, compiled: fessim.controllers.defuzzify) over a 201-point output universe. The defuzzified value is the
+defuzzification (scikit-fuzzy's, compiled with the inference: fessim.controllers.mamdani) over a 201-point output universe. The defuzzified value is the
 stimulation level; a negative value stimulates nothing.
 
 The thesis gives neither the Gaussians' width nor what happens to a scaled input outside
@@ -24,7 +24,7 @@ import numpy as np
 import skfuzzy
 
 from fessim.controllers.contract import CONTROL_PERIOD_S, Observation
-from fessim.controllers.defuzzify import centroid
+from fessim.controllers.mamdani import mamdani_centroid
 
 LABELS = ("NB", "NS", "Z", "PS", "PB")
 CENTRES = np.linspace(-1.0, 1.0, len(LABELS))
@@ -80,19 +80,17 @@ def infer(e_normalised: float, de_normalised: float, rules=ANTISYMMETRIC_RULES, 
         limit = saturated(e_normalised, de_normalised)
         if limit is not None:
             return limit
+    if math.isnan(e_normalised) or math.isnan(de_normalised):
+        return math.nan  # not a command: the loop's guard stops the run
     mu_e = memberships(min(max(e_normalised, -1.0), 1.0), sigma)
     mu_de = memberships(min(max(de_normalised, -1.0), 1.0), sigma)
-    firing = np.minimum.outer(mu_e, mu_de)
-    strength = np.array([firing[label].max(initial=0.0) for label in rule_masks(rules)])
-    aggregated = np.max(np.minimum(strength[:, None], output_memberships(sigma)), axis=0)
-    return centroid(OUTPUT_UNIVERSE, aggregated)
+    return mamdani_centroid(mu_e, mu_de, rule_array(rules), output_memberships(sigma), OUTPUT_UNIVERSE)
 
 
 @functools.lru_cache(maxsize=8)
-def rule_masks(rules) -> tuple[np.ndarray, ...]:
-    """Per output label NB..PB, which (e, de) rules conclude it (5 x 5 booleans)."""
-    rule_output = np.asarray(rules)
-    return tuple(rule_output == k for k in range(len(LABELS)))
+def rule_array(rules) -> np.ndarray:
+    """A rule table (e rows, de columns, output label indices) as an integer array."""
+    return np.asarray(rules, dtype=np.int64)
 
 
 @dataclass
