@@ -3,8 +3,9 @@
 Mamdani inference: inputs e (velocity error, rad/s) and de (its rate of change, rad/s^2) are
 scaled by G_e and G_de; five equally spaced Gaussian membership functions NB NS Z PS PB on each
 input and on the output; AND = min, implication = min, aggregation = max; centroid
-defuzzification (scikit-fuzzy's, compiled with the inference: fessim.controllers.mamdani) over a 201-point output universe. The defuzzified value is the
-stimulation level; a negative value stimulates nothing.
+defuzzification (scikit-fuzzy's, compiled with the inference: fessim.controllers.mamdani) over a
+201-point output universe. The defuzzified value is the stimulation level; a negative value
+stimulates nothing.
 
 The thesis gives neither the Gaussians' width nor what happens to a scaled input outside
 [-1, 1]; both follow the lab's release it takes G_e and G_de from (de Sousa et al. 2016,
