@@ -142,15 +142,17 @@ def tune_pareto(scenario: Scenario, tuning_dir: Path, scheduler: str | None = No
         folders = [study.run_of(s).path for s in scenarios]
         unique = dict(zip(folders, scenarios))  # identical individuals are simulated once
         done += len(scenarios) - len(unique) + sum(final_status(f) is not None for f in unique)
+        measured: dict[Path, ParetoEvaluation] = {}
 
-        def finished(folder: Path) -> None:
+        def finished(folder: Path) -> None:  # measured as it lands, while the workers run the others
             nonlocal done
             done += 1
+            measured[folder] = measured_run(folder, names)
             on_evaluation(done, total)
 
         compute_runs(client, [(s, f) for f, s in unique.items()], finished, shared_disk, replay=False)
         on_evaluation(done, total)
-        return [measured_run(folder, names) for folder in folders]
+        return [measured[folder] if folder in measured else measured_run(folder, names) for folder in folders]
 
     with dask_client(scheduler, workers, cluster, spec) as client:
         points = reference_points(evaluated)

@@ -141,10 +141,12 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
         nonlocal done
         scenarios = [with_parameters(evaluated, params) for params in population]
         folders = [StudyFolder(tuning_dir).run_of(s).path for s in scenarios]
+        measured: dict[Path, Evaluation] = {}
 
-        def finished(folder: Path) -> None:
+        def finished(folder: Path) -> None:  # its cost read as it lands, while the workers run the others
             nonlocal done
             done += 1
+            measured[folder] = _evaluation(folder, cost_of)
             on_evaluation(done, total)
 
         unique = dict(zip(folders, scenarios))  # identical individuals are simulated once
@@ -152,7 +154,7 @@ def tune(scenario: Scenario, tuning_dir: Path, scheduler: str | None = None, wor
         compute_runs(client, [(s, f) for f, s in unique.items()], finished, (spec or ClusterSpec()).shared_disk,
                      replay=False)  # an individual is read for its cost: no figure, no states.sto
         on_evaluation(done, total)
-        return [_evaluation(folder, cost_of) for folder in folders]
+        return [measured[folder] if folder in measured else _evaluation(folder, cost_of) for folder in folders]
 
     if ":" in tuning.fitness:  # a user's cost: its first call on a sample trace, before any work
         _check_cost_on_sample(cost, evaluated, tuning.fitness)
