@@ -139,8 +139,8 @@ PRESETS["qhg-fuzzy-osc"] = Preset(
 # files' own record of them and their SHA-256).
 LEARNED_PRESETS: dict[str, LearnedPreset] = {
     "rl-ppo-ding2007": LearnedPreset(
-        "rl-ppo-ding2007.npz", "ef9ff7b0980b078093a99922a0ff2eb003b47b51e9c16e255675d71599be31d4", "ding2007",
-        Training("rl-ppo-ding2007.toml", "ppo", 176128, 8, 0)),
+        "rl-ppo-ding2007.npz", "eb8def68aba23fb03ebca0475435b4ab14541652b9c3a100132cacf47767d138", "ding2007",
+        Training("rl-ppo-ding2007.toml", "ppo", 4000000, 8, 0)),
     "rl-ppo": LearnedPreset(
         "rl-ppo.npz", "dcc338ed70da77a582acefe2610a5c775c042750ff29d9548d6a0047144c9a4f", "excitation",
         Training("rl-ppo.toml", "ppo", 4000000, 8, 0)),
