@@ -3,8 +3,8 @@ defuzzification (skfuzzy.defuzzify.defuzz), compiled: min and max are exact and 
 scikit-fuzzy's arithmetic in scikit-fuzzy's order, so the output is the same float to the last bit
 (tests/test_fuzzy.py checks it against scikit-fuzzy).
 
-scikit-fuzzy's centroid is a Python loop over the universe, 0.47 ms a call on a 201-point universe,
-more than the reduced plant's whole control step; with the inference around it in numpy, 0.06 ms.
+scikit-fuzzy's centroid is a Python loop over the universe: with it, QHG-Fuzzy's inference took 0.38-0.48 ms a
+control step on the 201-point universe, more than the reduced plant's whole step; compiled, 18-23 us.
 """
 
 from __future__ import annotations
