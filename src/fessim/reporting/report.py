@@ -17,7 +17,9 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 import pandas as pd
+from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
+from matplotlib.patches import Patch
 
 from fessim.analysis.figures import plot_energetics
 from fessim.exercises import exercise_for
@@ -47,22 +49,36 @@ def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, pa
     width = 0.8 / len(environments)
     colours = environment_colours(len(environments))
     means = table.groupby(["controller", "environment"], sort=False)[[column for column, _ in panels]].mean()
+    means = means.reindex(pd.MultiIndex.from_product([controllers, environments]))  # a missing pair: NaN, no bar
     for axis, (column, label) in zip(axes.flat, panels):
-        for e, environment in enumerate(environments):
-            values = [means[column].get((c, environment), np.nan) for c in controllers]  # a missing pair: no bar
-            axis.bar(np.arange(len(controllers)) + (e - (len(environments) - 1) / 2) * width, values,
-                     width, label=environment, color=colours(e))
+        heights = means[column].to_numpy(dtype=float).reshape(len(controllers), len(environments))
+        for e in range(len(environments)):
+            left = np.arange(len(controllers)) + (e - len(environments) / 2) * width
+            axis.add_collection(_bars(left, width, heights[:, e], colours(e)))
+        axis.autoscale_view()
         axis.set_xticks(np.arange(len(controllers)), controllers, fontsize="small",
                         rotation=25 if len(controllers) > 4 else 0, ha="right" if len(controllers) > 4 else "center")
         axis.set_title(label, fontsize="medium")
     for axis in list(axes.flat)[len(panels):]:
         axis.set_visible(False)
-    figure.legend(*axes.flat[0].get_legend_handles_labels(), loc="lower center", ncols=legend_columns,
-                  fontsize="small", frameon=False)
+    figure.legend([Patch(color=colours(e)) for e in range(len(environments))], environments, loc="lower center",
+                  ncols=legend_columns, fontsize="small", frameon=False)
     figure.suptitle(title)
     figure.tight_layout(rect=(0, legend_in / figure.get_size_inches()[1], 1, 1))
     figure.savefig(path, dpi=110)
     return True
+
+
+def _bars(left: np.ndarray, width: float, heights: np.ndarray, colour) -> PolyCollection:
+    """Bars from 0 to each finite height, one artist for all (a Rectangle each costs matplotlib about 1 ms
+    to add and draw: most of a 6-panel chart of 99 bars)."""
+    shown = np.isfinite(heights)
+    x0, x1, y = left[shown], left[shown] + width, heights[shown]
+    corners = np.stack([np.stack([x0, np.zeros_like(y)], 1), np.stack([x0, y], 1), np.stack([x1, y], 1),
+                        np.stack([x1, np.zeros_like(y)], 1)], axis=1)
+    bars = PolyCollection(corners, facecolors=colour, edgecolors="none")
+    bars.sticky_edges.y.append(0.0)  # the axis starts at the bars' base, as Axes.bar's do
+    return bars
 
 
 def environment_colours(count: int):
