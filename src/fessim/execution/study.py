@@ -260,6 +260,7 @@ def dask_client(scheduler: str | Scheduler | None = None, workers: int | None = 
     it, fessim.execution.cluster.parse_scheduler), on batch jobs (cluster
     "slurm", "pbs", "sge" or "lsf", configured by spec: fessim.execution.cluster), or on a local cluster of
     `workers` single-threaded worker processes (default: one per core); closed afterwards."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler and cluster not in (None, "local"):
@@ -273,8 +274,11 @@ def dask_client(scheduler: str | Scheduler | None = None, workers: int | None = 
         with batch_client(cluster, spec or ClusterSpec()) as client:
             yield client
         return
-    with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                      dashboard_address=":0") as local, Client(local) as client:
+    # Dask's statistical profiler samples each worker's stack every 10 ms: 2-3 % of a reduced study's CPU, for a
+    # dashboard page nobody opens here
+    with dask.config.set({"distributed.worker.profile.enabled": False}), \
+            LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                         dashboard_address=":0") as local, Client(local) as client:
         yield client
 
 
