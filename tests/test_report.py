@@ -6,7 +6,8 @@ from typer.testing import CliRunner
 
 from fessim.cli.main import app
 from fessim.execution.study import run_study, study_runs
-from fessim.reporting.report import bar_chart
+from fessim.reporting import report
+from fessim.reporting.report import POOL_FROM_FIGURES, bar_chart, draw_all
 from fessim.thesis.checks import opposing_overshoot_below_50, value
 from fessim.thesis.claim import Missing
 from fessim.thesis.claims import check_claims, claims_markdown
@@ -41,6 +42,18 @@ def test_bar_chart_skips_metrics_nobody_has(tmp_path):
     assert bar_chart(table, [("overshoot_deg_s", "overshoot")], "t", tmp_path / "a.png")
     assert (tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
     assert not bar_chart(table, [("t1_rmse_rad_s", "RMSE")], "t", tmp_path / "b.png")
+
+
+def test_a_reports_figures_drawn_in_a_pool_are_the_figures_drawn_here(tmp_path, monkeypatch):
+    monkeypatch.setattr(report.os, "cpu_count", lambda: 2)  # the pool, even on a machine of one core
+    table = summary([{"controller": c, "environment": e, "overshoot_deg_s": 1.0 + i}
+                     for i, c in enumerate("abc") for e in ("none", "noise")])
+    jobs = [(bar_chart, (table, [("overshoot_deg_s", "overshoot")], f"chart {i}", tmp_path / f"pool-{i}.png"))
+            for i in range(POOL_FROM_FIGURES)]
+    assert draw_all(jobs) == [True] * POOL_FROM_FIGURES
+    for i in range(POOL_FROM_FIGURES):
+        assert bar_chart(table, [("overshoot_deg_s", "overshoot")], f"chart {i}", tmp_path / f"here-{i}.png")
+        assert (tmp_path / f"pool-{i}.png").read_bytes() == (tmp_path / f"here-{i}.png").read_bytes()
 
 
 @pytest.mark.dask

@@ -11,8 +11,12 @@ from __future__ import annotations
 
 import html
 import math
+import multiprocessing
+import os
 import tomllib
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Callable
 
 import matplotlib
 import numpy as np
@@ -31,6 +35,7 @@ from fessim.store.study_folder import StudyFolder
 SUMMARY_COLUMNS = ("run", "controller", "environment", "subject", "seed", "status", "reason")
 ANIMATION_S = 3.0  # the end of each run, animated in the report
 ANIMATION_FPS = 10.0
+POOL_FROM_FIGURES = 8  # fewer are drawn here: the pool's start would cost more than it saves
 
 
 def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, path: Path) -> bool:
@@ -180,20 +185,20 @@ def write_report(study_dir: Path, table: pd.DataFrame, title: str = "fessim stud
             f"<li>{html.escape(f'{r.controller} / {r.environment} / {r.subject} / seed {r.seed}')}: "
             f"{html.escape(str(r.status))}, {html.escape(str(r.reason))}</li>" for r in failed.itertuples()) + "</ul>")
     readable = table[table.status != "unreadable"]
+    figures = []  # (heading, path, function, its arguments): drawn together below
     for subject in dict.fromkeys(readable.subject):
         part = readable[readable.subject == subject]
         for name, panels in exercise_panels(study_dir, part):
             path = figures_dir / f"{_slug(subject)}-{name}.png"
-            if bar_chart(part, panels, f"{name}, subject {subject}", path):
-                sections.append(f"<h2>{html.escape(name)}: subject {html.escape(str(subject))}</h2>"
-                                f"<img src='report/{path.name}'>")
+            figures.append((f"{name}: subject {subject}", path, bar_chart,
+                            (part, panels, f"{name}, subject {subject}", path)))
     for (subject, environment), part in table[table.status == "completed"].groupby(["subject", "environment"], sort=False):
-        folders = {r.controller: StudyFolder(study_dir).run(r.run) for r in part.itertuples()}
-        traces = {controller: folder.trace() for controller, folder in folders.items() if folder.has_trace()}
         path = figures_dir / f"{_slug(subject)}-{_slug(environment)}-energetics.png"
-        if plot_energetics(traces, path):
-            sections.append(f"<h2>energetics: subject {html.escape(str(subject))}, {html.escape(str(environment))}"
-                            f"</h2><img src='report/{path.name}'>")
+        figures.append((f"energetics: subject {subject}, {environment}", path, energetics_figure,
+                        (study_dir, {r.controller: r.run for r in part.itertuples()}, path)))
+    drawn = draw_all([(function, arguments) for _, _, function, arguments in figures])
+    sections += [f"<h2>{html.escape(heading)}</h2><img src='report/{path.name}'>"
+                 for (heading, path, _, _), shown in zip(figures, drawn) if shown]
     cells = "".join(
         f"<figure><a href='runs/{r.run}/figure.png'><img src='runs/{r.run}/figure.png'></a>"
         + (run_animation(StudyFolder(study_dir).run(r.run), figures_dir / f"{_slug(r.run)}.gif") if animations else "")
@@ -209,6 +214,31 @@ table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:4px 8px;ve
 <body><h1>{html.escape(title)}</h1>{''.join(sections)}</body></html>
 """)
     return page
+
+
+def energetics_figure(study_dir: Path, runs: dict[str, str], path: Path) -> bool:
+    """plot_energetics of the runs (run folder name by controller) that hold a trace; False when none has energetics."""
+    folders = {controller: StudyFolder(study_dir).run(run) for controller, run in runs.items()}
+    return plot_energetics({controller: folder.trace() for controller, folder in folders.items() if folder.has_trace()},
+                           path)
+
+
+def draw_all(jobs: list[tuple[Callable, tuple]]) -> list:
+    """Each job's function(*arguments), in order; from POOL_FROM_FIGURES jobs on, in one process per core (a
+    report's figures are independent, and each costs matplotlib 0.3-1 s; the pool's start, about 2 s, is paid
+    once)."""
+    processes = min(len(jobs), os.cpu_count() or 1)
+    if processes < 2 or len(jobs) < POOL_FROM_FIGURES:
+        return [function(*arguments) for function, arguments in jobs]
+    context = multiprocessing.get_context("forkserver")  # no fork of a process that ran Dask's threads
+    context.set_forkserver_preload([__name__])
+    with ProcessPoolExecutor(processes, mp_context=context) as pool:
+        return list(pool.map(_call, jobs))
+
+
+def _call(job: tuple[Callable, tuple]):
+    function, arguments = job
+    return function(*arguments)
 
 
 def _slug(text: str) -> str:
