@@ -14,6 +14,9 @@ from fessim.controllers.groups import KINDS, SIDES, MuscleGroup
 
 GROUP_NAMES = {"Q": "quadriceps", "H": "hamstrings", "G": "gluteus"}
 SIDE_COLOURS = {"R": "tab:blue", "L": "tab:red"}
+# zlib's fastest level for figures drawn for every run and report: a run figure 12-20 % faster, its file about 20 %
+# larger (210 -> 250 kB)
+QUICK_PNG = {"compress_level": 1}
 
 
 def wrapped_degrees(angle_rad: pd.Series) -> np.ndarray:
@@ -91,7 +94,7 @@ def plot_cycling_session(trace: pd.DataFrame, path: Path, title: str = "") -> No
     if title:
         axes[0].set_title(title)
     figure.tight_layout()
-    figure.savefig(path, dpi=120)
+    figure.savefig(path, dpi=120, pil_kwargs=QUICK_PNG)
 
 
 def _stacked_layout(figure: Figure, left_in: float = 1.05, right_in: float = 0.15, top_in: float = 0.35,
@@ -151,7 +154,7 @@ def plot_cycling_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     if title:
         axes[0].set_title(title)
     _stacked_layout(figure)  # tight_layout's search costs about a third of the figure
-    figure.savefig(path, dpi=120)
+    figure.savefig(path, dpi=120, pil_kwargs=QUICK_PNG)
 
 
 def plot_energetics(traces: dict[str, pd.DataFrame], path: Path, window_s: float = 1.0) -> bool:
@@ -178,7 +181,7 @@ def plot_energetics(traces: dict[str, pd.DataFrame], path: Path, window_s: float
     axes[2].set_xlabel("time (s)")
     axes[0].legend(fontsize="small", ncols=min(len(traces), 4))
     _stacked_layout(figure, top_in=0.15)  # no title
-    figure.savefig(path, dpi=110)
+    figure.savefig(path, dpi=110, pil_kwargs=QUICK_PNG)
     return True
 
 
@@ -237,7 +240,7 @@ def plot_rowing_run(trace: pd.DataFrame, path: Path, title: str = "") -> None:
     axes[0, 0].set_title(f"(a) seat {title}")
     axes[0, 1].set_title("(b) handle")
     figure.tight_layout()
-    figure.savefig(path, dpi=110)
+    figure.savefig(path, dpi=110, pil_kwargs=QUICK_PNG)
 
 
 def plot_calibration(time_s, recorded_rpm, simulated_rpm, recorded_w, simulated_w, path: Path) -> None:

@@ -25,7 +25,7 @@ from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from fessim.analysis.figures import plot_energetics
+from fessim.analysis.figures import QUICK_PNG, plot_energetics
 from fessim.exercises import exercise_for
 from fessim.exercises.registry import DEFAULT_EXERCISE
 from fessim.reporting.animation import AnimationError, animate
@@ -70,7 +70,7 @@ def bar_chart(table: pd.DataFrame, panels: list[tuple[str, str]], title: str, pa
                   ncols=legend_columns, fontsize="small", frameon=False)
     figure.suptitle(title)
     figure.tight_layout(rect=(0, legend_in / figure.get_size_inches()[1], 1, 1))
-    figure.savefig(path, dpi=110)
+    figure.savefig(path, dpi=110, pil_kwargs=QUICK_PNG)
     return True
 
 
