@@ -188,7 +188,8 @@ def step_sizes(duration_s: float, fes: bool) -> None:
     activation bypassed and driven through 3-point profiles)."""
     plant = opensim_plant(OPENSIM_SETTINGS["OpenSim RKM 1e-6 (reference)"], fes)
     reference, _ = open_loop(plant, lambda: cycling.observe(plant.model, plant.state), duration_s, fes)
-    for method, steps_s in (("rk4", (0.001, 0.00125, 0.002, 0.0025)), ("ark4", (0.0025, 0.005, 0.01, 0.02))):
+    for method, steps_s in (("rk4", (0.001, 0.00125, 0.002, 0.0025)), ("ark4", (0.0025, 0.004, 0.005, 0.01, 0.02)),
+                            ("ark3", (0.0025, 0.004, 0.005, 0.01))):
         for step_s in steps_s:
             reduced = ReducedPlant(tricycle(fes), GROUPS, ignore_activation_dynamics=fes, step_s=step_s, method=method)
             open_loop(reduced, reduced.observe, 0.1, fes)  # compiled kernels loaded

@@ -142,10 +142,11 @@ def test_metabolic_probes_are_opensims(cache_dir):
     assert np.ptp(reduced["umberger2010_heat_sl"][0][2:]) > 1.0  # the muscles differ: not all at a floor
 
 
-def run_open_loop(plant, observe, duration_s: float, profile: bool = False) -> np.ndarray:
+def run_open_loop(plant, observe, duration_s: float, profile: bool = False, points: int = 3) -> np.ndarray:
     """Constant command 0.5 through QHG-PI's windows; crank velocity (rad/s) at each control
     instant. profile: drive through 3-point piecewise-linear profiles ramping from the previous
-    level to the new one, as an FES model's force."""
+    level to the new one in 5 ms, as an FES model's force; with points > 3, ramping over the whole period
+    through that many evenly spaced points (the FES layer's 4 ms updates at 6)."""
     preset = PRESETS["qhg-pi"]
     fsc = CrankAngleFSC(preset.windows_deg, opposing_gain=preset.opposing_gain, opposing_groups=preset.opposing_groups)
     velocities = []
@@ -156,7 +157,11 @@ def run_open_loop(plant, observe, duration_s: float, profile: bool = False) -> n
         stimulation = fsc.step(observation, 0.5)
         levels = {g: stimulation.get(g, 0.0) for g in GROUPS}
         t0_s, t1_s = k * 0.02, (k + 1) * 0.02
-        if profile:
+        if profile and points > 3:
+            ramp = np.linspace(0.0, 1.0, points)
+            plant.apply_profile(list(t0_s + ramp * 0.02), {g: list(previous[g] + (levels[g] - previous[g]) * ramp)
+                                                           for g in GROUPS}, {cycling.LOAD_ACTUATOR: 0.0})
+        elif profile:
             plant.apply_profile([t0_s, t0_s + 0.005, t1_s], {g: [previous[g], levels[g], levels[g]] for g in GROUPS},
                                 {cycling.LOAD_ACTUATOR: 0.0})
         else:
@@ -174,7 +179,7 @@ def test_open_loop_two_seconds_like_opensim(cache_dir):
     reference = opensim_plant(tricycle(), 1e-6)
     opensim_rad_s = run_open_loop(reference, lambda: cycling.observe(reference.model, reference.state), 2.0)
     assert np.degrees(opensim_rad_s[-1]) > 100.0  # the crank was driven, not resting
-    for method, bound_deg_s in (("ark4", 0.1), ("rk4", 0.01)):
+    for method, bound_deg_s in (("ark", 0.1), ("ark4", 0.1), ("rk4", 0.01)):
         reduced = ReducedPlant(tricycle(), GROUPS, ignore_activation_dynamics=False, cache_dir=cache_dir,
                                method=method)
         reduced_rad_s = run_open_loop(reduced, reduced.observe, 2.0)
@@ -191,13 +196,29 @@ def test_fes_mode_two_seconds_like_opensim(cache_dir):
     reference = opensim_plant(bypassed(tricycle()), 1e-6, drive_points=3)
     opensim_rad_s = run_open_loop(reference, lambda: cycling.observe(reference.model, reference.state), 2.0,
                                   profile=True)
-    for method, bound_deg_s in (("ark4", 0.25), ("rk4", 0.02)):
+    for method, bound_deg_s in (("ark", 0.25), ("ark4", 0.25), ("rk4", 0.02)):
         reduced = ReducedPlant(bypassed(tricycle()), GROUPS, ignore_activation_dynamics=True, cache_dir=cache_dir,
                                method=method)
         reduced_rad_s = run_open_loop(reduced, reduced.observe, 2.0, profile=True)
         assert np.degrees(np.sqrt(np.mean((reduced_rad_s - opensim_rad_s) ** 2))) < bound_deg_s, method
         assert reduced.activations() == pytest.approx(reference.activations(), abs=1e-12)
     assert max(reduced.activations().values()) == pytest.approx(0.5)
+
+
+def test_fes_layer_steps_take_ark3_as_close_to_opensim(cache_dir):
+    """The FES layer's drive: a breakpoint every 4 ms (here ramping over each period), so every step is 4 ms and the
+    default takes ARK3 on them: within 0.1 deg/s RMS of OpenSim at 1e-6 over 2 s (measured 0.049; ARK4 on the same
+    steps 0.032, RK4 0.0024), at about 600 deg/s; ARK3 is what the default integrated."""
+    reference = opensim_plant(bypassed(tricycle()), 1e-6, drive_points=6)
+    opensim_rad_s = run_open_loop(reference, lambda: cycling.observe(reference.model, reference.state), 2.0,
+                                  profile=True, points=6)
+    runs = {}
+    for method, bound_deg_s in (("ark", 0.1), ("ark3", 0.1), ("ark4", 0.1), ("rk4", 0.01)):
+        reduced = ReducedPlant(bypassed(tricycle()), GROUPS, ignore_activation_dynamics=True, cache_dir=cache_dir,
+                               method=method)
+        runs[method] = run_open_loop(reduced, reduced.observe, 2.0, profile=True, points=6)
+        assert np.degrees(np.sqrt(np.mean((runs[method] - opensim_rad_s) ** 2))) < bound_deg_s, method
+    assert np.array_equal(runs["ark"], runs["ark3"]) and not np.array_equal(runs["ark"], runs["ark4"])
 
 
 def test_cache_is_reused_and_rebuilt_when_the_model_changes(cache_dir, monkeypatch):
@@ -263,17 +284,34 @@ def test_ark4_tableau_is_fourth_order():
     """ARK4(3)6L[2]SA as typed: nodes are the row sums, and every order condition up to 4 holds for
     each part and for their coupling (b.c = 1/2, b.A.c = 1/6, b.c^2 = 1/3, b.(c*A.c) = 1/8,
     b.A.c^2 = 1/12, b.A.B.c = 1/24, b.c^3 = 1/4, for A, B either part)."""
-    from fessim.sim.reduced.integration import DIAGONAL, EXPLICIT, IMPLICIT, NODES, WEIGHTS
+    from fessim.sim.reduced.integration import ARK4_TABLEAU
 
-    b, c = WEIGHTS, NODES
-    assert np.allclose(EXPLICIT.sum(axis=1), c, atol=1e-15) and np.allclose(IMPLICIT.sum(axis=1), c, atol=1e-15)
-    assert np.all(np.triu(EXPLICIT) == 0.0) and np.all(np.diag(IMPLICIT)[1:] == DIAGONAL) and IMPLICIT[0, 0] == 0.0
-    assert np.array_equal(IMPLICIT[-1], b)  # stiffly accurate
-    for a in (EXPLICIT, IMPLICIT):
+    explicit, implicit, b, c, diagonal = ARK4_TABLEAU
+    assert np.allclose(explicit.sum(axis=1), c, atol=1e-15) and np.allclose(implicit.sum(axis=1), c, atol=1e-15)
+    assert np.all(np.triu(explicit) == 0.0) and np.all(np.diag(implicit)[1:] == diagonal) and implicit[0, 0] == 0.0
+    assert np.array_equal(implicit[-1], b)  # stiffly accurate
+    for a in (explicit, implicit):
         assert [b @ c, b @ a @ c, b @ c ** 2, b @ (c * (a @ c)), b @ a @ c ** 2, b @ c ** 3] == pytest.approx(
             [1 / 2, 1 / 6, 1 / 3, 1 / 8, 1 / 12, 1 / 4], abs=1e-15)
-        for other in (EXPLICIT, IMPLICIT):
+        for other in (explicit, implicit):
             assert b @ a @ other @ c == pytest.approx(1 / 24, abs=1e-15)
+
+
+def test_ark3_tableau_is_third_order_and_l_stable():
+    """ARK3(2)4L[2]SA as typed: nodes the row sums, the order conditions up to 3 for each part (b.c = 1/2,
+    b.A.c = 1/6, b.c^2 = 1/3), stiffly accurate, and its implicit part's stability function
+    R(z) = 1 + z b.(I - z A)^-1 1 going to 0 as z -> -infinity (L-stable: a stiff fibre is damped in one step)."""
+    from fessim.sim.reduced.integration import ARK3_TABLEAU
+
+    explicit, implicit, b, c, diagonal = ARK3_TABLEAU
+    assert np.allclose(explicit.sum(axis=1), c, atol=1e-15) and np.allclose(implicit.sum(axis=1), c, atol=1e-15)
+    assert np.all(np.triu(explicit) == 0.0) and np.all(np.diag(implicit)[1:] == diagonal) and implicit[0, 0] == 0.0
+    assert np.array_equal(implicit[-1], b)
+    for a in (explicit, implicit):
+        assert [b.sum(), b @ c, b @ a @ c, b @ c ** 2] == pytest.approx([1, 1 / 2, 1 / 6, 1 / 3], abs=1e-15)
+    for z in (-1e3, -1e6):  # R(z) falls as 1/z: about 2.9/|z|
+        stability = 1 + z * b @ np.linalg.solve(np.eye(len(b)) - z * implicit, np.ones(len(b)))
+        assert abs(stability) < 5 / -z
 
 
 def test_implicit_stage_solves_their_equations(reduction):

@@ -1,8 +1,9 @@
 """Integrating N reduced plants over a control period, compiled with numba.
 
-The default, ARK4(3)6L[2]SA (Kennedy and Carpenter 2003, Appl. Numer. Math. 44:139-181): an
+The default, "ark": ARK4(3)6L[2]SA (Kennedy and Carpenter 2003, Appl. Numer. Math. 44:139-181), an
 additive Runge-Kutta method of order 4, explicit for the crank (q, q') and L-stable diagonally
-implicit for each muscle's fibre length and activation (sim.reduced.dynamics.stage). The elastic
+implicit for each muscle's fibre length and activation (sim.reduced.dynamics.stage); on steps of at most
+SHORT_STEP_S, the same paper's ARK3(2)4L[2]SA (order 3, four stages instead of six). The elastic
 tendons' fibre dynamics relax at up to 2 500 per second in a stimulated run (the Jacobian's
 eigenvalues, all real there), which makes an explicit method unstable above about 1.1 ms (RK4);
 the implicit part has no such limit, and each muscle's solve is scalar. Measured and dropped
@@ -11,7 +12,10 @@ the implicit part has no such limit, and each muscle's solve is scalar. Measured
 stiffness (0.2 deg/s RMS at 4 ms, 33 to 49 at 10 ms), a Rosenbrock-W (ROS2), and an exponential RK4.
 
 Steps are equal between the control instants and the breakpoints of the muscles' piecewise-linear
-drive, and land on them (sim.reduced.batch.ReducedBatch.advance).
+drive, and land on them (sim.reduced.batch.ReducedBatch.advance). An FES model's drive has a breakpoint
+every 4 ms (ding2007), so its steps are 4 ms whatever the method's largest step: there ARK3 is as close to
+OpenSim at 1e-6 as ARK4 is at its 10 ms under excitation (open loop over 30 s, 0.13 against 0.12 deg/s RMS; ARK4
+at 4 ms 0.03) for 24 % less of the kernel's time (bench/bench_reduced.py --steps --fes).
 """
 
 from __future__ import annotations
@@ -23,13 +27,14 @@ import numpy as np
 
 from fessim.sim.reduced.dynamics import stage
 
-RK4, ARK4 = 0, 1
-METHODS = {"rk4": RK4, "ark4": ARK4}
-DEFAULT_METHOD = "ark4"  # read when a batch is made (bench/bench_engines.py --method sets it)
+RK4, ARK4, ARK3, ARK = 0, 1, 2, 3
+METHODS = {"rk4": RK4, "ark4": ARK4, "ark3": ARK3, "ark": ARK}  # ark: ARK4, ARK3 on short steps
+DEFAULT_METHOD = "ark"  # read when a batch is made (bench/bench_engines.py --method sets it)
 # the largest step (s) of each method: ARK4 at 10 ms is 0.12 deg/s RMS off OpenSim at 1e-6 over 30 s of open loop
 # and keeps 5 of the 7 presets' section 5.3 metrics within 2 % (or 0.5 deg/s), the other two just beyond; 5 ms keeps
 # 6, at twice the kernel's cost (bench/bench_reduced.py --steps, bench/bench_engines.py presets)
-DEFAULT_STEP_S = {"rk4": 0.001, "ark4": 0.01}
+DEFAULT_STEP_S = {"rk4": 0.001, "ark4": 0.01, "ark3": 0.01, "ark": 0.01}
+SHORT_STEP_S = 0.004  # "ark" takes ARK3 on steps up to this long (before any retry's halving): the FES layer's update
 # A period whose integration turns NaN (a muscle's Newton solve with no root at that step, e.g. a hamstring at full
 # drive at 280 deg/s under ARK4's 10 ms) is integrated again from its start in twice as many steps, up to this many
 # times (tests/test_reduced_retry.py); only a period that still fails then is the plant's failure.
@@ -51,36 +56,49 @@ IMPLICIT[2, :3] = [8611 / 62500, -1743 / 31250, 1 / 4]
 IMPLICIT[3, :4] = [5012029 / 34652500, -654441 / 2922500, 174375 / 388108, 1 / 4]
 IMPLICIT[4, :5] = [15267082809 / 155376265600, -71443401 / 120774400, 730878875 / 902184768, 2285395 / 8070912, 1 / 4]
 IMPLICIT[5, :6] = [82889 / 524892, 0, 15625 / 83664, 69875 / 102672, -2260 / 8211, 1 / 4]
-WEIGHTS = IMPLICIT[5].copy()
-NODES = np.array([0, 1 / 2, 83 / 250, 31 / 50, 17 / 20, 1])
-DIAGONAL = 1 / 4
-STAGES = 6
+ARK4_TABLEAU = (EXPLICIT, IMPLICIT, IMPLICIT[5].copy(), np.array([0, 1 / 2, 83 / 250, 31 / 50, 17 / 20, 1]), 1 / 4)
+
+# ARK3(2)4L[2]SA (the same paper): four stages, diagonal gamma, stiffly accurate and L-stable as ARK4's.
+GAMMA = 1767732205903 / 4055673282236
+EXPLICIT3 = np.zeros((4, 4))
+EXPLICIT3[1, :1] = [1767732205903 / 2027836641118]
+EXPLICIT3[2, :2] = [5535828885825 / 10492691773637, 788022342437 / 10882634858940]
+EXPLICIT3[3, :3] = [6485989280629 / 16251701735622, -4246266847089 / 9704473918619, 10755448449292 / 10357097424841]
+IMPLICIT3 = np.zeros((4, 4))
+IMPLICIT3[1, :2] = [GAMMA, GAMMA]
+IMPLICIT3[2, :3] = [2746238789719 / 10658868560708, -640167445237 / 6845629431997, GAMMA]
+IMPLICIT3[3, :4] = [1471266399579 / 7840856788654, -4482444167858 / 7529755066697, 11266239266428 / 11593286722821,
+                    GAMMA]
+ARK3_TABLEAU = (EXPLICIT3, IMPLICIT3, IMPLICIT3[3].copy(), np.array([0, 2 * GAMMA, 3 / 5, 1]), GAMMA)
 
 
 @numba.njit(cache=True)
-def ark4_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, times_s: np.ndarray,
-                levels: np.ndarray, actuator_n_m: float, guesses: np.ndarray) -> bool:
-    """Integrate one plant from t0_s to t1_s in `steps` ARK4(3)6L[2]SA steps, in place; False on NaN."""
+def ark_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, times_s: np.ndarray,
+               levels: np.ndarray, actuator_n_m: float, guesses: np.ndarray, tableau) -> bool:
+    """Integrate one plant from t0_s to t1_s in `steps` steps of the additive Runge-Kutta method `tableau`
+    (explicit A, implicit A, weights, nodes, diagonal), in place; False on NaN."""
+    explicit_a, implicit_a, weights, nodes, diagonal = tableau
+    stages = nodes.size
     n = y.size
-    explicit = np.zeros((STAGES, n))
-    implicit = np.zeros((STAGES, n))
+    explicit = np.zeros((stages, n))
+    implicit = np.zeros((stages, n))
     known = np.empty(n)
     h = (t1_s - t0_s) / steps
     for step in range(steps):
         t = t0_s + step * h
-        for i in range(STAGES):
+        for i in range(stages):
             for j in range(n):
                 part = 0.0
                 for l in range(i):
-                    part += EXPLICIT[i, l] * explicit[l, j] + IMPLICIT[i, l] * implicit[l, j]
+                    part += explicit_a[i, l] * explicit[l, j] + implicit_a[i, l] * implicit[l, j]
                 known[j] = y[j] + h * part
-            stage(known, t + NODES[i] * h, 0.0 if i == 0 else DIAGONAL * h, tables, times_s, levels, actuator_n_m,
+            stage(known, t + nodes[i] * h, 0.0 if i == 0 else diagonal * h, tables, times_s, levels, actuator_n_m,
                   guesses, explicit[i], implicit[i])
         finite = True
         for j in range(n):
             part = 0.0
-            for l in range(STAGES):
-                part += WEIGHTS[l] * (explicit[l, j] + implicit[l, j])
+            for l in range(stages):
+                part += weights[l] * (explicit[l, j] + implicit[l, j])
             y[j] += h * part
             if not math.isfinite(y[j]):
                 finite = False
@@ -123,7 +141,7 @@ def advance_batch(states: np.ndarray, t0_s: float, marks_s: np.ndarray, step_s: 
                   times_s: np.ndarray, levels: np.ndarray, actuator_n_m: np.ndarray, guesses: np.ndarray,
                   alive: np.ndarray) -> None:
     """Integrate every live plant i (states[i], shape (N, 2 + 2M)) from t0_s through each of marks_s (s,
-    increasing) by `method` (RK4 or ARK4), in equal steps of at most step_s between marks.
+    increasing) by `method` (RK4, ARK4, ARK3 or ARK), in equal steps of at most step_s between marks.
 
     times_s (N, K), levels (N, M, K): each plant's drive profile; actuator_n_m (N,): generalised
     force of the actuators on the crank coordinate; guesses (N, M): Newton starts, updated;
@@ -142,12 +160,13 @@ def advance_batch(states: np.ndarray, t0_s: float, marks_s: np.ndarray, step_s: 
             for halvings in range(RETRY_HALVINGS + 1):  # a step whose solve fails is taken again in halves
                 trial = y.copy()
                 guesses[i] = guesses_before
-                if method == ARK4:
-                    finite = ark4_period(trial, start_s, mark_s, steps << halvings, tables, times_s[i], levels[i],
-                                         actuator_n_m[i], guesses[i])
-                else:
+                if method == RK4:
                     finite = rk4_period(trial, start_s, mark_s, steps << halvings, tables, times_s[i], levels[i],
                                         actuator_n_m[i], guesses[i])
+                else:
+                    three = method == ARK3 or (method == ARK and (mark_s - start_s) / steps <= SHORT_STEP_S + 1e-12)
+                    finite = ark_period(trial, start_s, mark_s, steps << halvings, tables, times_s[i], levels[i],
+                                        actuator_n_m[i], guesses[i], ARK3_TABLEAU if three else ARK4_TABLEAU)
                 if finite:
                     break
             if not finite:
