@@ -39,8 +39,8 @@ class ReducedBatch:
     `follow(times_s, levels)` ((N, K), (N, M, K)) drives piecewise linearly; `actuator_n_m` (N,) is
     the actuators' generalised force on the crank coordinate. `alive` (N,) turns False for a
     plant whose state became NaN (it then stays as it was).
-    method: "ark" (the default), "ark4", "ark3" or "rk4" (sim.reduced.integration; None: its DEFAULT_METHOD); step_s: the
-    method's largest step (s), None: its default.
+    method: "ark" (the default), "ark4", "ark3" or "rk4" (sim.reduced.integration; None: its DEFAULT_METHOD);
+    step_s: the method's largest step (s), None: its default.
     """
 
     def __init__(self, reduction: Reduction, plants: int, step_s: float | None = None, method: str | None = None):
