@@ -210,7 +210,8 @@ class FESEnv(gym.Env):
         action = np.asarray(action, dtype=np.float64).reshape(self.action_space.shape)
         if not np.isfinite(action).all():
             raise ValueError(f"action {action.tolist()} is not finite")
-        action = np.minimum(np.maximum(action, self.action_space.low), self.action_space.high)  # np.clip's values, without its overhead
+        # np.clip's values, without its overhead
+        action = np.minimum(np.maximum(action, self.action_space.low), self.action_space.high)
         period, k = self._period, self._k
         t_s = k * self.control_period_s
         if self.gym_spec.action == "through_fsc":

@@ -29,7 +29,7 @@ from fessim.sim.reduced.dynamics import stage
 
 RK4, ARK4, ARK3, ARK = 0, 1, 2, 3
 METHODS = {"rk4": RK4, "ark4": ARK4, "ark3": ARK3, "ark": ARK}  # ark: ARK4, ARK3 on short steps
-DEFAULT_METHOD = "ark"  # read when a batch is made (bench/bench_engines.py --method sets it)
+DEFAULT_METHOD = "ark"  # read when a batch is made (bench/bench_engines.py's simulate(method=...) sets it)
 # the largest step (s) of each method: ARK4 at 10 ms is 0.12 deg/s RMS off OpenSim at 1e-6 over 30 s of open loop
 # and keeps 5 of the 7 presets' section 5.3 metrics within 2 % (or 0.5 deg/s), the other two just beyond; 5 ms keeps
 # 6, at twice the kernel's cost (bench/bench_reduced.py --steps, bench/bench_engines.py presets)
@@ -156,6 +156,7 @@ def advance_batch(states: np.ndarray, t0_s: float, marks_s: np.ndarray, step_s: 
         finite = True
         for mark_s in marks_s:
             steps = max(1, math.ceil((mark_s - start_s) / step_s - 1e-9))
+            three = method == ARK3 or (method == ARK and (mark_s - start_s) / steps <= SHORT_STEP_S + 1e-12)
             guesses_before = guesses[i].copy()
             for halvings in range(RETRY_HALVINGS + 1):  # a step whose solve fails is taken again in halves
                 trial = y.copy()
@@ -164,7 +165,6 @@ def advance_batch(states: np.ndarray, t0_s: float, marks_s: np.ndarray, step_s: 
                     finite = rk4_period(trial, start_s, mark_s, steps << halvings, tables, times_s[i], levels[i],
                                         actuator_n_m[i], guesses[i])
                 else:
-                    three = method == ARK3 or (method == ARK and (mark_s - start_s) / steps <= SHORT_STEP_S + 1e-12)
                     finite = ark_period(trial, start_s, mark_s, steps << halvings, tables, times_s[i], levels[i],
                                         actuator_n_m[i], guesses[i], ARK3_TABLEAU if three else ARK4_TABLEAU)
                 if finite:
