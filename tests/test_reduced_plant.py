@@ -119,7 +119,7 @@ def test_crank_acceleration_is_opensims(cache_dir, rigid):
     y = batch.states[0].copy()
     dy, muscles_part = np.empty_like(y), np.empty_like(y)
     stage(y, batch.time_s, 0.0, kernel_tables(reduction), np.zeros(1), np.full((muscles, 1), 0.4),
-          -load_n_m, np.zeros(muscles), dy, muscles_part)
+          -load_n_m, np.zeros(muscles), np.zeros(muscles), np.zeros(1), dy, muscles_part)
     model.realizeAcceleration(state)
     opensim_rad_s2 = model.getCoordinateSet().get(cycling.CRANK_COORDINATE).getAccelerationValue(state)
     assert abs(y[1]) > 0.5  # rad/s: the crank turns

@@ -66,6 +66,7 @@ def test_without_the_retry_that_step_is_the_plants_failure(monkeypatch):
     plants = batch(0.01)
     integration.advance_batch.py_func(plants.states, plants.time_s, np.array([TIME_S + 0.02]), plants.step_s,
                                       integration.ARK4, plants.tables, plants.times_s, plants.levels,
-                                      plants.actuator_n_m, plants.guesses, plants.alive)
+                                      plants.actuator_n_m, plants.guesses, plants.guess_rates, plants.guess_time_s,
+                                      plants.alive)
     assert not plants.alive[0]
     assert np.array_equal(plants.states[0], STATE)  # a dead plant is left as it was

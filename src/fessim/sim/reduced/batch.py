@@ -73,7 +73,9 @@ class ReducedBatch:
         self.initial = initial
         self.states = np.tile(initial, (plants, 1))
         self.time_s = reduction.initial_time_s
-        self.guesses = np.zeros((plants, muscles))
+        self.guesses = np.zeros((plants, muscles))  # each muscle's Newton start (sim.reduced.dynamics.stage)
+        self.guess_rates = np.zeros((plants, muscles))
+        self.guess_time_s = np.full(plants, math.nan)  # NaN: no solve yet, so no rate
         self.alive = np.ones(plants, dtype=bool)
         self.actuator_n_m = np.zeros(plants)
         self._probe_tables: ProbeTables | None = None
@@ -104,6 +106,8 @@ class ReducedBatch:
                 r.curve_index, r.curve_x0, r.curve_dx)
         self.states[plants] = state
         self.guesses[plants] = 0.0
+        self.guess_rates[plants] = 0.0
+        self.guess_time_s[plants] = math.nan
         self.alive[plants] = True
 
     def crank_angle_rad(self) -> np.ndarray:
@@ -132,7 +136,8 @@ class ReducedBatch:
         profile times are taken for all), where an input's slope changes."""
         marks_s = [*(t for t in self.times_s[0].tolist() if self.time_s < t < t_end_s), t_end_s]
         advance_batch(self.states, self.time_s, np.array(marks_s), self.step_s, METHODS[self.method], self.tables,
-                      self.times_s, self.levels, self.actuator_n_m, self.guesses, self.alive)
+                      self.times_s, self.levels, self.actuator_n_m, self.guesses, self.guess_rates, self.guess_time_s,
+                      self.alive)
         self.time_s = t_end_s
 
     def activations(self) -> np.ndarray:

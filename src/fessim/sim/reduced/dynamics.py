@@ -31,6 +31,7 @@ from fessim.sim.reduced.hermite import periodic_at, periodic_node
 from fessim.sim.reduced.implicit import implicit_activation, implicit_fibre
 
 CRANK_Q, CRANK_U, FIRST_FIBRE = 0, 1, 2
+SAME_TIME_S = 1e-9  # solves this close in time give no rate
 
 
 @numba.njit(cache=True, inline="always")
@@ -59,15 +60,31 @@ def inputs_at(times_s: np.ndarray, levels: np.ndarray, t_s: float) -> np.ndarray
     return out
 
 
+@numba.njit(cache=True, inline="always")
+def remember(guesses: np.ndarray, guess_rates: np.ndarray, m: int, normalised: float, since_s: float) -> None:
+    """Keep muscle m's solved normalised fibre velocity as its next Newton start, and its rate (1/s) since the
+    last solution since_s ago (kept when that was at the same time); a failed solve (NaN) changes neither."""
+    if math.isnan(normalised):
+        return
+    if abs(since_s) > SAME_TIME_S:
+        guess_rates[m] = (normalised - guesses[m]) / since_s
+    guesses[m] = normalised
+
+
 @numba.njit(cache=True)
 def stage(y: np.ndarray, t_s: float, hg_s: float, tables, times_s: np.ndarray, levels: np.ndarray,
-          actuator_n_m: float, guesses: np.ndarray, explicit: np.ndarray, implicit: np.ndarray) -> None:
+          actuator_n_m: float, guesses: np.ndarray, guess_rates: np.ndarray, guess_time_s: np.ndarray,
+          explicit: np.ndarray, implicit: np.ndarray) -> None:
     """The derivative of one plant at y, split in the crank's part (explicit: q', q'') and the
     muscles' (implicit: fibre velocities, activation rates).
 
     hg_s > 0: first solve each muscle's fibre length and activation in y in place, y holding their
     stage's known part, so that y_m = known_m + hg_s * (its derivative at y) (sim.reduced.implicit);
-    hg_s = 0: the derivative at y as it is. Updates the fibre-velocity Newton guesses."""
+    hg_s = 0: the derivative at y as it is.
+
+    Each fibre-velocity solve starts from the muscle's last solution guesses[m], extrapolated at its rate
+    guess_rates[m] (1/s) from when it was solved, guess_time_s[0] (NaN before the first solve); all three are
+    updated (remember)."""
     (step_rad, inertia, inertia_rate, gravity, length, split, splits, parameters, curves, curve_index,
      curve_x0, curve_dx, damping_n_m_s_rad) = tables
     muscles = parameters.shape[0]
@@ -76,6 +93,9 @@ def stage(y: np.ndarray, t_s: float, hg_s: float, tables, times_s: np.ndarray, l
     k, s = periodic_node(q, step_rad, inertia.shape[0])  # one grid lookup for every table
     generalised = periodic_at(gravity, step_rad, k, s)[0] - 0.5 * periodic_at(inertia_rate, step_rad, k, s)[0] * u * u
     generalised += actuator_n_m - damping_n_m_s_rad * u
+    since_s = t_s - guess_time_s[0]
+    if math.isnan(since_s):  # no solve since the plant was made or reset: start from the guesses as they are
+        since_s = 0.0
     for m in range(muscles):
         path_m, rate_m_rad = millard.path_length_at(length, split, splits, m, step_rad, k, s)
         drive_level = drive(times_s, levels, m, t_s)
@@ -99,18 +119,19 @@ def stage(y: np.ndarray, t_s: float, hg_s: float, tables, times_s: np.ndarray, l
         elif hg_s > 0.0:
             known = y[f_index]
             fibre_m, velocity, tendon_n, normalised = implicit_fibre(
-                parameters, curves, curve_index, curve_x0, curve_dx, m, known, hg_s, path_m, activation, guesses[m])
-            if not math.isnan(normalised):
-                guesses[m] = normalised
+                parameters, curves, curve_index, curve_x0, curve_dx, m, known, hg_s, path_m, activation,
+                guesses[m] + guess_rates[m] * since_s)
+            remember(guesses, guess_rates, m, normalised, since_s)
             y[f_index] = fibre_m
             implicit[f_index] = velocity
         else:
             velocity, tendon_n, normalised = millard.fibre(parameters, curves, curve_index, curve_x0, curve_dx, m,
-                                                           y[f_index], path_m, activation, guesses[m])
-            if not math.isnan(normalised):
-                guesses[m] = normalised
+                                                           y[f_index], path_m, activation,
+                                                           guesses[m] + guess_rates[m] * since_s)
+            remember(guesses, guess_rates, m, normalised, since_s)
             implicit[f_index] = velocity
         generalised -= tendon_n * rate_m_rad
+    guess_time_s[0] = t_s
     explicit[CRANK_Q] = u
     explicit[CRANK_U] = generalised / periodic_at(inertia, step_rad, k, s)[0]
     for j in range(FIRST_FIBRE, y.size):

@@ -74,7 +74,8 @@ ARK3_TABLEAU = (EXPLICIT3, IMPLICIT3, IMPLICIT3[3].copy(), np.array([0, 2 * GAMM
 
 @numba.njit(cache=True)
 def ark_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, times_s: np.ndarray,
-               levels: np.ndarray, actuator_n_m: float, guesses: np.ndarray, tableau) -> bool:
+               levels: np.ndarray, actuator_n_m: float, guesses: np.ndarray, guess_rates: np.ndarray,
+               guess_time_s: np.ndarray, tableau) -> bool:
     """Integrate one plant from t0_s to t1_s in `steps` steps of the additive Runge-Kutta method `tableau`
     (explicit A, implicit A, weights, nodes, diagonal), in place; False on NaN."""
     explicit_a, implicit_a, weights, nodes, diagonal = tableau
@@ -93,7 +94,7 @@ def ark_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, time
                     part += explicit_a[i, l] * explicit[l, j] + implicit_a[i, l] * implicit[l, j]
                 known[j] = y[j] + h * part
             stage(known, t + nodes[i] * h, 0.0 if i == 0 else diagonal * h, tables, times_s, levels, actuator_n_m,
-                  guesses, explicit[i], implicit[i])
+                  guesses, guess_rates, guess_time_s, explicit[i], implicit[i])
         finite = True
         for j in range(n):
             part = 0.0
@@ -109,7 +110,8 @@ def ark_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, time
 
 @numba.njit(cache=True)
 def rk4_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, times_s: np.ndarray,
-               levels: np.ndarray, actuator_n_m: float, guesses: np.ndarray) -> bool:
+               levels: np.ndarray, actuator_n_m: float, guesses: np.ndarray, guess_rates: np.ndarray,
+               guess_time_s: np.ndarray) -> bool:
     """Integrate one plant from t0_s to t1_s in `steps` classical RK4 steps, in place; False on NaN."""
     n = y.size
     slopes = np.empty((4, n))
@@ -122,8 +124,8 @@ def rk4_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, time
         for k in range(4):
             for j in range(n):
                 point[j] = y[j] if k == 0 else y[j] + fractions[k] * h * slopes[k - 1, j]
-            stage(point, t + fractions[k] * h, 0.0, tables, times_s, levels, actuator_n_m, guesses, slopes[k],
-                  muscles_part)
+            stage(point, t + fractions[k] * h, 0.0, tables, times_s, levels, actuator_n_m, guesses, guess_rates,
+                  guess_time_s, slopes[k], muscles_part)
             for j in range(n):
                 slopes[k, j] += muscles_part[j]
         finite = True
@@ -139,12 +141,13 @@ def rk4_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, time
 @numba.njit(cache=True)
 def advance_batch(states: np.ndarray, t0_s: float, marks_s: np.ndarray, step_s: float, method: int, tables,
                   times_s: np.ndarray, levels: np.ndarray, actuator_n_m: np.ndarray, guesses: np.ndarray,
-                  alive: np.ndarray) -> None:
+                  guess_rates: np.ndarray, guess_time_s: np.ndarray, alive: np.ndarray) -> None:
     """Integrate every live plant i (states[i], shape (N, 2 + 2M)) from t0_s through each of marks_s (s,
     increasing) by `method` (RK4, ARK4, ARK3 or ARK), in equal steps of at most step_s between marks.
 
     times_s (N, K), levels (N, M, K): each plant's drive profile; actuator_n_m (N,): generalised
-    force of the actuators on the crank coordinate; guesses (N, M): Newton starts, updated;
+    force of the actuators on the crank coordinate; guesses (N, M), guess_rates (N, M) and guess_time_s (N,):
+    each muscle's Newton start, its rate and when it was solved (sim.reduced.dynamics.stage), updated;
     alive (N,) bool: a plant whose state turns NaN even in RETRY_HALVINGS halvings of its steps is marked dead
     and left as it was.
     """
@@ -157,16 +160,17 @@ def advance_batch(states: np.ndarray, t0_s: float, marks_s: np.ndarray, step_s: 
         for mark_s in marks_s:
             steps = max(1, math.ceil((mark_s - start_s) / step_s - 1e-9))
             three = method == ARK3 or (method == ARK and (mark_s - start_s) / steps <= SHORT_STEP_S + 1e-12)
-            guesses_before = guesses[i].copy()
+            guesses_before, rates_before, time_before_s = guesses[i].copy(), guess_rates[i].copy(), guess_time_s[i]
             for halvings in range(RETRY_HALVINGS + 1):  # a step whose solve fails is taken again in halves
                 trial = y.copy()
-                guesses[i] = guesses_before
+                guesses[i], guess_rates[i], guess_time_s[i] = guesses_before, rates_before, time_before_s
                 if method == RK4:
                     finite = rk4_period(trial, start_s, mark_s, steps << halvings, tables, times_s[i], levels[i],
-                                        actuator_n_m[i], guesses[i])
+                                        actuator_n_m[i], guesses[i], guess_rates[i], guess_time_s[i:i + 1])
                 else:
                     finite = ark_period(trial, start_s, mark_s, steps << halvings, tables, times_s[i], levels[i],
-                                        actuator_n_m[i], guesses[i], ARK3_TABLEAU if three else ARK4_TABLEAU)
+                                        actuator_n_m[i], guesses[i], guess_rates[i], guess_time_s[i:i + 1],
+                                        ARK3_TABLEAU if three else ARK4_TABLEAU)
                 if finite:
                     break
             if not finite:
