@@ -332,8 +332,11 @@ def test_implicit_stage_solves_their_equations(reduction):
                                                            r.curve_dx, m, known_m, hg_s, path_m, 0.6, 0.0)
         assert x != known_m, name  # the path moved: so does the fibre
         at_x = millard.fibre(r.parameters, r.curves, r.curve_index, r.curve_x0, r.curve_dx, m, x, path_m, 0.6, 0.0)
-        assert at_x[0] == pytest.approx(velocity, rel=1e-8, abs=1e-10), name
-        assert at_x[1] == pytest.approx(tendon_n, rel=1e-8), name
+        # the solve stops under 2e-6 of F_iso (implicit.STAGE_LAST_STEP_BELOW): the fibre damping, 0.1 F_iso per
+        # unit of normalised velocity, keeps its velocity within 2e-5 of lopt * vmax
+        speed_m_s = r.parameters[m, millard.OPTIMAL_M] * r.parameters[m, millard.VMAX_OPTIMAL_S]
+        assert at_x[0] == pytest.approx(velocity, abs=2e-5 * speed_m_s), name
+        assert at_x[1] == pytest.approx(tendon_n, abs=2e-6 * r.parameters[m, millard.FISO_N]), name
         assert x == pytest.approx(known_m + hg_s * velocity, rel=1e-12), name
     m = r.muscle_names.index("vasti_r")
     tau_s, known, excitation = r.parameters[m, millard.TAU_ACT_S], 0.2, 0.9

@@ -15,10 +15,16 @@ import numpy as np
 
 import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.hermite import curve
-from fessim.sim.reduced.millard import (ACTIVE, DAMPING, FISO_N, HEIGHT_M, LAST_STEP_BELOW, MAX_SIN_PENNATION,
+from fessim.sim.reduced.millard import (ACTIVE, DAMPING, FISO_N, HEIGHT_M, MAX_SIN_PENNATION,
                                         MIN_FIBER_M, NEWTON_ITERATIONS, NEWTON_TOLERANCE, OPTIMAL_M, PASSIVE, SLACK_M,
                                         TENDON, VELOCITY, VMAX_OPTIMAL_S)
 
+# A stage's error (of F_iso) below this is removed by one more Newton step, without checking it. That step leaves
+# at most about 200 times its square (median 3 times, over a 20 s session's solves), so under 2e-6 of F_iso. Against
+# millard.LAST_STEP_BELOW's 1e-7 the stage solves take 1.2 evaluations instead of 1.7 (with the extrapolated starts of
+# sim.reduced.dynamics.stage), the kernel 16 % less time, and QHG-PI's crank velocity under ding2007 moves by 1e-5
+# deg/s RMS over 5 s, against the 0.016 deg/s it is off OpenSim at 1e-6 (bench/bench_engines.py ding2007).
+STAGE_LAST_STEP_BELOW = 1e-4
 ACTIVATION_TOLERANCE = 1e-13  # of activation, per Newton step
 ACTIVATION_ITERATIONS = 30
 
@@ -79,7 +85,7 @@ def implicit_fibre(parameters: np.ndarray, curves: np.ndarray, curve_index: np.n
             low = v
         v_step = -error / error_v
         v += v_step
-        if abs(error) <= LAST_STEP_BELOW:  # quadratic convergence: the next error is < 1e-13
+        if abs(error) <= STAGE_LAST_STEP_BELOW:  # quadratic convergence: the next error is < 2e-6
             tendon += tendon_lce * hg_s * speed_m_s * v_step  # the tendon force at the new length, to O(step^2)
             converged = True
             break
