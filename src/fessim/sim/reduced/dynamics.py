@@ -35,19 +35,35 @@ SAME_TIME_S = 1e-9  # solves this close in time give no rate
 
 
 @numba.njit(cache=True, inline="always")
-def drive(times_s: np.ndarray, levels: np.ndarray, m: int, t_s: float) -> float:
-    """Muscle m's piecewise-linear input (levels (M, K) at times_s (K,)) at t_s, straight on
-    beyond its ends (OpenSim's PiecewiseLinearFunction)."""
+def drive_segment(times_s: np.ndarray, t_s: float) -> int:
+    """The segment k of a piecewise-linear profile at times_s (K,) that holds t_s (times_s[k] to times_s[k + 1]),
+    the first or the last beyond its ends; -1 for a constant (K = 1)."""
     n = times_s.size
     if n == 1:
-        return levels[m, 0]
+        return -1
     k = 0
     while k < n - 2 and t_s > times_s[k + 1]:
         k += 1
+    return k
+
+
+@numba.njit(cache=True, inline="always")
+def drive_on(times_s: np.ndarray, levels: np.ndarray, m: int, t_s: float, k: int) -> float:
+    """Muscle m's input (levels (M, K)) at t_s on segment k of drive_segment, straight on beyond the
+    profile's ends (OpenSim's PiecewiseLinearFunction)."""
+    if k < 0:
+        return levels[m, 0]
     span = times_s[k + 1] - times_s[k]
     if span <= 0.0:
         return levels[m, k + 1]
     return levels[m, k] + (levels[m, k + 1] - levels[m, k]) * (t_s - times_s[k]) / span
+
+
+@numba.njit(cache=True, inline="always")
+def drive(times_s: np.ndarray, levels: np.ndarray, m: int, t_s: float) -> float:
+    """Muscle m's piecewise-linear input (levels (M, K) at times_s (K,)) at t_s, straight on
+    beyond its ends (OpenSim's PiecewiseLinearFunction)."""
+    return drive_on(times_s, levels, m, t_s, drive_segment(times_s, t_s))
 
 
 @numba.njit(cache=True)
@@ -96,9 +112,10 @@ def stage(y: np.ndarray, t_s: float, hg_s: float, tables, times_s: np.ndarray, l
     since_s = t_s - guess_time_s[0]
     if math.isnan(since_s):  # no solve since the plant was made or reset: start from the guesses as they are
         since_s = 0.0
+    segment = drive_segment(times_s, t_s)  # the muscles' profiles share their times
     for m in range(muscles):
         path_m, rate_m_rad = millard.path_length_at(length, split, splits, m, step_rad, k, s)
-        drive_level = drive(times_s, levels, m, t_s)
+        drive_level = drive_on(times_s, levels, m, t_s, segment)
         a_index = FIRST_FIBRE + muscles + m
         if parameters[m, millard.BYPASS] > 0.5:
             activation = millard.clamp_activation(parameters, m, drive_level)

@@ -25,7 +25,7 @@ import math
 import numba
 import numpy as np
 
-from fessim.sim.reduced.dynamics import stage
+from fessim.sim.reduced.dynamics import FIRST_FIBRE, stage
 
 RK4, ARK4, ARK3, ARK = 0, 1, 2, 3
 METHODS = {"rk4": RK4, "ark4": ARK4, "ark3": ARK3, "ark": ARK}  # ark: ARK4, ARK3 on short steps
@@ -88,18 +88,23 @@ def ark_period(y: np.ndarray, t0_s: float, t1_s: float, steps: int, tables, time
     for step in range(steps):
         t = t0_s + step * h
         for i in range(stages):
-            for j in range(n):
+            for j in range(n):  # the crank's derivatives are all explicit, the muscles' all implicit
                 part = 0.0
-                for l in range(i):
-                    part += explicit_a[i, l] * explicit[l, j] + implicit_a[i, l] * implicit[l, j]
+                if j < FIRST_FIBRE:
+                    for l in range(i):
+                        part += explicit_a[i, l] * explicit[l, j]
+                else:
+                    for l in range(i):
+                        part += implicit_a[i, l] * implicit[l, j]
                 known[j] = y[j] + h * part
             stage(known, t + nodes[i] * h, 0.0 if i == 0 else diagonal * h, tables, times_s, levels, actuator_n_m,
                   guesses, guess_rates, guess_time_s, explicit[i], implicit[i])
         finite = True
         for j in range(n):
             part = 0.0
+            derivatives = explicit if j < FIRST_FIBRE else implicit
             for l in range(stages):
-                part += weights[l] * (explicit[l, j] + implicit[l, j])
+                part += weights[l] * derivatives[l, j]
             y[j] += h * part
             if not math.isfinite(y[j]):
                 finite = False
