@@ -21,9 +21,10 @@ from fessim.sim.reduced.millard import (ACTIVE, DAMPING, FISO_N, HEIGHT_M, MAX_S
 
 # A stage's error (of F_iso) below this is removed by one more Newton step, without checking it. That step leaves
 # at most about 200 times its square (median 3 times, over a 20 s session's solves), so under 2e-6 of F_iso. Against
-# millard.LAST_STEP_BELOW's 1e-7 the stage solves take 1.2 evaluations instead of 1.7 (with the extrapolated starts of
-# sim.reduced.dynamics.stage), the kernel 16 % less time, and QHG-PI's crank velocity under ding2007 moves by 1e-5
-# deg/s RMS over 5 s, against the 0.016 deg/s it is off OpenSim at 1e-6 (bench/bench_engines.py ding2007).
+# millard.LAST_STEP_BELOW's 1e-7, and with the extrapolated starts of sim.reduced.dynamics.stage, QHG-PI's first 5 s
+# under ding2007 take 1.22 evaluations a stage solve instead of 2.12 and move its crank velocity by 1.8e-5 deg/s RMS
+# (bench/bench_newton.py), against the 0.016 deg/s it is off OpenSim at 1e-6 (bench/bench_engines.py ding2007);
+# the kernel takes 16 % less time.
 STAGE_LAST_STEP_BELOW = 1e-4
 ACTIVATION_TOLERANCE = 1e-13  # of activation, per Newton step
 ACTIVATION_ITERATIONS = 30
