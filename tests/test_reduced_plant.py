@@ -18,7 +18,7 @@ from fessim.exercises.machines import DEFAULT_DRIVETRAIN_INERTIA_KG_M2
 from fessim.sim.reduced import ReducedBatch, ReducedPlant, reduce_model
 from fessim.sim.reduced import reduction as reduction_module
 from fessim.sim.reduced.batch import kernel_tables
-from fessim.sim.reduced.dynamics import stage
+from fessim.sim.reduced.dynamics import remember, stage
 from fessim.sim.reduced.prescribed import muscle_trajectory, opensim_trajectory
 
 GROUPS = {g: cycling.group_muscles(g) for g in cycling.ALL_GROUPS}
@@ -312,6 +312,31 @@ def test_ark3_tableau_is_third_order_and_l_stable():
     for z in (-1e3, -1e6):  # R(z) falls as 1/z: about 2.9/|z|
         stability = 1 + z * b @ np.linalg.solve(np.eye(len(b)) - z * implicit, np.ones(len(b)))
         assert abs(stability) < 5 / -z
+
+
+def test_each_newton_start_keeps_its_rate():
+    """remember: the solved value is the next start, its rate the change since the last solve per second; a solve
+    at the same time keeps the rate, a failed one (NaN) changes nothing."""
+    guesses, rates = np.array([0.2, 0.5]), np.array([0.0, 3.0])
+    remember.py_func(guesses, rates, 0, 0.25, 0.01)  # 0.05 in 10 ms
+    assert guesses[0] == 0.25 and rates[0] == pytest.approx(5.0)
+    remember.py_func(guesses, rates, 1, 0.6, 0.0)
+    assert guesses[1] == 0.6 and rates[1] == 3.0
+    remember.py_func(guesses, rates, 0, math.nan, 0.01)
+    assert guesses[0] == 0.25 and rates[0] == pytest.approx(5.0)
+
+
+def test_a_batch_has_no_rate_before_its_first_solve(reduction):
+    """A new or reset plant's Newton starts are not extrapolated (no rate, no time); after a period they are,
+    from the last stage's time, the period's end."""
+    batch = ReducedBatch(reduction, 2)
+    assert np.isnan(batch.guess_time_s).all() and not batch.guess_rates.any()
+    batch.hold(np.full((2, len(reduction.muscle_names)), 0.4))
+    batch.advance(batch.time_s + 0.02)
+    assert batch.guess_time_s == pytest.approx([batch.time_s] * 2, abs=1e-12)
+    assert np.abs(batch.guess_rates).max() > 0.1  # 1/s: the fibres move
+    batch.reset([1])
+    assert np.isnan(batch.guess_time_s[1]) and not batch.guess_rates[1].any() and batch.guess_rates[0].any()
 
 
 def test_implicit_stage_solves_their_equations(reduction):
