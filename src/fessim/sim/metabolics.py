@@ -35,6 +35,7 @@ from __future__ import annotations
 
 from typing import Mapping
 
+import numba
 import numpy as np
 import opensim as osim
 
@@ -116,8 +117,8 @@ def body_mass_kg(model: osim.Model, exclude_bodies=()) -> float:
 
 class EnergeticsRow:
     """The trace's energetics columns (MetabolicsReader's docstring lists them) of one run's muscles,
-    the same row for every engine. Column names and the muscles' total mass are made once: a step
-    costs a few numpy calls, not one per muscle."""
+    the same row for every engine. Column names and the muscles' total mass are made once, and a step's
+    values come from one compiled call: numpy's calls cost about 1 us each, and there were a dozen."""
 
     def __init__(self, muscle_names, masses_kg: np.ndarray):
         self.muscle_names = tuple(muscle_names)
@@ -125,17 +126,40 @@ class EnergeticsRow:
         self._total_mass_kg = float(self._masses_kg.sum())
         self._names = [name for kind in PROBES
                        for name in [f"{kind}_{muscle}_w_kg" for muscle in self.muscle_names] + [f"{kind}_total_w_kg"]]
+        self._names += ["metabolic_total_w", "work_rate_positive_w", "work_rate_negative_w"]
 
     def __call__(self, per_muscle_w: np.ndarray, fibre_power_w: np.ndarray) -> dict[str, float]:
         """The row from each probe kind's per-muscle power (W; (kinds, muscles) in PROBES and
         muscle_names order) and the muscles' fibre power -F_active v_fibre (W)."""
-        power_w = per_muscle_w.sum(axis=1)
-        per_kg = np.concatenate([per_muscle_w / self._masses_kg, (power_w / self._total_mass_kg)[:, None]], axis=1)
-        row = dict(zip(self._names, per_kg.ravel().tolist()))
-        row["metabolic_total_w"] = float(power_w[KINDS.index("metabolic")])
-        row["work_rate_positive_w"] = float(power_w[KINDS.index("work_rate")])
-        row["work_rate_negative_w"] = float(sum(np.minimum(fibre_power_w, 0.0).tolist()))  # in order, as before
-        return row
+        values = _row_values(np.asarray(per_muscle_w, dtype=float), np.asarray(fibre_power_w, dtype=float),
+                             self._masses_kg, self._total_mass_kg, KINDS.index("metabolic"), KINDS.index("work_rate"))
+        return dict(zip(self._names, values.tolist()))
+
+
+@numba.njit(cache=True)
+def _row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg, metabolic, work_rate):
+    """EnergeticsRow's values in its names' order: per kind each muscle's W/kg, then the kind's total W/kg; then
+    the metabolic and positive work totals (W) and the sum of the fibre power's negative parts (W); sums in order."""
+    kinds, muscles = per_muscle_w.shape
+    values = np.empty(kinds * (muscles + 1) + 3)
+    j = 0
+    for k in range(kinds):
+        total_w = 0.0
+        for m in range(muscles):
+            values[j] = per_muscle_w[k, m] / masses_kg[m]
+            total_w += per_muscle_w[k, m]
+            j += 1
+        values[j] = total_w / total_mass_kg
+        j += 1
+        if k == metabolic:
+            values[-3] = total_w
+        if k == work_rate:
+            values[-2] = total_w
+    negative_w = 0.0
+    for m in range(muscles):
+        negative_w += 0.0 if fibre_power_w[m] > 0.0 else fibre_power_w[m]  # np.minimum's NaN
+    values[-1] = negative_w
+    return values
 
 
 class MetabolicsReader:

@@ -203,3 +203,20 @@ def probe_inputs(tables: ProbeTables, outputs: np.ndarray) -> dict[str, np.ndarr
     the total only), in W, by probe name (views of probe_values)."""
     out = probe_values(tables, outputs)
     return {name: out[:, c:c + w] for name, c, w in zip(tables.names, tables.column.tolist(), tables.width)}
+
+
+@numba.njit(cache=True)
+def energetics_inputs(values, columns, outputs, muscle):
+    """EnergeticsRow's inputs (fessim.sim.metabolics) of one plant: each probe kind's power (W) per muscle,
+    values[columns] (kinds, K) of its probe_values row, and the fibre power -max(F_active, 0) v_fibre (W, (K,))
+    of muscles muscle (K,) of its muscle_outputs (M, OUTPUTS)."""
+    kinds, count = columns.shape
+    per_muscle_w = np.empty((kinds, count))
+    for k in range(kinds):
+        for j in range(count):
+            per_muscle_w[k, j] = values[columns[k, j]]
+    fibre_power_w = np.empty(count)
+    for j in range(count):
+        m = muscle[j]
+        fibre_power_w[j] = -_maximum(outputs[m, ACTIVE_FORCE_N], 0.0) * outputs[m, FIBER_VELOCITY_M_S]
+    return per_muscle_w, fibre_power_w

@@ -15,11 +15,12 @@ from fessim.sim.metabolics import PROBES, EnergeticsRow, body_mass_kg
 from fessim.sim.plant import PlantFailure
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.batch import ReducedBatch
+from fessim.sim.reduced.energetics import energetics_inputs
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
 from fessim.sim.reduced.group_drive import GroupDrive
 from fessim.sim.reduced.joint_moments import JointMomentColumns
 from fessim.sim.reduced.hermite import periodic
-from fessim.sim.reduced.outputs import ACTIVATION, ACTIVE_FORCE_N, FIBER_VELOCITY_M_S, TENDON_FORCE_N
+from fessim.sim.reduced.outputs import ACTIVATION, TENDON_FORCE_N
 from fessim.sim.reduced.reduction import DEFAULT_CACHE_DIR, reduce_model
 
 
@@ -190,6 +191,4 @@ class _ProbeColumns:
         self._muscle = np.array([reduction.muscle_names.index(m) for m in self.muscle_names])
 
     def row(self, probe_values: np.ndarray, outputs: np.ndarray) -> dict[str, float]:
-        muscles = outputs[self._muscle]
-        fibre_power_w = -np.maximum(muscles[:, ACTIVE_FORCE_N], 0.0) * muscles[:, FIBER_VELOCITY_M_S]
-        return self._row(probe_values[self._columns], fibre_power_w)
+        return self._row(*energetics_inputs(probe_values, self._columns, outputs, self._muscle))
