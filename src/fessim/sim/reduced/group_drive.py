@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import numba
 import numpy as np
 
 
@@ -31,13 +32,25 @@ class GroupDrive:
     def profile(self, times_s, levels_by_group: Mapping[str, list[float]]) -> tuple[np.ndarray, np.ndarray]:
         """The times (K,) and each muscle's levels (M, K) of a drive profile: each given group's levels
         on its muscles, the others held."""
-        times = np.ascontiguousarray(times_s, dtype=float)
-        levels = np.repeat(self.levels[:, None], times.size, axis=1)
         groups = tuple(levels_by_group)
-        if groups != self._groups:  # each driven muscle's row in the groups' levels, made once
+        if groups != self._groups:  # each muscle's row in the groups' levels (-1: held), made once
             self._groups = groups
-            self._rows = np.concatenate([np.full(self.group_index[g].size, i) for i, g in enumerate(groups)])
-            self._muscles = np.concatenate([self.group_index[g] for g in groups])
-        levels[self._muscles] = np.asarray(list(levels_by_group.values()), dtype=float)[self._rows]
-        self.levels = levels[:, -1].copy()
-        return times, levels
+            self._rows = np.full(self.levels.size, -1, dtype=np.int64)
+            for row, group in enumerate(groups):
+                self._rows[self.group_index[group]] = row
+        given = np.array(list(levels_by_group.values()), dtype=float).reshape(len(groups), len(times_s))
+        return np.array(times_s, dtype=float), _spread(given, self._rows, self.levels)
+
+
+@numba.njit(cache=True)
+def _spread(given, row_of_muscle, held):
+    """(M, K): muscle m's levels given[row_of_muscle[m]], or held[m] throughout where that is -1; held then
+    takes each muscle's last level."""
+    muscles, points = row_of_muscle.size, given.shape[1]
+    levels = np.empty((muscles, points))
+    for m in range(muscles):
+        row = row_of_muscle[m]
+        for j in range(points):
+            levels[m, j] = held[m] if row < 0 else given[row, j]
+        held[m] = levels[m, points - 1]
+    return levels
