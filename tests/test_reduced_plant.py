@@ -142,6 +142,42 @@ def test_metabolic_probes_are_opensims(cache_dir):
     assert np.ptp(reduced["umberger2010_heat_sl"][0][2:]) > 1.0  # the muscles differ: not all at a floor
 
 
+def test_the_loops_reads_in_one_call_are_the_pieces(cache_dir):
+    """The loop's reads of a reduced plant come from one compiled call (sim.reduced.reads): the energetics row is
+    the probes' values (checked against OpenSim above) per kg of the probes' masses and summed, the activations are
+    the batch's, and the knee moment is JointMomentColumns' (checked by hand in test_knee_moments) of the tendon
+    forces."""
+    from fessim.sim.metabolics import PROBES
+    from fessim.sim.reduced.joint_moments import JointMomentColumns
+    from fessim.sim.reduced.outputs import TENDON_FORCE_N
+    from fessim.sim.reduced.reads import StateReader
+
+    muscles = tuple(cycling.DRIVEN_MUSCLES)
+    plant = ReducedPlant(with_probes(tricycle()), GROUPS, ignore_activation_dynamics=False, cache_dir=cache_dir,
+                         metabolics_muscles=muscles)
+    plant.apply({group: 0.4 for group in GROUPS})
+    plant.advance(0.3)
+    row, probes, masses_kg = plant.energetics(), plant.probe_inputs(), plant.masses["muscle_masses_kg"]
+    for kind, (probe, _) in PROBES.items():
+        power_w = probes[probe][2:]  # the probe's muscles, in the order they were added
+        for muscle, muscle_w in zip(muscles, power_w):
+            assert row[f"{kind}_{muscle}_w_kg"] == pytest.approx(muscle_w / masses_kg[muscle], rel=1e-12)
+        assert row[f"{kind}_total_w_kg"] == pytest.approx(power_w.sum() / sum(masses_kg.values()), rel=1e-12)
+    assert row["metabolic_total_w"] == pytest.approx(probes[PROBES["metabolic"][0]][0], rel=1e-12)
+    assert row["work_rate_positive_w"] == pytest.approx(probes[PROBES["work_rate"][0]][0], rel=1e-12)
+    assert row["metabolic_total_w"] > 10.0 and row["work_rate_negative_w"] <= 0.0
+    activations = plant.activations()
+    assert all(0.1 < a < 0.45 for a in activations.values())  # rising towards 0.4
+    reduction, batch, _, _ = moving_state(cache_dir, 0.4, 0.0)
+    knee = JointMomentColumns(reduction, {"knee_moment_r_n_m": "knee_angle_r"})
+    reads = StateReader(batch, None, knee.tables, [0, 1])()
+    expected = knee(batch.states[0, 0], np.ascontiguousarray(batch.muscle_outputs()[0, :, TENDON_FORCE_N]))
+    assert reads.joint_moments.tolist() == [expected["knee_moment_r_n_m"]]
+    assert abs(expected["knee_moment_r_n_m"]) > 1.0  # N m: the muscles pull about the knee
+    assert reads.activations.tolist() == batch.activations()[0, :2].tolist()
+    assert reads.energetics.size == 0
+
+
 def run_open_loop(plant, observe, duration_s: float, profile: bool = False, points: int = 3) -> np.ndarray:
     """Constant command 0.5 through QHG-PI's windows; crank velocity (rad/s) at each control
     instant. profile: drive through 3-point piecewise-linear profiles ramping from the previous

@@ -115,29 +115,34 @@ def body_mass_kg(model: osim.Model, exclude_bodies=()) -> float:
                if bodies.get(i).getName() not in excluded)
 
 
+def energetics_names(muscle_names) -> list[str]:
+    """The energetics columns of the trace, in EnergeticsRow's order."""
+    return [name for kind in PROBES
+            for name in [f"{kind}_{muscle}_w_kg" for muscle in muscle_names] + [f"{kind}_total_w_kg"]] + [
+        "metabolic_total_w", "work_rate_positive_w", "work_rate_negative_w"]
+
+
 class EnergeticsRow:
-    """The trace's energetics columns (MetabolicsReader's docstring lists them) of one run's muscles,
-    the same row for every engine. Column names and the muscles' total mass are made once, and a step's
-    values come from one compiled call: numpy's calls cost about 1 us each, and there were a dozen."""
+    """The trace's energetics columns (MetabolicsReader's docstring lists them) of one run's muscles, the same row
+    for every engine: the reduced engine computes row_values inside its one read (fessim.sim.reduced.reads). Column
+    names and the muscles' total mass are made once, and a step's values come from one compiled call."""
 
     def __init__(self, muscle_names, masses_kg: np.ndarray):
         self.muscle_names = tuple(muscle_names)
         self._masses_kg = np.asarray(masses_kg, dtype=float)
         self._total_mass_kg = float(self._masses_kg.sum())
-        self._names = [name for kind in PROBES
-                       for name in [f"{kind}_{muscle}_w_kg" for muscle in self.muscle_names] + [f"{kind}_total_w_kg"]]
-        self._names += ["metabolic_total_w", "work_rate_positive_w", "work_rate_negative_w"]
+        self.names = energetics_names(self.muscle_names)
 
     def __call__(self, per_muscle_w: np.ndarray, fibre_power_w: np.ndarray) -> dict[str, float]:
         """The row from each probe kind's per-muscle power (W; (kinds, muscles) in PROBES and
         muscle_names order) and the muscles' fibre power -F_active v_fibre (W)."""
-        values = _row_values(np.asarray(per_muscle_w, dtype=float), np.asarray(fibre_power_w, dtype=float),
+        values = row_values(np.asarray(per_muscle_w, dtype=float), np.asarray(fibre_power_w, dtype=float),
                              self._masses_kg, self._total_mass_kg, KINDS.index("metabolic"), KINDS.index("work_rate"))
-        return dict(zip(self._names, values.tolist()))
+        return dict(zip(self.names, values.tolist()))
 
 
 @numba.njit(cache=True)
-def _row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg, metabolic, work_rate):
+def row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg, metabolic, work_rate):
     """EnergeticsRow's values in its names' order: per kind each muscle's W/kg, then the kind's total W/kg; then
     the metabolic and positive work totals (W) and the sum of the fibre power's negative parts (W); sums in order."""
     kinds, muscles = per_muscle_w.shape

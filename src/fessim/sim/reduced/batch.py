@@ -8,7 +8,7 @@ import numpy as np
 
 import fessim.sim.reduced.millard as millard
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U, FIRST_FIBRE
-from fessim.sim.reduced.energetics import ProbeTables, probe_inputs, probe_tables, probe_values
+from fessim.sim.reduced.energetics import ProbeTables, probe_inputs, probe_tables
 from fessim.sim.reduced.equilibrium import static_fibre_lengths
 from fessim.sim.reduced import integration
 from fessim.sim.reduced.integration import DEFAULT_STEP_S, METHODS, advance_batch
@@ -160,10 +160,6 @@ class ReducedBatch:
         """Each Umberger 2010 probe's computeProbeInputs now (W), per plant (N, ...), by probe name;
         outputs: muscle_outputs() when the caller already has them."""
         return probe_inputs(self.probe_tables, self.muscle_outputs() if outputs is None else outputs)
-
-    def probe_values(self, outputs: np.ndarray) -> np.ndarray:
-        """probe_inputs' values side by side (N, columns; sim.reduced.energetics.probe_values)."""
-        return probe_values(self.probe_tables, outputs)
 
     def state_values(self, i: int = 0) -> np.ndarray:
         """Plant i's full OpenSim state vector (reduction.state_labels order): coordinates and

@@ -120,7 +120,7 @@ def _minimum(a, b):
 
 
 @numba.njit(cache=True, error_model="numpy")  # numpy's floating-point errors: 0/0 is NaN, not an exception
-def _probes(outputs, column, switches, basal_w, first, probe_first, probe, group_switches, group_factors, muscle,
+def compute_probes(outputs, column, switches, basal_w, first, probe_first, probe, group_switches, group_factors, muscle,
             slow_fraction, mass_kg, optimal_m, alpha_slow, alpha_fast, columns):
     """(N, columns): each probe's [total, basal, muscles...] (W) at its columns."""
     plants = outputs.shape[0]
@@ -189,13 +189,17 @@ def _probes(outputs, column, switches, basal_w, first, probe_first, probe, group
     return out
 
 
+def probe_arguments(tables: ProbeTables) -> tuple:
+    """compute_probes' arguments after the outputs."""
+    t = tables
+    return (t.column, t.switches, t.basal_w, t.first, t.probe_first, t.probe, t.group_switches, t.group_factors,
+            t.muscle, t.slow_fraction, t.mass_kg, t.optimal_m, t.alpha_slow, t.alpha_fast, t.columns)
+
+
 def probe_values(tables: ProbeTables, outputs: np.ndarray) -> np.ndarray:
     """Every probe's computeProbeInputs for each plant side by side (N, columns), in W, from muscle_outputs
     (N, M, OUTPUTS) of sim.reduced.outputs; probe k's are columns tables.column[k] on, tables.width[k] wide."""
-    t = tables
-    return _probes(outputs, t.column, t.switches, t.basal_w, t.first, t.probe_first, t.probe, t.group_switches,
-                   t.group_factors, t.muscle, t.slow_fraction, t.mass_kg, t.optimal_m, t.alpha_slow, t.alpha_fast,
-                   t.columns)
+    return compute_probes(outputs, *probe_arguments(tables))
 
 
 def probe_inputs(tables: ProbeTables, outputs: np.ndarray) -> dict[str, np.ndarray]:

@@ -61,15 +61,16 @@ class JointMomentColumns:
                              f"{', '.join(reduction.arm_coordinate_names)}")
         self.columns = list(columns)
         rows = [reduction.arm_coordinate_names.index(name) for name in columns.values()]
-        self._tables = (np.ascontiguousarray(reduction.moment_arm[rows], dtype=float),
-                        np.ascontiguousarray(reduction.split, dtype=np.int64),
-                        np.ascontiguousarray(reduction.splits[:, 0], dtype=float),
-                        np.ascontiguousarray(reduction.moment_arm_splits[:, rows], dtype=float).reshape(-1, len(rows), 2),
-                        float(reduction.step_rad))
+        self.tables = (np.ascontiguousarray(reduction.moment_arm[rows], dtype=float),
+                       np.ascontiguousarray(reduction.split, dtype=np.int64),
+                       np.ascontiguousarray(reduction.splits[:, 0], dtype=float),
+                       np.ascontiguousarray(reduction.moment_arm_splits[:, rows], dtype=float)
+                       .reshape(-1, len(rows), 2),
+                       float(reduction.step_rad))
 
     def arms_m(self, q_rad: float) -> np.ndarray:
         """(columns, muscles): the moment arms at q (m)."""
-        return arms_at(*self._tables, float(q_rad))
+        return arms_at(*self.tables, float(q_rad))
 
     def __call__(self, q_rad: float, tendon_forces_n: np.ndarray) -> dict[str, float]:
-        return dict(zip(self.columns, moments_at(*self._tables, float(q_rad), tendon_forces_n).tolist()))
+        return dict(zip(self.columns, moments_at(*self.tables, float(q_rad), tendon_forces_n).tolist()))

@@ -11,16 +11,16 @@ import opensim as osim
 
 from fessim.controllers.contract import Observation
 from fessim.exercises.cycling import CRANK_COORDINATE, LOAD_ACTUATOR, MOTOR_ACTUATOR, crank_angle_rad
-from fessim.sim.metabolics import PROBES, EnergeticsRow, body_mass_kg
+from fessim.sim.metabolics import PROBES, body_mass_kg, energetics_names
 from fessim.sim.plant import PlantFailure
 from fessim.sim.reduced import millard
 from fessim.sim.reduced.batch import ReducedBatch
-from fessim.sim.reduced.energetics import energetics_inputs
 from fessim.sim.reduced.dynamics import CRANK_Q, CRANK_U
 from fessim.sim.reduced.group_drive import GroupDrive
 from fessim.sim.reduced.joint_moments import JointMomentColumns
 from fessim.sim.reduced.hermite import periodic
-from fessim.sim.reduced.outputs import ACTIVATION, TENDON_FORCE_N
+from fessim.sim.reduced.outputs import TENDON_FORCE_N
+from fessim.sim.reduced.reads import StateReader, StateReads
 from fessim.sim.reduced.reduction import DEFAULT_CACHE_DIR, reduce_model
 
 
@@ -76,9 +76,11 @@ class ReducedPlant:
         self.state_labels = list(self.reduction.state_labels)
         self.model_name = model.getName()
         self._joint_moments = JointMomentColumns(self.reduction, joint_moments) if joint_moments else None
-        self._outputs: np.ndarray | None = None  # the muscles' outputs of this state and inputs, once read
         self._metabolics = (_ProbeColumns(self.reduction, self._batch.probe_tables, metabolics_muscles)
                             if metabolics_muscles else None)
+        self._reader = StateReader(self._batch, self._metabolics.reader_tables() if self._metabolics else None,
+                                   self._joint_moments.tables if self._joint_moments else None, self._drive.driven)
+        self._reads: StateReads | None = None  # what the loop reads of this state and inputs, once read
         self.masses = ({"muscle_masses_kg": self._metabolics.masses_kg,
                         "body_mass_kg": body_mass_kg(model, equipment_bodies)} if self._metabolics else {})
 
@@ -97,7 +99,7 @@ class ReducedPlant:
         given keep their level."""
         self._batch.hold(self._drive.hold(stimulation)[None, :])
         self._set_controls(actuator_controls)
-        self._outputs = None
+        self._reads = None
 
     def apply_profile(self, times_s, levels_by_group: Mapping[str, list[float]],
                       actuator_controls: Mapping[str, float] | None = None) -> None:
@@ -106,12 +108,12 @@ class ReducedPlant:
         times, levels = self._drive.profile(times_s, levels_by_group)
         self._batch.follow(times[None, :], levels[None, :, :])
         self._set_controls(actuator_controls)
-        self._outputs = None
+        self._reads = None
 
     def advance(self, t_end_s: float) -> None:
         """Integrate to t_end_s; raise ReducedPlantFailure when the state becomes NaN."""
         self._batch.advance(t_end_s)
-        self._outputs = None
+        self._reads = None
         if not self._batch.alive[0]:
             raise ReducedPlantFailure(f"reduced plant state became NaN or infinite before t={t_end_s:.3f} s")
 
@@ -135,13 +137,12 @@ class ReducedPlant:
             signals["orthosis_power_w"] = sum(periodic(table, reduction.step_rad, q)[0]
                                               for table in reduction.coordinate_force) * u
         if motor or reduction.coordinate_forces:
-            tendon_n = self._muscle_outputs()[0, :, TENDON_FORCE_N]
+            tendon_n = self._read().outputs[0, :, TENDON_FORCE_N]
             rates_m_rad = [millard.path_length(reduction.length, reduction.split, reduction.splits, m,
                                                reduction.step_rad, q)[1] for m in range(tendon_n.size)]
             signals["muscle_power_w"] = -float(np.dot(tendon_n, rates_m_rad)) * u
         if self._joint_moments:
-            forces_n = np.ascontiguousarray(self._muscle_outputs()[0, :, TENDON_FORCE_N])
-            signals.update(self._joint_moments(q, forces_n))
+            signals.update(zip(self._joint_moments.columns, self._read().joint_moments.tolist()))
         return signals
 
     def energetics(self) -> dict[str, float]:
@@ -149,19 +150,18 @@ class ReducedPlant:
         (fessim.sim.metabolics.EnergeticsRow; {} without metabolics_muscles). Read before the next apply."""
         if self._metabolics is None:
             return {}
-        outputs = self._muscle_outputs()  # once, for the probes, the fibre power and the joint moments
-        return self._metabolics.row(self._batch.probe_values(outputs)[0], outputs[0])
+        return dict(zip(self._metabolics.names, self._read().energetics.tolist()))
 
-    def _muscle_outputs(self) -> np.ndarray:
-        """The batch's muscle_outputs (1, M, OUTPUTS) in the current state and inputs, computed once."""
-        if self._outputs is None:
-            self._outputs = self._batch.muscle_outputs()
-        return self._outputs
+    def _read(self) -> StateReads:
+        """What the loop reads of the current state and inputs (sim.reduced.reads), computed once."""
+        if self._reads is None:
+            self._reads = self._reader()
+        return self._reads
 
     def activations(self) -> dict[str, float]:
         """Activation of every driven muscle (from the muscle outputs when the record or the energetics read them)."""
-        values = self._batch.activations()[0] if self._outputs is None else self._outputs[0, :, ACTIVATION]
-        return dict(zip(self._driven_names, values[self._drive.driven].tolist()))
+        values = self._batch.activations()[0, self._drive.driven] if self._reads is None else self._reads.activations
+        return dict(zip(self._driven_names, values.tolist()))
 
     def probe_inputs(self) -> dict[str, np.ndarray]:
         """Each Umberger 2010 metabolic probe of the model, as its computeProbeInputs returns it (W):
@@ -176,8 +176,8 @@ class ReducedPlant:
 
 class _ProbeColumns:
     """Where each metabolics muscle sits in the probes' values side by side (sim.reduced.energetics.probe_values;
-    a probe's are [total, basal, muscles...]) and in the muscle table, and the muscles' masses as the probes
-    hold them."""
+    a probe's are [total, basal, muscles...]) and in the muscle table, the muscles' masses as the probes
+    hold them, and the energetics columns' names (fessim.sim.metabolics.energetics_names)."""
 
     def __init__(self, reduction, tables, muscle_names):
         self.muscle_names = tuple(muscle_names)
@@ -187,8 +187,9 @@ class _ProbeColumns:
                                   for name, _ in PROBES.values()])
         reported = probes[PROBES["metabolic"][0]]
         self.masses_kg = {m: reported["mass_kg"][reported["muscles"].index(m)] for m in self.muscle_names}
-        self._row = EnergeticsRow(self.muscle_names, np.array([self.masses_kg[m] for m in self.muscle_names]))
+        self.names = energetics_names(self.muscle_names)
         self._muscle = np.array([reduction.muscle_names.index(m) for m in self.muscle_names])
 
-    def row(self, probe_values: np.ndarray, outputs: np.ndarray) -> dict[str, float]:
-        return self._row(*energetics_inputs(probe_values, self._columns, outputs, self._muscle))
+    def reader_tables(self) -> tuple:
+        """sim.reduced.reads.StateReader's energetics: the columns, the muscles' indices and their masses (kg)."""
+        return self._columns, self._muscle, np.array([self.masses_kg[m] for m in self.muscle_names])
