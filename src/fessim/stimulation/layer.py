@@ -50,6 +50,8 @@ class StimulationLayer:
         self.updates_per_control_period = round(control_period_s / update_period_s)
         self.t_s = 0.0
         self._command = {group: 0.0 for group in channels}
+        self._signal_names = [f"{signal}_{group}" for group in self.models for signal in
+                              ("pulse_width_us", "current_ma", "frequency_hz", "fes_force", "force_capacity")]
 
     def command(self, t_s: float, u_by_group: Mapping[str, float]) -> None:
         """The controller's u per group at control instant t_s: the stimulator latches its parameters."""
@@ -96,12 +98,7 @@ class StimulationLayer:
         else:
             forces = [model.normalised_force for model in self.models.values()]
             capacities = [model.force_capacity for model in self.models.values()]
-        row = {}
+        values = []
         for group, force, capacity in zip(self.models, forces, capacities):
-            pulse_width_us, current_ma, frequency_hz = self.stimulator.sent(group)
-            row[f"pulse_width_us_{group}"] = pulse_width_us
-            row[f"current_ma_{group}"] = current_ma
-            row[f"frequency_hz_{group}"] = frequency_hz
-            row[f"fes_force_{group}"] = force
-            row[f"force_capacity_{group}"] = capacity
-        return row
+            values += (*self.stimulator.sent(group), force, capacity)
+        return dict(zip(self._signal_names, values))
