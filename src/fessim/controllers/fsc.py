@@ -76,6 +76,9 @@ class CrankAngleFSC:
         # per window: the right leg's group, the left's (LEFT_LEG_DELAY_DEG behind) and the window (deg)
         self._legs = [(group, str(MuscleGroup.parse(group).other_side()), window)
                       for group, window in self.windows_deg.items()]
+        # each opposing group, and the group of the other leg it brakes with
+        self._braked_by = {group: opposite_side(group) for group in self.groups
+                           if group_kind(group) in self.opposing_groups}
         self.state = ""
 
     def reset(self, observation: Observation) -> None:
@@ -101,6 +104,6 @@ class CrankAngleFSC:
         elif command < 0 and self.opposing_gain > 0:
             braking = min(-command * self.opposing_gain, 1.0)
             for group in active:
-                if group_kind(group) in self.opposing_groups:
-                    stimulation[opposite_side(group)] = braking
+                if group in self._braked_by:
+                    stimulation[self._braked_by[group]] = braking
         return stimulation
