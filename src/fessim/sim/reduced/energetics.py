@@ -120,8 +120,8 @@ def _minimum(a, b):
 
 
 @numba.njit(cache=True, error_model="numpy")  # numpy's floating-point errors: 0/0 is NaN, not an exception
-def compute_probes(outputs, column, switches, basal_w, first, probe_first, probe, group_switches, group_factors, muscle,
-            slow_fraction, mass_kg, optimal_m, alpha_slow, alpha_fast, columns):
+def compute_probes(outputs, column, switches, basal_w, first, probe_first, probe, group_switches, group_factors,
+                   muscle, slow_fraction, mass_kg, optimal_m, alpha_slow, alpha_fast, columns):
     """(N, columns): each probe's [total, basal, muscles...] (W) at its columns."""
     plants = outputs.shape[0]
     out = np.empty((plants, columns))
