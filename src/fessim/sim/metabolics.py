@@ -57,6 +57,7 @@ PROBES: dict[str, tuple[str, tuple[bool, bool, bool]]] = {
 }
 
 KINDS = tuple(PROBES)  # the probe kinds in the order of EnergeticsRow's rows
+METABOLIC, WORK_RATE = KINDS.index("metabolic"), KINDS.index("work_rate")
 
 
 def _base_name(muscle: str) -> str:
@@ -137,12 +138,12 @@ class EnergeticsRow:
         """The row from each probe kind's per-muscle power (W; (kinds, muscles) in PROBES and
         muscle_names order) and the muscles' fibre power -F_active v_fibre (W)."""
         values = row_values(np.asarray(per_muscle_w, dtype=float), np.asarray(fibre_power_w, dtype=float),
-                             self._masses_kg, self._total_mass_kg, KINDS.index("metabolic"), KINDS.index("work_rate"))
+                            self._masses_kg, self._total_mass_kg)
         return dict(zip(self.names, values.tolist()))
 
 
 @numba.njit(cache=True)
-def row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg, metabolic, work_rate):
+def row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg):
     """EnergeticsRow's values in its names' order: per kind each muscle's W/kg, then the kind's total W/kg; then
     the metabolic and positive work totals (W) and the sum of the fibre power's negative parts (W); sums in order."""
     kinds, muscles = per_muscle_w.shape
@@ -156,9 +157,9 @@ def row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg, metabolic,
             j += 1
         values[j] = total_w / total_mass_kg
         j += 1
-        if k == metabolic:
+        if k == METABOLIC:
             values[-3] = total_w
-        if k == work_rate:
+        if k == WORK_RATE:
             values[-2] = total_w
     negative_w = 0.0
     for m in range(muscles):

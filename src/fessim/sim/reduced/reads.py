@@ -41,8 +41,7 @@ class StateReader:
         self._batch = batch
         self._probes = probe_arguments(batch.probe_tables)
         self._energetics = (np.ascontiguousarray(columns, dtype=np.int64), np.ascontiguousarray(muscle, dtype=np.int64),
-                            np.ascontiguousarray(masses_kg, dtype=float), float(np.sum(masses_kg)),
-                            KINDS.index("metabolic"), KINDS.index("work_rate"))
+                            np.ascontiguousarray(masses_kg, dtype=float), float(np.sum(masses_kg)))
         self._joints = joint_tables or (np.zeros((0, muscles, 1)), np.full((muscles, 1), -1, dtype=np.int64),
                                         np.zeros(0), np.zeros((0, 0, 2)), 1.0)
         self._driven = np.asarray(driven, dtype=np.int64)
@@ -56,12 +55,12 @@ class StateReader:
 @numba.njit(cache=True)
 def _read(states, t_s, tables, times_s, levels, guesses, probes, energetics, joints, driven):
     outputs = muscle_outputs(states[:1], t_s, tables, times_s[:1], levels[:1], guesses[:1])
-    columns, muscle, masses_kg, total_mass_kg, metabolic, work_rate = energetics
+    columns, muscle, masses_kg, total_mass_kg = energetics
     energy = np.empty(0)
     if muscle.size:
         values = compute_probes(outputs, *probes)[0]
         per_muscle_w, fibre_power_w = energetics_inputs(values, columns, outputs[0], muscle)
-        energy = row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg, metabolic, work_rate)
+        energy = row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg)
     arms, split, switch_rad, split_arms, step_rad = joints
     moments = np.empty(0)
     if arms.shape[0]:
