@@ -21,6 +21,28 @@ def _model():
     return cycling
 
 
+def _machine_resistance(scenario):
+    """equipment.resistance's torque (forward-positive N m) as a function of the crank velocity (rad/s): the
+    ergometer's brake, the trike's rolling and drivetrain losses for this rider's mass, or none."""
+    cycling = _model()
+    equipment = scenario.equipment
+    if equipment.resistance == "ergometer":
+        return cycling.ErgometerResistance(equipment.resistance_n_m, equipment.resistance_w).torque_at_n_m
+    if not equipment.resistance:
+        return lambda crank_velocity_rad_s: 0.0
+    if scenario.subject.model:
+        from fessim.exercises.subject_fit import subject_mass_kg
+
+        rider_kg = subject_mass_kg(scenario.subject.model)
+    else:
+        from fessim.exercises.subjects import default_mass_kg
+
+        rider_kg = scenario.subject.mass_kg or default_mass_kg(
+            scenario.subject.height_m, cycling.BASE_HEIGHT_M, cycling.BASE_BODY_MASS_KG)
+    resistance = cycling.RESISTANCES[equipment.resistance]
+    return lambda crank_velocity_rad_s: resistance.torque_n_m(rider_kg, crank_velocity_rad_s)
+
+
 def _fitted(subject_model: str | None):
     """A participant's model fitted to the tricycle (subject.model), or None for the scaled base model."""
     if subject_model is None:
@@ -58,6 +80,7 @@ class Cycling(Exercise):
     degrees_of_freedom = 1  # hips, knees and crank, less the two pedal constraints' four equations
     reduced_coordinate = "crankSetToGround"  # fessim.exercises.cycling.CRANK_COORDINATE
     phase_field = "crank_angle_rad"
+    _resistance_made = None  # (scenario, its machine resistance): _resistance
     velocity_field = "crank_velocity_rad_s"
     observation_type = Observation
     presets = PRESETS
@@ -112,29 +135,22 @@ class Cycling(Exercise):
         """The crank actuators' torques (forward-positive N m): the load's, the environment's load and the
         machine's own resistance (equipment.resistance: the trike's, or the ergometer's brake); the motor's
         (equipment.motor, environment.motor) from the crank velocity and that resistance, the bushing's included."""
-        from fessim.exercises.subjects import default_mass_kg
-
         cycling = _model()
-        torque_n_m = environment.load.actuator_torque_n_m(truth.crank_velocity_rad_s)
-        equipment = scenario.equipment
-        if equipment.resistance == "ergometer":
-            brake = cycling.ErgometerResistance(equipment.resistance_n_m, equipment.resistance_w)
-            torque_n_m += brake.torque_at_n_m(truth.crank_velocity_rad_s)
-        elif equipment.resistance:
-            if scenario.subject.model:
-                from fessim.exercises.subject_fit import subject_mass_kg
-
-                rider_kg = subject_mass_kg(scenario.subject.model)
-            else:
-                rider_kg = scenario.subject.mass_kg or default_mass_kg(
-                    scenario.subject.height_m, cycling.BASE_HEIGHT_M, cycling.BASE_BODY_MASS_KG)
-            torque_n_m += cycling.RESISTANCES[scenario.equipment.resistance].torque_n_m(
-                rider_kg, truth.crank_velocity_rad_s)
+        velocity_rad_s = truth.crank_velocity_rad_s
+        torque_n_m = environment.load.actuator_torque_n_m(velocity_rad_s) + self._resistance(scenario)(velocity_rad_s)
         if environment.motor is None:
             return {cycling.LOAD_ACTUATOR: torque_n_m}
-        bushing_n_m = -scenario.environment.load.bushing_damping_n_m_s_rad * truth.crank_velocity_rad_s
+        bushing_n_m = -scenario.environment.load.bushing_damping_n_m_s_rad * velocity_rad_s
         return {cycling.LOAD_ACTUATOR: torque_n_m, cycling.MOTOR_ACTUATOR:
-                environment.motor.torque_n_m(truth.crank_velocity_rad_s, torque_n_m + bushing_n_m)}
+                environment.motor.torque_n_m(velocity_rad_s, torque_n_m + bushing_n_m)}
+
+    def _resistance(self, scenario):
+        """The machine's own resistance of this scenario (forward-positive N m) as a function of the crank velocity
+        (rad/s), made once for the scenario the loop asks for again every step."""
+        made = self._resistance_made
+        if made is None or made[0] is not scenario:
+            made = self._resistance_made = (scenario, _machine_resistance(scenario))
+        return made[1]
 
     def record(self, model, state, controls) -> dict[str, float]:
         """load_torque_n_m; with a motor motor_torque_n_m (forward-positive N m); with orthoses or a motor, their

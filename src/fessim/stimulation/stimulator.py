@@ -24,25 +24,33 @@ class Stimulator:
         self.channels = dict(channels)
         self._latched: dict[str, tuple[float, float, float] | None] = {}
         self._anchor: dict[str, tuple[float, int]] = {}  # frequency-modulated: (anchor_s, next k)
+        self._commanded: dict[str, float] = {}  # the u each channel's latched parameters are for
         self.reset()
 
     def reset(self) -> None:
         """All channels off, clocks at t = 0."""
         self._latched = {group: None for group in self.channels}
         self._anchor = {}
+        self._commanded = {}
 
     def command(self, t_s: float, u_by_group: Mapping[str, float]) -> None:
-        """Latch each named channel's parameters for the controller's u at control instant t_s."""
+        """Latch each named channel's parameters for the controller's u at control instant t_s (a channel
+        commanded the u it holds keeps its parameters as they are: latching them again changes nothing)."""
+        commanded = self._commanded
         for group, u in u_by_group.items():
+            if commanded.get(group) == u:
+                continue
             channel = self.channels.get(group)
             if channel is None:
                 raise ValueError(f"stimulation group {group!r} has no channel; channels: "
                                  f"{', '.join(self.channels)}")
             self.latch(t_s, group, channel.parameters(u))
+            commanded[group] = u
 
     def latch(self, t_s: float, group: str, parameters: tuple[float, float, float] | None) -> None:
         """Latch a channel's (pulse_width_us, current_ma, frequency_hz) at t_s as they are, None for off
         (a recorded session replayed: fessim.sim.calibration)."""
+        self._commanded.pop(group, None)
         if self.channels[group].modulated == "frequency":
             self._retime(group, t_s, self._latched[group], parameters)
         self._latched[group] = parameters
