@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from fessim.stimulation import DEFAULT_CHANNEL_BY_MODEL, MODELS, Channel, StimulationError, Stimulator, check_pulse
@@ -115,3 +117,18 @@ def test_frequency_modulated_train_starts_at_the_command_and_retimes_from_the_la
     assert [p[0] for p in stimulator.pulses(0.2, 0.25)["Q"]] == pytest.approx([0.2, 0.22, 0.24])
     stimulator.command(0.25, {"Q": 0.0})
     assert stimulator.pulses(0.25, 0.4)["Q"] == []
+
+
+def test_a_repeated_command_keeps_the_latched_parameters_and_a_latch_in_between_is_not_lost():
+    channel = Channel(modulated="frequency", frequency_hz=50.0, threshold=10.0, saturation=50.0,
+                      pulse_width_range_us=(300.0, 300.0))
+    stimulator = Stimulator({"Q": channel})
+    stimulator.command(0.013, {"Q": 0.25})  # 20 Hz from 0.013 s
+    stimulator.command(0.05, {"Q": 0.25})  # the same u: the train keeps its clock (not restarted at 0.05 s)
+    assert [p[0] for p in stimulator.pulses(0.0, 0.1)["Q"]] == pytest.approx([0.013, 0.063])
+    stimulator.latch(0.1, "Q", None)  # a replayed session switches it off
+    stimulator.command(0.12, {"Q": 0.25})  # the same u as the last command: on again, from 0.12 s
+    assert stimulator.sent("Q") == (300.0, 100.0, 20.0)
+    assert [p[0] for p in stimulator.pulses(0.1, 0.2)["Q"]] == pytest.approx([0.12, 0.17])
+    with pytest.raises(StimulationError, match="NaN"):
+        stimulator.command(0.2, {"Q": math.nan})
