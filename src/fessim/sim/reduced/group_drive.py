@@ -21,25 +21,29 @@ class GroupDrive:
                             for group, muscles in group_muscles.items()}
         self.driven = [int(m) for indices in self.group_index.values() for m in indices]
         self.levels = np.zeros(len(muscle_names))
-        self._groups: tuple[str, ...] = ()  # the groups of the last profile, in its order
+        self._groups: tuple[str, ...] = ()  # the groups of the last drive, in its order, and each muscle's row there
+        self._rows = np.full(len(muscle_names), -1, dtype=np.int64)
 
     def hold(self, stimulation: Mapping[str, float]) -> np.ndarray:
         """Each muscle's level (M,) with each given group's level on its muscles."""
-        for group, level in stimulation.items():
-            self.levels[self.group_index[group]] = level
-        return self.levels.copy()
+        given = np.array(list(stimulation.values()), dtype=float).reshape(-1, 1)
+        return _spread(given, self._rows_for(tuple(stimulation)), self.levels)[:, 0]
 
     def profile(self, times_s, levels_by_group: Mapping[str, list[float]]) -> tuple[np.ndarray, np.ndarray]:
         """The times (K,) and each muscle's levels (M, K) of a drive profile: each given group's levels
         on its muscles, the others held."""
         groups = tuple(levels_by_group)
-        if groups != self._groups:  # each muscle's row in the groups' levels (-1: held), made once
+        given = np.array(list(levels_by_group.values()), dtype=float).reshape(len(groups), len(times_s))
+        return np.array(times_s, dtype=float), _spread(given, self._rows_for(groups), self.levels)
+
+    def _rows_for(self, groups: tuple[str, ...]) -> np.ndarray:
+        """Each muscle's row among these groups' levels (-1: held), made again only when the groups change."""
+        if groups != self._groups:
             self._groups = groups
             self._rows = np.full(self.levels.size, -1, dtype=np.int64)
             for row, group in enumerate(groups):
                 self._rows[self.group_index[group]] = row
-        given = np.array(list(levels_by_group.values()), dtype=float).reshape(len(groups), len(times_s))
-        return np.array(times_s, dtype=float), _spread(given, self._rows, self.levels)
+        return self._rows
 
 
 @numba.njit(cache=True)
