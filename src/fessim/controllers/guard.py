@@ -5,25 +5,33 @@
 from __future__ import annotations
 
 import math
-from contextlib import contextmanager
 
 
 class ControllerFailure(RuntimeError):
     """The controller raised, called sys.exit or returned a command that is not a finite number."""
 
 
-@contextmanager
-def controller_errors(t_s: float):
-    """Turn whatever a controller's code raises inside the block into a one-line ControllerFailure."""
-    try:
-        yield
-    except ControllerFailure:
-        raise
-    except Exception as error:
-        raise ControllerFailure(f"controller raised {type(error).__name__} at t={t_s:.2f} s: "
-                                f"{_first_line(error)}") from error
-    except SystemExit as exit_request:
-        raise ControllerFailure(f"controller called sys.exit({exit_request.code!r}) at t={t_s:.2f} s") from None
+class controller_errors:
+    """`with controller_errors(t_s):` turns whatever a controller's code raises inside the block into a one-line
+    ControllerFailure (a class, not a generator's context manager: the loop enters one every step)."""
+
+    __slots__ = ("t_s",)
+
+    def __init__(self, t_s: float):
+        self.t_s = t_s
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind, error, traceback) -> bool:
+        if error is None or isinstance(error, ControllerFailure):
+            return False
+        if isinstance(error, SystemExit):
+            raise ControllerFailure(f"controller called sys.exit({error.code!r}) at t={self.t_s:.2f} s") from None
+        if isinstance(error, Exception):
+            raise ControllerFailure(f"controller raised {type(error).__name__} at t={self.t_s:.2f} s: "
+                                    f"{_first_line(error)}") from error
+        return False
 
 
 def finite_command(command, t_s: float) -> float:
