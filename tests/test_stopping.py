@@ -149,3 +149,34 @@ def test_sigterm_stops_fessim_study_with_its_summary_written(tmp_path):
     assert "interrupted" in stderr and "Traceback" not in stderr
     summary = pd.read_csv(folder / "summary.csv")
     assert len(summary) == 8 and 1 <= (summary.status == "completed").sum() < 8
+
+
+BOXING_SPY = """
+import sys
+import numba.core.serialize as serialize  # spied before any compiled function loads: they keep what they find
+boxed, unpickle = [], serialize._numba_unpickle
+serialize._numba_unpickle = lambda *args: boxed.append(args) or unpickle(*args)
+import fessim
+from fessim.envs.env import FESCyclingEnv
+scenarios = [fessim.build_scenario({"duration_s": 0.2, "simulation": {"engine": "reduced"},
+                                    "stimulation": {"model": model}}) for model in ("excitation", "ding2007")]
+environment = FESCyclingEnv({"controller": {"name": "qhg-pi"}, "simulation": {"engine": "reduced"}})
+environment.reset(seed=0)
+for steps in (1, 10):  # first calls load what they need; then count
+    boxed.clear()
+    for scenario in scenarios:
+        fessim.simulate(scenario)
+    for _ in range(steps):
+        environment.step([0.2])
+print(len(boxed))
+"""
+
+
+@pytest.mark.opensim
+def test_no_compiled_call_of_a_reduced_step_boxes_its_result_through_python():
+    # numba boxes a returned array by calling numba.core.serialize._numba_unpickle, a Python function: a Ctrl-C or
+    # SIGTERM handled there leaves its exception set under a valid result, and the run ends on a SystemError instead
+    # of stopping (one CI run in many). So the compiled calls of every step fill arrays made by their callers.
+    result = subprocess.run([sys.executable, "-c", BOXING_SPY], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.split()[-1] == "0"

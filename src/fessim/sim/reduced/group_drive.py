@@ -27,14 +27,18 @@ class GroupDrive:
     def hold(self, stimulation: Mapping[str, float]) -> np.ndarray:
         """Each muscle's level (M,) with each given group's level on its muscles."""
         given = np.array(list(stimulation.values()), dtype=float).reshape(-1, 1)
-        return _spread(given, self._rows_for(tuple(stimulation)), self.levels)[:, 0]
+        levels = np.empty((self.levels.size, 1))
+        _spread(given, self._rows_for(tuple(stimulation)), self.levels, levels)
+        return levels[:, 0]
 
     def profile(self, times_s, levels_by_group: Mapping[str, list[float]]) -> tuple[np.ndarray, np.ndarray]:
         """The times (K,) and each muscle's levels (M, K) of a drive profile: each given group's levels
         on its muscles, the others held."""
         groups = tuple(levels_by_group)
         given = np.array(list(levels_by_group.values()), dtype=float).reshape(len(groups), len(times_s))
-        return np.array(times_s, dtype=float), _spread(given, self._rows_for(groups), self.levels)
+        levels = np.empty((self.levels.size, given.shape[1]))
+        _spread(given, self._rows_for(groups), self.levels, levels)
+        return np.array(times_s, dtype=float), levels
 
     def _rows_for(self, groups: tuple[str, ...]) -> np.ndarray:
         """Each muscle's row among these groups' levels (-1: held), made again only when the groups change."""
@@ -47,14 +51,14 @@ class GroupDrive:
 
 
 @numba.njit(cache=True)
-def _spread(given, row_of_muscle, held):
-    """(M, K): muscle m's levels given[row_of_muscle[m]], or held[m] throughout where that is -1; held then
-    takes each muscle's last level."""
+def _spread(given, row_of_muscle, held, levels):
+    """Fill levels (M, K): muscle m's levels given[row_of_muscle[m]], or held[m] throughout where that is -1; held
+    then takes each muscle's last level. It fills an array made by its caller and returns nothing: numba boxes a
+    returned array by calling into Python, where a stop signal handled leaves its exception set under a valid
+    result (a SystemError instead of the stop; sim.reduced.reads)."""
     muscles, points = row_of_muscle.size, given.shape[1]
-    levels = np.empty((muscles, points))
     for m in range(muscles):
         row = row_of_muscle[m]
         for j in range(points):
             levels[m, j] = held[m] if row < 0 else given[row, j]
         held[m] = levels[m, points - 1]
-    return levels
