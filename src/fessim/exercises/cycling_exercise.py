@@ -80,7 +80,6 @@ class Cycling(Exercise):
     degrees_of_freedom = 1  # hips, knees and crank, less the two pedal constraints' four equations
     reduced_coordinate = "crankSetToGround"  # fessim.exercises.cycling.CRANK_COORDINATE
     phase_field = "crank_angle_rad"
-    _resistance_made = None  # (scenario, its machine resistance): _resistance
     velocity_field = "crank_velocity_rad_s"
     observation_type = Observation
     presets = PRESETS
@@ -88,6 +87,7 @@ class Cycling(Exercise):
     equipment_presets = tuple(TRICYCLES)
     # gait10dof18musc's knee angle is negative in flexion: a positive knee moment extends the knee
     joint_moments = {"knee_moment_r_n_m": "knee_angle_r", "knee_moment_l_n_m": "knee_angle_l"}
+    _resistance_made = None  # (the last scenario asked for, its machine's resistance): _resistance
 
     @property
     def groups(self) -> tuple[str, ...]:
