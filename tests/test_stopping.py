@@ -160,6 +160,7 @@ import fessim
 from fessim.envs.env import FESCyclingEnv
 scenarios = [fessim.build_scenario({"duration_s": 0.2, "simulation": {"engine": "reduced"},
                                     "stimulation": {"model": model}}) for model in ("excitation", "ding2007")]
+scenarios.append(fessim.build_scenario({"duration_s": 0.1}))  # OpenSim: its energetics row is the same call
 environment = FESCyclingEnv({"controller": {"name": "qhg-pi"}, "simulation": {"engine": "reduced"}})
 environment.reset(seed=0)
 for steps in (1, 10):  # first calls load what they need; then count
@@ -173,7 +174,7 @@ print(len(boxed))
 
 
 @pytest.mark.opensim
-def test_no_compiled_call_of_a_reduced_step_boxes_its_result_through_python():
+def test_no_compiled_call_of_a_step_boxes_its_result_through_python():
     # numba boxes a returned array by calling numba.core.serialize._numba_unpickle, a Python function: a Ctrl-C or
     # SIGTERM handled there leaves its exception set under a valid result, and the run ends on a SystemError instead
     # of stopping (one CI run in many). So the compiled calls of every step fill arrays made by their callers.

@@ -137,17 +137,20 @@ class EnergeticsRow:
     def __call__(self, per_muscle_w: np.ndarray, fibre_power_w: np.ndarray) -> dict[str, float]:
         """The row from each probe kind's per-muscle power (W; (kinds, muscles) in PROBES and
         muscle_names order) and the muscles' fibre power -F_active v_fibre (W)."""
-        values = row_values(np.asarray(per_muscle_w, dtype=float), np.asarray(fibre_power_w, dtype=float),
-                            self._masses_kg, self._total_mass_kg)
+        values = np.empty(len(self.names))
+        row_values(np.asarray(per_muscle_w, dtype=float), np.asarray(fibre_power_w, dtype=float), self._masses_kg,
+                   self._total_mass_kg, values)
         return dict(zip(self.names, values.tolist()))
 
 
 @numba.njit(cache=True)
-def row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg):
-    """EnergeticsRow's values in its names' order: per kind each muscle's W/kg, then the kind's total W/kg; then
-    the metabolic and positive work totals (W) and the sum of the fibre power's negative parts (W); sums in order."""
+def row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg, values):
+    """Fill values (kinds * (muscles + 1) + 3,) with EnergeticsRow's values in its names' order: per kind each
+    muscle's W/kg, then the kind's total W/kg; then the metabolic and positive work totals (W) and the sum of the
+    fibre power's negative parts (W); sums in order. It fills an array made by its caller and returns nothing:
+    numba boxes a returned array by calling into Python, where a stop signal handled leaves its exception set under
+    a valid result (a SystemError instead of the stop; tests/test_stopping.py)."""
     kinds, muscles = per_muscle_w.shape
-    values = np.empty(kinds * (muscles + 1) + 3)
     j = 0
     for k in range(kinds):
         total_w = 0.0
@@ -165,7 +168,6 @@ def row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg):
     for m in range(muscles):
         negative_w += 0.0 if fibre_power_w[m] > 0.0 else fibre_power_w[m]  # np.minimum's NaN
     values[-1] = negative_w
-    return values
 
 
 class MetabolicsReader:

@@ -68,7 +68,7 @@ def _read(states, t_s, tables, times_s, levels, guesses, probes, energetics, joi
     if muscle.size:
         values = compute_probes(outputs, *probes)[0]
         per_muscle_w, fibre_power_w = energetics_inputs(values, columns, outputs[0], muscle)
-        energy[:] = row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg)
+        row_values(per_muscle_w, fibre_power_w, masses_kg, total_mass_kg, energy)
     arms, split, switch_rad, split_arms, step_rad = joints
     if arms.shape[0]:
         moments[:] = moments_at(arms, split, switch_rad, split_arms, step_rad, states[0, CRANK_Q],
