@@ -159,9 +159,9 @@ class ReducedPlant:
         return self._reads
 
     def activations(self) -> dict[str, float]:
-        """Activation of every driven muscle (from the muscle outputs when the record or the energetics read them)."""
-        values = self._batch.activations()[0, self._drive.driven] if self._reads is None else self._reads.activations
-        return dict(zip(self._driven_names, values.tolist()))
+        """Activation of every driven muscle, from the one read of this state (shared with the record and the
+        energetics)."""
+        return dict(zip(self._driven_names, self._read().activations.tolist()))
 
     def probe_inputs(self) -> dict[str, np.ndarray]:
         """Each Umberger 2010 metabolic probe of the model, as its computeProbeInputs returns it (W):
